@@ -1,0 +1,45 @@
+cmake_minimum_required(VERSION 3.18)
+project(rag6d VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(RAG6D_PORTABLE "Build portable binaries (no -march=native)" OFF)
+option(RAG6D_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(RAG6D_BUILD_TESTS "Build the Catch2 test suite" ON)
+
+# Flags for our own targets only; no -ffast-math anywhere (kernels rely on IEEE semantics for NaN checks).
+add_library(rag6d_flags INTERFACE)
+target_compile_options(rag6d_flags INTERFACE -Wall -Wextra -Wno-unused-parameter
+  $<$<CONFIG:Release>:-O3> $<$<AND:$<CONFIG:Release>,$<NOT:$<BOOL:${RAG6D_PORTABLE}>>>:-march=native>)
+if(RAG6D_SANITIZE)
+  target_compile_options(rag6d_flags INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -g)
+  target_link_options(rag6d_flags INTERFACE -fsanitize=address,undefined)
+endif()
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_SOURCE_DIR}/cmake)
+include(Dependencies)
+
+# Where the shared real data lives (tests that need it skip when it is absent).
+set(RAG6D_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Folder with the shared LM-O data")
+
+# Dependencies point one way: core <- nn <- models <- train <- apps; render and pose stand beside.
+add_subdirectory(core)
+add_subdirectory(nn)
+add_subdirectory(render)
+add_subdirectory(pose)
+add_subdirectory(models)
+add_subdirectory(train)
+add_subdirectory(apps)
+add_subdirectory(bench)
+
+if(RAG6D_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

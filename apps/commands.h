@@ -1,0 +1,10 @@
+#pragma once
+// Every subcommand of the rag6d program, each defined in its own cmd_*.cpp.
+#include "apps/cli.h"
+
+namespace rag6d::cli {
+
+// The registry, in the order --help lists them.
+const std::vector<const Command*>& all_commands();
+
+}  // namespace rag6d::cli

@@ -1,0 +1,7 @@
+# Benchmarks (run by hand, never by ctest): each bench_*.cpp is one program.
+file(GLOB benches CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
+foreach(src ${benches})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE rag6d_train rag6d_flags)
+endforeach()

@@ -1,0 +1,46 @@
+# Finds every external dependency; a missing one stops configuration with the Debian package to install.
+
+macro(rag6d_require found package)
+  if(NOT ${found})
+    message(FATAL_ERROR "rag6d: missing dependency. Install it with: sudo apt-get install ${package}  (or run scripts/install-deps.sh)")
+  endif()
+endmacro()
+
+find_package(Eigen3 3.3 QUIET NO_MODULE)
+rag6d_require(Eigen3_FOUND libeigen3-dev)
+
+find_package(OpenMP QUIET)
+rag6d_require(OpenMP_CXX_FOUND "libgomp1 (part of g++)")
+
+find_package(nlohmann_json 3 QUIET)
+rag6d_require(nlohmann_json_FOUND nlohmann-json3-dev)
+
+find_package(OpenCV QUIET COMPONENTS core imgproc imgcodecs calib3d)
+rag6d_require(OpenCV_FOUND libopencv-dev)
+
+find_package(assimp QUIET)
+rag6d_require(assimp_FOUND libassimp-dev)
+
+find_package(TinyGLTF QUIET)
+rag6d_require(TinyGLTF_FOUND libtinygltf-dev)
+
+find_package(PkgConfig QUIET)
+rag6d_require(PKG_CONFIG_FOUND pkg-config)
+pkg_check_modules(OSMESA QUIET IMPORTED_TARGET osmesa)
+rag6d_require(OSMESA_FOUND libosmesa6-dev)
+
+if(RAG6D_BUILD_TESTS)
+  find_package(Catch2 2 QUIET)
+  rag6d_require(Catch2_FOUND catch2)
+endif()
+
+# rag6d_library(NAME [PUBLIC deps...] [PRIVATE deps...]): one static library per top-level folder, built
+# from the folder's .cpp files (globbed, so adding a file needs no CMake edit). Headers are included
+# as "folder/file.h" from the repository root.
+function(rag6d_library name)
+  cmake_parse_arguments(ARG "" "" "PUBLIC;PRIVATE" ${ARGN})
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+  add_library(${name} STATIC ${sources} ${CMAKE_SOURCE_DIR}/cmake/empty.cpp)
+  target_include_directories(${name} PUBLIC ${CMAKE_SOURCE_DIR})
+  target_link_libraries(${name} PUBLIC ${ARG_PUBLIC} PRIVATE rag6d_flags ${ARG_PRIVATE})
+endfunction()

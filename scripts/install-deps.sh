@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Installs the Debian packages rag6d builds against; only what is missing, quiet when all is there.
+set -euo pipefail
+
+packages=(
+  build-essential cmake pkg-config
+  libeigen3-dev          # core kernels (GEMM through Eigen::Map)
+  libopencv-dev          # PnP, image I/O, drawing, augmentation
+  libassimp-dev          # mesh formats (PLY, OBJ, ...)
+  libtinygltf-dev        # glTF / GLB meshes
+  libosmesa6-dev         # offscreen OpenGL renderer
+  nlohmann-json3-dev     # configs, BOP JSON, safetensors headers
+  catch2                 # unit tests (v2)
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+[ ${#missing[@]} -eq 0 ] && exit 0
+
+echo "install-deps: installing ${missing[*]}"
+sudo=""
+[ "$(id -u)" -ne 0 ] && sudo="sudo"
+$sudo apt-get update -qq
+DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null

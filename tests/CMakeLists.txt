@@ -1,0 +1,24 @@
+# One Catch2 program per library (tests/<library>/*.cpp); every TEST_CASE becomes a ctest test.
+include(Catch)
+add_library(rag6d_catch_main STATIC catch_main.cpp)
+target_link_libraries(rag6d_catch_main PUBLIC Catch2::Catch2)
+
+foreach(area core nn render pose models train apps)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/*.cpp)
+  if(sources)
+    add_executable(test_${area} ${sources})
+    if(area STREQUAL "apps")
+      # The command-line tests run the real program.
+      target_link_libraries(test_${area} PRIVATE rag6d_catch_main rag6d_flags rag6d_train)
+      target_compile_definitions(test_${area} PRIVATE RAG6D_EXE="$<TARGET_FILE:rag6d>")
+      add_dependencies(test_${area} rag6d)
+    else()
+      target_link_libraries(test_${area} PRIVATE rag6d_catch_main rag6d_flags rag6d_${area})
+    endif()
+    target_include_directories(test_${area} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    target_compile_definitions(test_${area} PRIVATE
+      RAG6D_SHARED_DATA="${RAG6D_SHARED_DATA}" RAG6D_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+      RAG6D_BINARY_DIR="${CMAKE_BINARY_DIR}")
+    catch_discover_tests(test_${area} TEST_PREFIX "${area}: ")
+  endif()
+endforeach()

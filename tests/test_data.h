@@ -1,0 +1,36 @@
+#pragma once
+// Locations of test inputs. The shared LM-O data is optional: tests that need it call
+// REQUIRE_SHARED_DATA() and are skipped, with a message, when it is absent.
+#include <catch2/catch.hpp>
+#include <filesystem>
+#include <string>
+#include <unistd.h>
+
+namespace rag6d::test {
+
+inline std::string shared_data() {
+  if (const char* env = std::getenv("RAG6D_SHARED_DATA")) return env;
+  return RAG6D_SHARED_DATA;
+}
+inline std::string lmo_dir() { return shared_data() + "/lmo"; }
+inline std::string source_dir() { return RAG6D_SOURCE_DIR; }
+
+// A fresh, empty temporary folder per call, removed by the caller (or left for inspection on failure).
+inline std::filesystem::path temp_dir(const std::string& tag) {
+  auto dir = std::filesystem::temp_directory_path() /
+             ("rag6d_test_" + tag + "_" + std::to_string(::getpid()) + "_" + std::to_string(rand()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+}  // namespace rag6d::test
+
+// Catch2 v2 has no SKIP: warn and return, so the test is visibly skipped in the output.
+#define REQUIRE_SHARED_DATA()                                                              \
+  do {                                                                                     \
+    if (!std::filesystem::exists(rag6d::test::lmo_dir() + "/models_info.json")) {         \
+      WARN("skipped: shared LM-O data not found at " << rag6d::test::lmo_dir());          \
+      return;                                                                              \
+    }                                                                                      \
+  } while (0)
