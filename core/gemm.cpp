@@ -1,0 +1,56 @@
+#include "core/gemm.h"
+
+// GCC 12 reports false -Wmaybe-uninitialized inside Eigen's AVX-512 packet code; this TU only.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#include <Eigen/Core>
+
+namespace rag6d {
+
+namespace {
+template <class T>
+using RowMajor = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+template <class T>
+using ConstMap = Eigen::Map<const RowMajor<T>, Eigen::Unaligned, Eigen::OuterStride<>>;
+template <class T>
+using Map = Eigen::Map<RowMajor<T>, Eigen::Unaligned, Eigen::OuterStride<>>;
+
+// op(X) viewed as a rows x cols matrix: a row-major map, or the transpose of one.
+template <class T, class Fn>
+void with_operand(bool trans, int64_t rows, int64_t cols, const T* X, int64_t ld, Fn&& fn) {
+  if (trans)
+    fn(ConstMap<T>(X, cols, rows, Eigen::OuterStride<>(ld)).transpose());
+  else
+    fn(ConstMap<T>(X, rows, cols, Eigen::OuterStride<>(ld)));
+}
+}  // namespace
+
+template <class T>
+void gemm(bool trans_a, bool trans_b, int64_t M, int64_t N, int64_t K, T alpha, const T* A, int64_t lda,
+          const T* B, int64_t ldb, T beta, T* C, int64_t ldc) {
+  Map<T> c(C, M, N, Eigen::OuterStride<>(ldc));
+  if (K == 0) {
+    if (beta == T(0)) c.setZero();
+    else c *= beta;
+    return;
+  }
+  with_operand(trans_a, M, K, A, lda, [&](const auto& a) {
+    with_operand(trans_b, K, N, B, ldb, [&](const auto& b) {
+      if (beta == T(0)) {
+        if (alpha == T(1))
+          c.noalias() = a * b;
+        else
+          c.noalias() = alpha * (a * b);
+      } else {
+        if (beta != T(1)) c *= beta;
+        c.noalias() += alpha * (a * b);
+      }
+    });
+  });
+}
+
+template void gemm<float>(bool, bool, int64_t, int64_t, int64_t, float, const float*, int64_t, const float*, int64_t,
+                          float, float*, int64_t);
+template void gemm<double>(bool, bool, int64_t, int64_t, int64_t, double, const double*, int64_t, const double*,
+                           int64_t, double, double*, int64_t);
+
+}  // namespace rag6d

@@ -1,0 +1,15 @@
+#pragma once
+// Internal: the one GEMM entry point every kernel uses (matmul, conv im2col, attention blocks).
+// C (M x N, row-major, leading dimension ldc) = alpha * op(A) op(B) + beta * C, where op(X) is X or
+// X^T and each operand is row-major with the given leading dimension. Implemented with Eigen::Map
+// (core/gemm.cpp) so that Eigen stays out of headers. Eigen threads the product over all cores
+// when called outside a parallel region and runs single-threaded inside one (no nesting).
+#include <cstdint>
+
+namespace rag6d {
+
+template <class T>
+void gemm(bool trans_a, bool trans_b, int64_t M, int64_t N, int64_t K, T alpha, const T* A, int64_t lda,
+          const T* B, int64_t ldb, T beta, T* C, int64_t ldc);
+
+}  // namespace rag6d

@@ -1,0 +1,31 @@
+#pragma once
+// Shared helpers of the gradient-check tests.
+#include <catch2/catch.hpp>
+
+#include "core/gradcheck.h"
+#include "core/random.h"
+
+namespace rag6d::test {
+
+// A float64 leaf requiring grad, filled with N(0, 1) (or U[lo, hi) when lo < hi).
+inline Tensor leaf(const Shape& shape, uint64_t seed, double lo = 0, double hi = 0) {
+  Generator gen(seed);
+  Tensor t = lo < hi ? rand(shape, gen, DType::F64) : randn(shape, gen, DType::F64);
+  if (lo < hi) t = (t * (hi - lo) + lo).detach();
+  t.requires_grad_();
+  return t;
+}
+
+inline Tensor constant(const Shape& shape, uint64_t seed) {
+  Generator gen(seed);
+  return randn(shape, gen, DType::F64);
+}
+
+}  // namespace rag6d::test
+
+#define CHECK_GRADS(fn, ...)                                             \
+  do {                                                                   \
+    const auto result_ = rag6d::gradcheck(fn, __VA_ARGS__);              \
+    INFO(result_.message);                                               \
+    CHECK(result_.ok);                                                   \
+  } while (0)
