@@ -29,7 +29,7 @@ inline std::filesystem::path temp_dir(const std::string& tag) {
 // Catch2 v2 has no SKIP: warn and return, so the test is visibly skipped in the output.
 #define REQUIRE_SHARED_DATA()                                                              \
   do {                                                                                     \
-    if (!std::filesystem::exists(rag6d::test::lmo_dir() + "/models_info.json")) {         \
+    if (!std::filesystem::exists(rag6d::test::lmo_dir() + "/models/models_info.json")) {  \
       WARN("skipped: shared LM-O data not found at " << rag6d::test::lmo_dir());          \
       return;                                                                              \
     }                                                                                      \
