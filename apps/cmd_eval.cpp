@@ -1,0 +1,123 @@
+// rag6d eval: BOP19 scores of a results CSV on a BOP dataset split (see train/evaluation.h).
+#include <algorithm>
+#include <cctype>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+
+#include <nlohmann/json.hpp>
+
+#include "apps/commands.h"
+#include "train/evaluation.h"
+#include "train/json_file.h"
+
+namespace rag6d::cli {
+
+namespace {
+
+using namespace rag6d::bop;
+
+int threads_from_environment() {
+  const char* env = std::getenv("RAG6D_THREADS");
+  return env ? std::atoi(env) : 0;
+}
+
+nlohmann::ordered_json scores_json(const EvaluationReport& report, const std::map<std::string, std::string>& skipped) {
+  nlohmann::ordered_json j;
+  if (report.average_recall) j["bop19_average_recall"] = *report.average_recall;
+  for (const ErrorRecalls& e : report.errors) j["bop19_average_recall_" + error_name(e.type)] = e.average_recall;
+  j["bop19_average_time_per_image"] = report.average_time_per_image;
+  for (const ErrorRecalls& e : report.errors) {
+    nlohmann::ordered_json per_object;
+    for (const auto& [obj_id, ar] : e.object_average_recall) per_object[std::to_string(obj_id)] = ar;
+    j["object_average_recall_" + error_name(e.type)] = per_object;
+    j["recalls_" + error_name(e.type)] = e.recalls;
+  }
+  nlohmann::ordered_json instances;
+  for (const auto& [obj_id, n] : report.object_instances) instances[std::to_string(obj_id)] = n;
+  j["object_instances"] = instances;
+  j["instances"] = report.instances;
+  j["estimates"] = report.estimates;
+  j["estimates_evaluated"] = report.estimates_evaluated;
+  for (const auto& [name, reason] : skipped) j["skipped_" + name] = reason;
+  return j;
+}
+
+void print_table(const EvaluationReport& report) {
+  std::printf("%8s %10s", "obj_id", "instances");
+  for (const ErrorRecalls& e : report.errors) {
+    std::string name = "AR_" + error_name(e.type);
+    std::transform(name.begin(), name.end(), name.begin(), ::toupper);
+    std::printf(" %9s", name.c_str());
+  }
+  std::printf("\n");
+  for (const auto& [obj_id, n] : report.object_instances) {
+    std::printf("%8d %10d", obj_id, n);
+    for (const ErrorRecalls& e : report.errors) std::printf(" %9.4f", e.object_average_recall.at(obj_id));
+    std::printf("\n");
+  }
+  std::printf("%8s %10d", "all", report.instances);
+  for (const ErrorRecalls& e : report.errors) std::printf(" %9.4f", e.average_recall);
+  std::printf("\n");
+  if (report.average_recall)
+    std::printf("AR (BOP19) = %.4f\n", *report.average_recall);
+  else
+    std::printf("AR (BOP19): not computed (needs vsd, mssd and mspd)\n");
+}
+
+int run_eval(const Args& args) {
+  const auto start = std::chrono::steady_clock::now();
+  const BopDataset dataset(args.get("dataset"));
+  const std::string split = args.get("split");
+  EvaluationSettings settings;
+  try {
+    settings.errors = parse_error_types(args.get("errors"));
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(std::string("--errors: ") + e.what());
+  }
+  settings.threads = threads_from_environment();
+
+  const bool point_errors = std::any_of(settings.errors.begin(), settings.errors.end(),
+                                        [](PoseErrorType t) { return t != PoseErrorType::vsd; });
+  EvaluationData data = load_evaluation_data(dataset, split, args.get("results"), args.get("targets"), point_errors);
+
+  std::map<std::string, std::string> skipped;
+  const auto vsd = std::find(settings.errors.begin(), settings.errors.end(), PoseErrorType::vsd);
+  if (vsd != settings.errors.end()) {
+    const std::string reason = vsd_unavailable_reason(dataset, split, data);
+    if (!reason.empty()) {
+      std::cout << "VSD skipped: " << reason << "; AR_VSD and the overall AR are not computed\n";
+      skipped["vsd"] = reason;
+      settings.errors.erase(vsd);
+    }
+  }
+  if (settings.errors.empty()) throw std::runtime_error("nothing to evaluate: VSD was the only error requested and it was skipped");
+
+  const EvaluationReport report = evaluate_bop19(data, settings);
+  std::cout << report.estimates << " estimates, " << report.estimates_evaluated << " evaluated against "
+            << report.instances << " target instances in " << report.images << " images\n";
+  print_table(report);
+  write_text_file_atomic(args.get("out"), scores_json(report, skipped).dump(2) + "\n");
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::printf("wrote %s (%.2f s)\n", args.get("out").c_str(), seconds);
+  return 0;
+}
+
+}  // namespace
+
+extern const Command cmd_eval{
+    "eval",
+    "BOP19 evaluation of a results CSV: AR_VSD, AR_MSSD, AR_MSPD and AR as the BOP toolkit computes them",
+    {
+        {"dataset", "DIR", "BOP dataset folder (models_eval/ or models/, camera.json, the split)", "", true},
+        {"split", "NAME", "split folder", "test"},
+        {"results", "FILE", "results CSV (scene_id,im_id,obj_id,score,R,t,time)", "", true},
+        {"targets", "FILE", "targets JSON [default: DIR/test_targets_bop19.json]", ""},
+        {"errors", "LIST", "pose errors to compute, comma-separated", "vsd,mssd,mspd"},
+        {"out", "FILE", "scores JSON to write (the toolkit's scores_bop19.json keys, plus recalls)", "", true},
+    },
+    run_eval,
+};
+
+}  // namespace rag6d::cli
