@@ -1,0 +1,280 @@
+// Convolution as im2col + GEMM. The output columns (pixels) of every image are cut into tiles
+// whose im2col block fits in the L2 cache; a work item is one (image, group, tile). With enough
+// items they are spread over the OpenMP threads, each with its own im2col buffer and single-
+// threaded GEMMs; with few items they run in order and each GEMM uses every thread (never both).
+// A pointwise convolution (1x1, stride 1, no padding) multiplies the image itself, without im2col.
+#include <omp.h>
+
+#include <algorithm>
+#include <vector>
+
+#include "core/gemm.h"
+#include "core/kernels_conv.h"
+#include "core/parallel.h"
+
+namespace rag6d {
+
+namespace {
+
+constexpr int64_t kTileBytes = 1 << 20;  // im2col block per tile: half of a 2 MB L2
+constexpr int64_t kMinTileColumns = 64;  // below this the GEMMs get too thin
+
+// ---- the parallel driver
+
+bool spread_over_threads(int64_t items) {
+  const int threads = num_threads();
+  return threads > 1 && (items >= 4 * threads || (items >= threads && items % threads == 0));
+}
+
+// Runs body(item, slot) for every item; slot < slots(spread) indexes per-thread scratch.
+template <class Body>
+void for_items(int64_t items, bool spread, Body&& body) {
+  if (!spread) {
+    for (int64_t i = 0; i < items; ++i) body(i, 0);
+    return;
+  }
+#pragma omp parallel for schedule(static) num_threads(num_threads())
+  for (int64_t i = 0; i < items; ++i) body(i, omp_get_thread_num());
+}
+
+int64_t slots(bool spread) { return spread ? num_threads() : 1; }
+
+// ---- tiles of output columns
+
+struct Tiling {
+  int64_t columns = 1;  // per tile
+  int64_t count = 1;
+};
+
+template <class T>
+Tiling tile_columns(const ConvGeometry& g) {
+  const int64_t total = std::max<int64_t>(g.out_size(), 1);
+  const int64_t fit = kTileBytes / static_cast<int64_t>(g.patch_size() * sizeof(T));
+  const int64_t columns = std::min(total, std::max(kMinTileColumns, fit));
+  return {columns, (total + columns - 1) / columns};
+}
+
+// One work item: image n, group, and the column range [p0, p1) of one tile.
+struct Item {
+  int64_t n, group, p0, p1;
+};
+
+Item item_at(const ConvGeometry& g, const Tiling& t, int64_t i) {
+  const int64_t tile = i % t.count, ng = i / t.count;
+  const int64_t p0 = tile * t.columns;
+  return {ng / g.groups, ng % g.groups, p0, std::min(p0 + t.columns, g.out_size())};
+}
+
+// ---- im2col and its adjoint col2im
+
+// Within one im2col row (one channel and kernel tap), the outputs ow of output row oh that read
+// the image: [0, zeros_before) read padding, then `valid` read image pixels (from `pixel`, every
+// stride_w), then zeros_after read padding again.
+struct Segment {
+  int64_t col;  // column of the segment's first output within the tile
+  int64_t zeros_before, valid, zeros_after;
+  int64_t pixel;  // image offset read by the first valid output (0 when none is valid)
+};
+
+// Calls f(row, segment) for every im2col row of one group and every output row in [p0, p1).
+template <class F>
+void for_each_segment(const ConvGeometry& g, int64_t p0, int64_t p1, F&& f) {
+  const int64_t ow_count = g.out_width;
+  for (int64_t c = 0; c < g.group_channels(); ++c)
+    for (int64_t kh = 0; kh < g.kernel_h; ++kh)
+      for (int64_t kw = 0; kw < g.kernel_w; ++kw) {
+        const int64_t row = (c * g.kernel_h + kh) * g.kernel_w + kw;
+        const int64_t off_h = kh * g.dilation_h - g.pad_h, off_w = kw * g.dilation_w - g.pad_w;
+        // Outputs ow whose input column ow * stride + off_w lies inside the image.
+        const int64_t first = off_w >= 0 ? 0 : (-off_w + g.stride_w - 1) / g.stride_w;
+        const int64_t last = off_w >= g.width ? 0 : (g.width - 1 - off_w) / g.stride_w + 1;
+        for (int64_t oh = p0 / ow_count; oh * ow_count < p1; ++oh) {
+          const int64_t ow0 = std::max(p0 - oh * ow_count, int64_t(0));
+          const int64_t ow1 = std::min(p1 - oh * ow_count, ow_count);
+          const int64_t ih = oh * g.stride_h + off_h;
+          int64_t b = ow1, e = ow1;  // a padding row: nothing valid
+          if (ih >= 0 && ih < g.height) {
+            b = std::clamp(first, ow0, ow1);
+            e = std::clamp(last, b, ow1);
+          }
+          const int64_t pixel = e > b ? c * g.image_size() + ih * g.width + b * g.stride_w + off_w : 0;
+          f(row, Segment{oh * ow_count + ow0 - p0, b - ow0, e - b, ow1 - e, pixel});
+        }
+      }
+}
+
+// col (patch_size, p1 - p0) = the image patches of output columns [p0, p1); image is one group.
+template <class T>
+void im2col(const ConvGeometry& g, const T* image, int64_t p0, int64_t p1, T* col) {
+  const int64_t cols = p1 - p0, stride = g.stride_w;
+  for_each_segment(g, p0, p1, [&](int64_t row, const Segment& s) {
+    T* out = col + row * cols + s.col;
+    std::fill_n(out, s.zeros_before, T(0));
+    out += s.zeros_before;
+    const T* in = image + s.pixel;
+    if (stride == 1)
+      std::copy_n(in, s.valid, out);
+    else
+      for (int64_t i = 0; i < s.valid; ++i) out[i] = in[i * stride];
+    std::fill_n(out + s.valid, s.zeros_after, T(0));
+  });
+}
+
+// image += the adjoint of im2col applied to col (patch_size, p1 - p0).
+template <class T>
+void col2im(const ConvGeometry& g, const T* col, int64_t p0, int64_t p1, T* image) {
+  const int64_t cols = p1 - p0, stride = g.stride_w;
+  for_each_segment(g, p0, p1, [&](int64_t row, const Segment& s) {
+    const T* in = col + row * cols + s.col + s.zeros_before;
+    T* out = image + s.pixel;
+    for (int64_t i = 0; i < s.valid; ++i) out[i * stride] += in[i];
+  });
+}
+
+// The GEMM operand holding the patches of one item: the image itself for a pointwise
+// convolution, else the item's im2col block in `scratch`.
+template <class T>
+struct Patches {
+  const T* data;
+  int64_t ld;
+};
+
+template <class T>
+Patches<T> patches(const ConvGeometry& g, const T* image_group, const Item& it, T* scratch) {
+  if (g.pointwise()) return {image_group + it.p0, g.image_size()};
+  im2col(g, image_group, it.p0, it.p1, scratch);
+  return {scratch, it.p1 - it.p0};
+}
+
+// Offsets of one (image, group) in the three arrays.
+int64_t image_offset(const ConvGeometry& g, int64_t n, int64_t group) {
+  return (n * g.channels + group * g.group_channels()) * g.image_size();
+}
+int64_t out_offset(const ConvGeometry& g, int64_t n, int64_t group) {
+  return (n * g.out_channels + group * g.group_out_channels()) * g.out_size();
+}
+int64_t weight_offset(const ConvGeometry& g, int64_t group) {
+  return group * g.group_out_channels() * g.patch_size();
+}
+
+}  // namespace
+
+// ---- forward: out[n, group] (Og, OHW) = W[group] (Og, R) x patches (R, OHW)
+
+template <class T>
+void conv2d_forward(const ConvGeometry& g, const T* image, const T* weight, const T* bias, T* out) {
+  const Tiling tiling = tile_columns<T>(g);
+  const int64_t items = g.batch * g.groups * tiling.count;
+  const bool spread = spread_over_threads(items);
+  const int64_t scratch_size = g.pointwise() ? 0 : g.patch_size() * tiling.columns;
+  std::vector<T> scratch(slots(spread) * scratch_size);
+  const int64_t R = g.patch_size(), Og = g.group_out_channels(), OHW = g.out_size();
+  for_items(items, spread, [&](int64_t i, int64_t slot) {
+    const Item it = item_at(g, tiling, i);
+    const Patches<T> p = patches(g, image + image_offset(g, it.n, it.group), it, scratch.data() + slot * scratch_size);
+    gemm<T>(false, false, Og, it.p1 - it.p0, R, T(1), weight + weight_offset(g, it.group), R, p.data, p.ld, T(0),
+            out + out_offset(g, it.n, it.group) + it.p0, OHW);
+  });
+  if (bias) add_channel_bias(g.batch, g.out_channels, OHW, bias, out);
+}
+
+// ---- backward input: patches' gradient (R, OHW) = W[group]^T (R, Og) x grad_out (Og, OHW), then col2im
+
+template <class T>
+void conv2d_backward_input(const ConvGeometry& g, const T* grad_out, const T* weight, T* grad_image) {
+  const Tiling tiling = tile_columns<T>(g);
+  const int64_t R = g.patch_size(), Og = g.group_out_channels(), OHW = g.out_size(), HW = g.image_size();
+  // Pointwise tiles write disjoint pixels; otherwise the tiles of an image overlap through col2im
+  // and one item owns the whole (image, group).
+  const int64_t tiles_per_item = g.pointwise() ? 1 : tiling.count;
+  const int64_t items = g.batch * g.groups * (tiling.count / tiles_per_item);
+  const bool spread = spread_over_threads(items);
+  const int64_t scratch_size = g.pointwise() ? 0 : R * tiling.columns;
+  std::vector<T> scratch(slots(spread) * scratch_size);
+  for_items(items, spread, [&](int64_t i, int64_t slot) {
+    const Item first = item_at(g, tiling, i * tiles_per_item);
+    T* dx = grad_image + image_offset(g, first.n, first.group);
+    const T* w = weight + weight_offset(g, first.group);
+    const T* dy = grad_out + out_offset(g, first.n, first.group);
+    if (g.pointwise()) {
+      gemm<T>(true, false, R, first.p1 - first.p0, Og, T(1), w, R, dy + first.p0, OHW, T(0), dx + first.p0, HW);
+      return;
+    }
+    T* dcol = scratch.data() + slot * scratch_size;
+    std::fill_n(dx, g.group_channels() * HW, T(0));
+    for (int64_t t = 0; t < tiles_per_item; ++t) {
+      const Item it = item_at(g, tiling, i * tiles_per_item + t);
+      const int64_t cols = it.p1 - it.p0;
+      gemm<T>(true, false, R, cols, Og, T(1), w, R, dy + it.p0, OHW, T(0), dcol, cols);
+      col2im(g, dcol, it.p0, it.p1, dx);
+    }
+  });
+}
+
+// ---- backward weight: grad W[group] (Og, R) += grad_out (Og, OHW) x patches^T (OHW, R)
+
+template <class T>
+void conv2d_backward_weight(const ConvGeometry& g, const T* image, const T* grad_out, T* grad_weight) {
+  const Tiling tiling = tile_columns<T>(g);
+  const int64_t items = g.batch * g.groups * tiling.count;
+  const bool spread = spread_over_threads(items);
+  const int64_t R = g.patch_size(), Og = g.group_out_channels(), OHW = g.out_size();
+  const int64_t weight_size = g.out_channels * R;
+  const int64_t scratch_size = g.pointwise() ? 0 : R * tiling.columns;
+  std::vector<T> scratch(slots(spread) * scratch_size);
+  // Spread items accumulate into one buffer per thread, summed in thread order (deterministic).
+  std::vector<T> partial(spread ? slots(spread) * weight_size : 0, T(0));
+  std::fill_n(grad_weight, weight_size, T(0));
+  for_items(items, spread, [&](int64_t i, int64_t slot) {
+    const Item it = item_at(g, tiling, i);
+    const Patches<T> p = patches(g, image + image_offset(g, it.n, it.group), it, scratch.data() + slot * scratch_size);
+    T* dw = (spread ? partial.data() + slot * weight_size : grad_weight) + weight_offset(g, it.group);
+    gemm<T>(false, true, Og, R, it.p1 - it.p0, T(1), grad_out + out_offset(g, it.n, it.group) + it.p0, OHW, p.data,
+            p.ld, T(1), dw, R);
+  });
+  if (!spread) return;
+  const int64_t parts = slots(spread);
+#pragma omp parallel for if (weight_size > (1 << 15))
+  for (int64_t j = 0; j < weight_size; ++j) {
+    T s = 0;
+    for (int64_t t = 0; t < parts; ++t) s += partial[t * weight_size + j];
+    grad_weight[j] = s;
+  }
+}
+
+// ---- bias
+
+template <class T>
+void add_channel_bias(int64_t batch, int64_t channels, int64_t spatial, const T* bias, T* x) {
+#pragma omp parallel for if (batch * channels * spatial > (1 << 16))
+  for (int64_t nc = 0; nc < batch * channels; ++nc) {
+    const T b = bias[nc % channels];
+    T* row = x + nc * spatial;
+    for (int64_t s = 0; s < spatial; ++s) row[s] += b;
+  }
+}
+
+template <class T>
+void channel_bias_backward(int64_t batch, int64_t channels, int64_t spatial, const T* grad, T* grad_bias) {
+#pragma omp parallel for if (batch * channels * spatial > (1 << 16))
+  for (int64_t c = 0; c < channels; ++c) {
+    double s = 0;  // many terms: accumulate float in double
+    for (int64_t n = 0; n < batch; ++n) {
+      const T* row = grad + (n * channels + c) * spatial;
+      for (int64_t j = 0; j < spatial; ++j) s += row[j];
+    }
+    grad_bias[c] = static_cast<T>(s);
+  }
+}
+
+#define RAG6D_INSTANTIATE(T)                                                                         \
+  template void conv2d_forward<T>(const ConvGeometry&, const T*, const T*, const T*, T*);           \
+  template void conv2d_backward_input<T>(const ConvGeometry&, const T*, const T*, T*);              \
+  template void conv2d_backward_weight<T>(const ConvGeometry&, const T*, const T*, T*);             \
+  template void add_channel_bias<T>(int64_t, int64_t, int64_t, const T*, T*);                       \
+  template void channel_bias_backward<T>(int64_t, int64_t, int64_t, const T*, T*);
+RAG6D_INSTANTIATE(float)
+RAG6D_INSTANTIATE(double)
+#undef RAG6D_INSTANTIATE
+
+}  // namespace rag6d

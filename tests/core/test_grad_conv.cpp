@@ -1,0 +1,198 @@
+// conv2d, conv1d, conv_transpose2d: gradchecks for every option, values and gradients against a
+// naive direct convolution (including shapes large enough for several im2col tiles, with one and
+// two threads), and bad-input errors.
+#include <catch2/catch.hpp>
+
+#include "core/ops.h"
+#include "core/parallel.h"
+#include "grad_helpers.h"
+
+using namespace rag6d;
+using test::leaf;
+
+namespace {
+
+using Inputs = std::vector<Tensor>;
+
+// A direct convolution y = conv(x, w) with its gradients dx, dw for an upstream gradient gy, in
+// plain loops over flat row-major arrays (the definition, written independently of the kernels).
+struct NaiveConv {
+  std::vector<double> y, dx, dw;
+};
+
+NaiveConv naive_conv2d(const Tensor& x, const Tensor& w, const Conv2dOptions& o, const Tensor& gy) {
+  const int64_t N = x.size(0), C = x.size(1), H = x.size(2), W = x.size(3);
+  const int64_t O = w.size(0), Cg = w.size(1), KH = w.size(2), KW = w.size(3);
+  const int64_t OH = gy.size(2), OW = gy.size(3), Og = O / o.groups;
+  const std::vector<double> xv = x.to_doubles(), wv = w.to_doubles(), gv = gy.to_doubles();
+  NaiveConv r{std::vector<double>(gv.size()), std::vector<double>(xv.size()), std::vector<double>(wv.size())};
+  for (int64_t n = 0; n < N; ++n)
+    for (int64_t oc = 0; oc < O; ++oc)
+      for (int64_t oh = 0; oh < OH; ++oh)
+        for (int64_t ow = 0; ow < OW; ++ow) {
+          const int64_t yi = ((n * O + oc) * OH + oh) * OW + ow;
+          for (int64_t c = 0; c < Cg; ++c)
+            for (int64_t kh = 0; kh < KH; ++kh)
+              for (int64_t kw = 0; kw < KW; ++kw) {
+                const int64_t ih = oh * o.stride_h - o.pad_h + kh * o.dilation_h;
+                const int64_t iw = ow * o.stride_w - o.pad_w + kw * o.dilation_w;
+                if (ih < 0 || ih >= H || iw < 0 || iw >= W) continue;
+                const int64_t xi = ((n * C + (oc / Og) * Cg + c) * H + ih) * W + iw;
+                const int64_t wi = ((oc * Cg + c) * KH + kh) * KW + kw;
+                r.y[yi] += xv[xi] * wv[wi];
+                r.dx[xi] += gv[yi] * wv[wi];
+                r.dw[wi] += gv[yi] * xv[xi];
+              }
+        }
+  return r;
+}
+
+void check_close(const std::vector<double>& actual, const std::vector<double>& expected, double tol) {
+  REQUIRE(actual.size() == expected.size());
+  double worst = 0;
+  for (size_t i = 0; i < actual.size(); ++i) worst = std::max(worst, std::abs(actual[i] - expected[i]));
+  CHECK(worst <= tol);
+}
+
+// conv2d forward and backward (float32) against the naive loops.
+void check_conv2d_values(const Shape& xs, const Shape& ws, const Conv2dOptions& o) {
+  Generator gen(42);
+  Tensor x = randn(xs, gen).requires_grad_(), w = randn(ws, gen).requires_grad_();
+  Tensor y = conv2d(x, w, Tensor(), o);
+  Tensor gy = randn(y.shape(), gen);
+  y.backward(gy);
+  const NaiveConv ref = naive_conv2d(x, w, o, gy);
+  const double tol = 1e-4 * std::sqrt(double(w.numel() / ws[0]));
+  check_close(y.to_doubles(), ref.y, tol);
+  check_close(x.grad().to_doubles(), ref.dx, tol);
+  check_close(w.grad().to_doubles(), ref.dw, tol * std::sqrt(double(xs[0] * y.size(2) * y.size(3))));
+}
+
+// Runs body once single-threaded and once with two threads (the batch-spread and GEMM-threaded paths).
+template <class Body>
+void with_one_and_two_threads(Body&& body) {
+  const int saved = num_threads();
+  for (int threads : {1, 2}) {
+    INFO("threads " << threads);
+    set_num_threads(threads);
+    body();
+  }
+  set_num_threads(saved);
+}
+
+}  // namespace
+
+TEST_CASE("gradcheck: conv2d with padding, stride, dilation, groups, bias") {
+  auto conv = [](Conv2dOptions o) {
+    return [o](const Inputs& in) { return conv2d(in[0], in[1], in.size() > 2 ? in[2] : Tensor(), o); };
+  };
+  CHECK_GRADS(conv(Conv2dOptions::square(1, 1)), {leaf({2, 3, 5, 5}, 1), leaf({4, 3, 3, 3}, 2), leaf({4}, 3)});
+  CHECK_GRADS(conv(Conv2dOptions::square(2, 1)), {leaf({1, 2, 6, 5}, 4), leaf({3, 2, 3, 3}, 5)});
+  CHECK_GRADS(conv(Conv2dOptions::square(1, 2, 2)), {leaf({1, 2, 5, 5}, 6), leaf({2, 2, 3, 3}, 7)});
+  CHECK_GRADS(conv(Conv2dOptions::square(1, 1, 1, 2)), {leaf({2, 4, 4, 4}, 8), leaf({6, 2, 3, 3}, 9), leaf({6}, 10)});
+  CHECK_GRADS(conv({2, 1, 0, 1, 1, 2, 1}), {leaf({1, 2, 5, 6}, 11), leaf({2, 2, 2, 3}, 12)});  // asymmetric
+  CHECK_GRADS(conv({}), {leaf({2, 3, 3, 4}, 13), leaf({5, 3, 1, 1}, 14), leaf({5}, 15)});      // pointwise GEMM
+  CHECK_GRADS(conv(Conv2dOptions::square(2, 0)), {leaf({1, 3, 4, 4}, 16), leaf({2, 3, 1, 1}, 17)});  // strided 1x1
+}
+
+TEST_CASE("gradcheck: conv2d on non-contiguous input and weight") {
+  auto conv = [](const Inputs& in) {
+    return conv2d(in[0].permute({0, 3, 1, 2}), in[1].transpose(0, 1), Tensor(), Conv2dOptions::square(1, 1));
+  };
+  CHECK_GRADS(conv, {leaf({2, 4, 5, 3}, 1), leaf({3, 2, 3, 3}, 2)});  // NHWC input, (in, out) weight
+  auto pointwise = [](const Inputs& in) { return conv2d(in[0].slice(3, 0, 6, 2), in[1]); };
+  CHECK_GRADS(pointwise, {leaf({1, 2, 3, 6}, 3), leaf({3, 2, 1, 1}, 4)});
+}
+
+TEST_CASE("gradcheck: conv1d including k = 1, stride, padding, dilation, groups") {
+  auto conv = [](int stride, int pad, int dilation, int groups) {
+    return [=](const Inputs& in) {
+      return conv1d(in[0], in[1], in.size() > 2 ? in[2] : Tensor(), stride, pad, dilation, groups);
+    };
+  };
+  CHECK_GRADS(conv(1, 0, 1, 1), {leaf({2, 3, 5}, 1), leaf({4, 3, 1}, 2), leaf({4}, 3)});
+  CHECK_GRADS(conv(2, 1, 2, 2), {leaf({2, 4, 7}, 4), leaf({2, 2, 3}, 5), leaf({2}, 6)});
+  CHECK_GRADS(conv(1, 1, 1, 1), {leaf({1, 3, 6}, 7), leaf({2, 3, 3}, 8)});
+  auto permuted = [](const Inputs& in) { return conv1d(in[0].transpose(1, 2), in[1]); };  // (N, L, C) features
+  CHECK_GRADS(permuted, {leaf({2, 5, 3}, 9), leaf({4, 3, 1}, 10)});
+}
+
+TEST_CASE("gradcheck: conv_transpose2d with stride, padding, output_padding, dilation, groups") {
+  auto deconv = [](int stride, int pad, int output_padding, int dilation, int groups) {
+    return [=](const Inputs& in) {
+      return conv_transpose2d(in[0], in[1], in.size() > 2 ? in[2] : Tensor(), stride, pad, output_padding, dilation,
+                              groups);
+    };
+  };
+  CHECK_GRADS(deconv(1, 0, 0, 1, 1), {leaf({1, 2, 3, 3}, 1), leaf({2, 3, 2, 2}, 2), leaf({3}, 3)});
+  CHECK_GRADS(deconv(2, 1, 1, 1, 1), {leaf({2, 3, 3, 2}, 4), leaf({3, 2, 3, 3}, 5), leaf({2}, 6)});
+  CHECK_GRADS(deconv(2, 0, 1, 2, 2), {leaf({1, 4, 2, 3}, 7), leaf({4, 1, 2, 2}, 8)});
+  auto permuted = [](const Inputs& in) { return conv_transpose2d(in[0].permute({0, 3, 1, 2}), in[1], Tensor(), 2, 1); };
+  CHECK_GRADS(permuted, {leaf({1, 3, 3, 2}, 9), leaf({2, 2, 4, 4}, 10)});
+}
+
+TEST_CASE("conv2d values and gradients match a naive direct convolution") {
+  with_one_and_two_threads([] {
+    check_conv2d_values({3, 5, 9, 8}, {4, 5, 3, 3}, Conv2dOptions::square(1, 1));
+    check_conv2d_values({2, 6, 11, 10}, {6, 2, 3, 3}, {2, 1, 1, 2, 1, 2, 3});     // stride, dilation, groups
+    check_conv2d_values({2, 3, 17, 17}, {8, 3, 7, 7}, Conv2dOptions::square(2, 3));  // a stem-like 7x7
+    check_conv2d_values({4, 6, 5, 7}, {3, 6, 1, 1}, {});                              // pointwise
+    // Several im2col tiles per image (the tile holds about 1 MB of patches).
+    check_conv2d_values({1, 8, 64, 64}, {4, 8, 3, 3}, Conv2dOptions::square(1, 1));
+    check_conv2d_values({1, 256, 40, 40}, {4, 256, 1, 1}, {});
+  });
+}
+
+TEST_CASE("conv2d bias and conv1d agree with their definitions") {
+  Generator gen(5);
+  Tensor x = randn({2, 3, 6}, gen), w = randn({4, 3, 2}, gen), b = randn({4}, gen);
+  Tensor y = conv1d(x, w, b, 2, 1);
+  REQUIRE(y.shape() == Shape{2, 4, 4});
+  Tensor y2 = conv2d(x.unsqueeze(2), w.unsqueeze(2), b, {1, 2, 0, 1, 1, 1, 1}).squeeze(2);
+  check_close(y.to_doubles(), y2.to_doubles(), 0);
+  Tensor no_bias = conv1d(x, w, Tensor(), 2, 1);
+  CHECK(y.at({1, 2, 3}) == Approx(no_bias.at({1, 2, 3}) + b.at({2})).margin(1e-6));
+}
+
+TEST_CASE("conv_transpose2d values: hand-computed cases and the adjoint of conv2d") {
+  // Stride 2 with a 2x2 kernel of ones copies every input pixel into a 2x2 block.
+  Tensor x = from_vector({1, 2, 3, 4}, {1, 1, 2, 2});
+  Tensor y = conv_transpose2d(x, ones({1, 1, 2, 2}), Tensor(), 2);
+  CHECK(y.to_floats() == std::vector<float>{1, 1, 2, 2, 1, 1, 2, 2, 3, 3, 4, 4, 3, 3, 4, 4});
+  // Stride 1: overlapping kernels add up; padding 1 then crops the border.
+  Tensor k = from_vector({1, 10, 100, 1000}, {1, 1, 2, 2});
+  Tensor full = conv_transpose2d(x, k, from_vector({0.5f}, {1}), 1);
+  CHECK(full.to_floats() == std::vector<float>{1.5, 12.5, 20.5, 103.5, 1234.5, 2040.5, 300.5, 3400.5, 4000.5});
+  CHECK(conv_transpose2d(x, k, Tensor(), 1, 1).to_floats() == std::vector<float>{1234});
+
+  // <conv_transpose(u), v> = <u, conv(v)> for the convolution it is the adjoint of.
+  Generator gen(9);
+  Tensor u = randn({2, 6, 4, 3}, gen), w = randn({6, 2, 3, 3}, gen);
+  const int stride = 2, pad = 1, output_padding = 1, dilation = 1, groups = 3;
+  Tensor t = conv_transpose2d(u, w, Tensor(), stride, pad, output_padding, dilation, groups);
+  REQUIRE(t.shape() == Shape{2, 6, 8, 6});
+  Tensor v = randn(t.shape(), gen);
+  Tensor cv = conv2d(v, w, Tensor(), Conv2dOptions::square(stride, pad, dilation, groups));
+  REQUIRE(cv.shape() == u.shape());
+  CHECK(sum(mul(t, v)).item() == Approx(sum(mul(u, cv)).item()).epsilon(1e-4));
+}
+
+TEST_CASE("convolutions reject bad shapes and arguments, naming the op and the shapes") {
+  const Tensor x = zeros({2, 4, 5, 5}), w = zeros({6, 2, 3, 3});
+  using Catch::Contains;
+  CHECK_THROWS_AS(conv2d(zeros({4, 5, 5}), w), std::invalid_argument);
+  CHECK_THROWS_WITH(conv2d(zeros({4, 5, 5}), w), Contains("conv2d") && Contains("[4, 5, 5]"));
+  CHECK_THROWS_WITH(conv2d(x, w), Contains("conv2d: input [2, 4, 5, 5] has 4 channels") && Contains("[6, 2, 3, 3]"));
+  CHECK_THROWS_WITH(conv2d(x, zeros({6, 1, 3, 3}), Tensor(), Conv2dOptions::square(1, 0, 1, 4)),
+                    Contains("groups 4 must divide"));
+  CHECK_THROWS_WITH(conv2d(x, zeros({6, 4, 7, 7})), Contains("too small") && Contains("[6, 4, 7, 7]"));
+  CHECK_THROWS_WITH(conv2d(x, zeros({6, 4, 3, 3}), zeros({5})), Contains("bias [5]"));
+  CHECK_THROWS_WITH(conv2d(x, zeros({6, 4, 3, 3}), Tensor(), Conv2dOptions::square(0, 0)), Contains("stride [0, 0]"));
+  CHECK_THROWS_WITH(conv2d(x, zeros({6, 4, 3, 3}, DType::F64)), Contains("dtypes differ"));
+  CHECK_THROWS_WITH(conv1d(zeros({2, 4, 5}), zeros({3, 2, 3})), Contains("conv1d: input [2, 4, 5] has 4 channels"));
+  CHECK_THROWS_WITH(conv1d(x, zeros({3, 4, 3})), Contains("conv1d: expected input (N, C, L)"));
+  CHECK_THROWS_WITH(conv_transpose2d(x, zeros({3, 2, 3, 3})), Contains("conv_transpose2d: input [2, 4, 5, 5]"));
+  CHECK_THROWS_WITH(conv_transpose2d(x, zeros({4, 2, 3, 3}), Tensor(), 2, 0, 2), Contains("output_padding 2"));
+  CHECK_THROWS_WITH(conv_transpose2d(zeros({1, 4, 1, 1}), zeros({4, 2, 1, 1}), Tensor(), 1, 1), Contains("empty output"));
+  CHECK_THROWS_WITH(conv_transpose2d(x, zeros({4, 2, 3, 3}), zeros({4})), Contains("bias [4]"));
+}
