@@ -1,0 +1,174 @@
+// Normalisation kernels (see core/kernels_norm.h). Sums are accumulated in double so that float32
+// statistics over large groups keep their precision; the elementwise work stays in T.
+#include "core/kernels_norm.h"
+
+#include <cmath>
+#include <vector>
+
+namespace rag6d {
+
+namespace {
+using Acc = double;
+constexpr int64_t kParallelWork = 1 << 14;
+}  // namespace
+
+// ---- group norm (and layer norm)
+
+template <class T>
+void group_norm_forward(T* y, T* mean, T* rstd, const T* x, const T* weight, const T* bias, NormLayout l,
+                        int64_t groups, T eps) {
+  const int64_t per_group = l.C / groups, n = per_group * l.S, rows = l.A * groups;
+#pragma omp parallel for if (rows * n > kParallelWork)
+  for (int64_t r = 0; r < rows; ++r) {
+    const T* xr = x + r * n;  // group g of item a is one contiguous chunk of n values
+    T* yr = y + r * n;
+    Acc sum = 0;
+    for (int64_t j = 0; j < n; ++j) sum += xr[j];
+    const T m = static_cast<T>(sum / n);
+    Acc sum_sq = 0;
+    for (int64_t j = 0; j < n; ++j) sum_sq += Acc(xr[j] - m) * (xr[j] - m);
+    const T rs = static_cast<T>(1 / std::sqrt(sum_sq / n + eps));
+    const int64_t c0 = (r % groups) * per_group;
+    for (int64_t c = 0; c < per_group; ++c) {
+      const T w = weight ? weight[c0 + c] : T(1), b = bias ? bias[c0 + c] : T(0);
+      for (int64_t s = 0; s < l.S; ++s) yr[c * l.S + s] = (xr[c * l.S + s] - m) * rs * w + b;
+    }
+    mean[r] = m;
+    rstd[r] = rs;
+  }
+}
+
+// With xhat = (x - mean) rstd and g = dy * weight:
+//   dx = rstd (g - mean(g) - xhat mean(g xhat)),  dweight = sum dy xhat,  dbias = sum dy.
+// Each thread sums dweight/dbias of its rows privately; the partial sums are added at the end.
+template <class T>
+void group_norm_backward(T* dx, T* dweight, T* dbias, const T* dy, const T* x, const T* weight, const T* mean,
+                         const T* rstd, NormLayout l, int64_t groups) {
+  const int64_t per_group = l.C / groups, n = per_group * l.S, rows = l.A * groups;
+  for (int64_t c = 0; c < l.C; ++c) {
+    if (dweight) dweight[c] = 0;
+    if (dbias) dbias[c] = 0;
+  }
+#pragma omp parallel if (rows * n > kParallelWork)
+  {
+    std::vector<Acc> dw(dweight ? l.C : 0), db(dbias ? l.C : 0);
+#pragma omp for
+    for (int64_t r = 0; r < rows; ++r) {
+      const T* xr = x + r * n;
+      const T* dyr = dy + r * n;
+      const T m = mean[r], rs = rstd[r];
+      const int64_t c0 = (r % groups) * per_group;
+      Acc sum_g = 0, sum_g_xhat = 0;
+      for (int64_t c = 0; c < per_group; ++c) {
+        const T w = weight ? weight[c0 + c] : T(1);
+        Acc dw_c = 0, db_c = 0;
+        for (int64_t s = 0; s < l.S; ++s) {
+          const int64_t j = c * l.S + s;
+          const T xhat = (xr[j] - m) * rs;
+          sum_g += dyr[j] * w;
+          sum_g_xhat += dyr[j] * w * xhat;
+          dw_c += dyr[j] * xhat;
+          db_c += dyr[j];
+        }
+        if (dweight) dw[c0 + c] += dw_c;
+        if (dbias) db[c0 + c] += db_c;
+      }
+      if (dx) {
+        const T mean_g = static_cast<T>(sum_g / n), mean_g_xhat = static_cast<T>(sum_g_xhat / n);
+        T* dxr = dx + r * n;
+        for (int64_t c = 0; c < per_group; ++c) {
+          const T w = weight ? weight[c0 + c] : T(1);
+          for (int64_t s = 0; s < l.S; ++s) {
+            const int64_t j = c * l.S + s;
+            const T xhat = (xr[j] - m) * rs;
+            dxr[j] = rs * (dyr[j] * w - mean_g - xhat * mean_g_xhat);
+          }
+        }
+      }
+    }
+#pragma omp critical
+    for (int64_t c = 0; c < l.C; ++c) {
+      if (dweight) dweight[c] += static_cast<T>(dw[c]);
+      if (dbias) dbias[c] += static_cast<T>(db[c]);
+    }
+  }
+}
+
+// ---- batch norm
+
+template <class T>
+void batch_norm_stats(T* mean, T* var, const T* x, NormLayout l) {
+  const int64_t n = l.A * l.S;
+#pragma omp parallel for if (l.A * l.C * l.S > kParallelWork)
+  for (int64_t c = 0; c < l.C; ++c) {
+    Acc sum = 0;
+    for (int64_t a = 0; a < l.A; ++a)
+      for (int64_t s = 0; s < l.S; ++s) sum += x[(a * l.C + c) * l.S + s];
+    const Acc m = sum / n;
+    Acc sum_sq = 0;
+    for (int64_t a = 0; a < l.A; ++a)
+      for (int64_t s = 0; s < l.S; ++s) {
+        const Acc d = x[(a * l.C + c) * l.S + s] - m;
+        sum_sq += d * d;
+      }
+    mean[c] = static_cast<T>(m);
+    var[c] = static_cast<T>(sum_sq / n);
+  }
+}
+
+template <class T>
+void batch_norm_forward(T* y, const T* x, const T* mean, const T* rstd, const T* weight, const T* bias,
+                        NormLayout l) {
+#pragma omp parallel for if (l.A * l.C * l.S > kParallelWork)
+  for (int64_t ac = 0; ac < l.A * l.C; ++ac) {
+    const int64_t c = ac % l.C;
+    const T scale = rstd[c] * (weight ? weight[c] : T(1));
+    const T shift = (bias ? bias[c] : T(0)) - mean[c] * scale;
+    for (int64_t s = 0; s < l.S; ++s) y[ac * l.S + s] = x[ac * l.S + s] * scale + shift;
+  }
+}
+
+// dweight = sum dy xhat, dbias = sum dy over (A, S). dx = weight rstd (dy - mean(dy) - xhat mean(dy xhat))
+// with batch statistics, and weight rstd dy with fixed (running) statistics.
+template <class T>
+void batch_norm_backward(T* dx, T* dweight, T* dbias, const T* dy, const T* x, const T* weight, const T* mean,
+                         const T* rstd, NormLayout l, bool batch_stats) {
+  const int64_t n = l.A * l.S;
+#pragma omp parallel for if (l.A * l.C * l.S > kParallelWork)
+  for (int64_t c = 0; c < l.C; ++c) {
+    const T m = mean[c], rs = rstd[c];
+    Acc sum_dy = 0, sum_dy_xhat = 0;
+    for (int64_t a = 0; a < l.A; ++a)
+      for (int64_t s = 0; s < l.S; ++s) {
+        const int64_t i = (a * l.C + c) * l.S + s;
+        sum_dy += dy[i];
+        sum_dy_xhat += dy[i] * ((x[i] - m) * rs);
+      }
+    if (dweight) dweight[c] = static_cast<T>(sum_dy_xhat);
+    if (dbias) dbias[c] = static_cast<T>(sum_dy);
+    if (!dx) continue;
+    const T scale = rs * (weight ? weight[c] : T(1));
+    const T mean_dy = batch_stats ? static_cast<T>(sum_dy / n) : T(0);
+    const T mean_dy_xhat = batch_stats ? static_cast<T>(sum_dy_xhat / n) : T(0);
+    for (int64_t a = 0; a < l.A; ++a)
+      for (int64_t s = 0; s < l.S; ++s) {
+        const int64_t i = (a * l.C + c) * l.S + s;
+        const T xhat = (x[i] - m) * rs;
+        dx[i] = scale * (dy[i] - mean_dy - xhat * mean_dy_xhat);
+      }
+  }
+}
+
+#define RAG6D_NORM_KERNELS(T)                                                                                   \
+  template void group_norm_forward<T>(T*, T*, T*, const T*, const T*, const T*, NormLayout, int64_t, T);       \
+  template void group_norm_backward<T>(T*, T*, T*, const T*, const T*, const T*, const T*, const T*, NormLayout, \
+                                       int64_t);                                                               \
+  template void batch_norm_stats<T>(T*, T*, const T*, NormLayout);                                              \
+  template void batch_norm_forward<T>(T*, const T*, const T*, const T*, const T*, const T*, NormLayout);        \
+  template void batch_norm_backward<T>(T*, T*, T*, const T*, const T*, const T*, const T*, const T*, NormLayout, \
+                                       bool);
+RAG6D_NORM_KERNELS(float)
+RAG6D_NORM_KERNELS(double)
+#undef RAG6D_NORM_KERNELS
+
+}  // namespace rag6d

@@ -1,0 +1,165 @@
+// Layer, group and batch normalisation: argument checks and autograd nodes around the kernel pairs
+// of core/kernels_norm.cpp. Layer norm is group norm with one group over the last dimension.
+#include <cmath>
+#include <stdexcept>
+
+#include "core/autograd.h"
+#include "core/elementwise_map.h"
+#include "core/kernels_norm.h"
+#include "core/ops.h"
+
+namespace rag6d {
+
+namespace {
+
+using Grads = std::vector<Tensor>;
+
+// An optional per-channel parameter must be (C) of x's dtype.
+void check_channel_param(const char* op, const char* what, const Tensor& p, int64_t channels, const Tensor& x) {
+  if (!p.defined()) return;
+  if (p.dim() != 1 || p.size(0) != channels)
+    throw std::invalid_argument(std::string(op) + ": " + what + " of shape " + shape_str(p.shape()) +
+                                " does not match " + std::to_string(channels) + " channels of input " +
+                                shape_str(x.shape()));
+  require_same_dtype(x, p, op);
+}
+
+Tensor contiguous_or_none(const Tensor& t) { return t.defined() ? t.detach().contiguous() : Tensor(); }
+
+template <class T>
+const T* ptr(const Tensor& t) {
+  return t.defined() ? t.data<T>() : nullptr;
+}
+
+template <class T>
+T* ptr_if(bool wanted, Tensor& t, const Shape& shape, DType dtype) {
+  if (!wanted) return nullptr;
+  t = Tensor::empty(shape, dtype);
+  return t.data<T>();
+}
+
+Tensor normalize_groups(const char* op, const Tensor& x, const Tensor& weight, const Tensor& bias, NormLayout l,
+                        int64_t groups, double eps) {
+  const Tensor xc = x.detach().contiguous(), wc = contiguous_or_none(weight), bc = contiguous_or_none(bias);
+  Tensor y = Tensor::empty(x.shape(), x.dtype());
+  Tensor mean = Tensor::empty({l.A * groups}, x.dtype()), rstd = Tensor::empty({l.A * groups}, x.dtype());
+  dispatch(x.dtype(), [&](auto zero) {
+    using T = decltype(zero);
+    group_norm_forward<T>(y.data<T>(), mean.data<T>(), rstd.data<T>(), xc.data<T>(), ptr<T>(wc), ptr<T>(bc), l,
+                          groups, static_cast<T>(eps));
+  });
+  if (!needs_grad({&x, &weight, &bias})) return y;
+  SavedTensor sx(xc), sw(wc), smean(mean), srstd(rstd);
+  const bool gx = x.requires_grad(), gw = weight.defined() && weight.requires_grad(),
+             gb = bias.defined() && bias.requires_grad();
+  const Shape x_shape = x.shape();
+  return record(op, y, {x, weight, bias}, [=](const Tensor& g) {
+    const Tensor dy = g.contiguous();
+    Tensor dx, dw, db;
+    dispatch(dy.dtype(), [&](auto zero) {
+      using T = decltype(zero);
+      group_norm_backward<T>(ptr_if<T>(gx, dx, x_shape, dy.dtype()), ptr_if<T>(gw, dw, {l.C}, dy.dtype()),
+                             ptr_if<T>(gb, db, {l.C}, dy.dtype()), dy.data<T>(), sx.get(op).data<T>(),
+                             ptr<T>(sw.get(op)), smean.get(op).data<T>(), srstd.get(op).data<T>(), l, groups);
+    });
+    return Grads{dx, dw, db};
+  });
+}
+
+NormLayout channel_layout(const char* op, const Tensor& x) {
+  if (x.dim() < 2)
+    throw std::invalid_argument(std::string(op) + ": expected input (N, C, ...), got " + shape_str(x.shape()));
+  const int64_t n = x.size(0), c = x.size(1);
+  return {n, c, n * c > 0 ? x.numel() / (n * c) : 0};
+}
+
+// PyTorch's update: running = (1 - momentum) running + momentum batch, with the unbiased variance.
+template <class T>
+void update_running_stats(Tensor& running_mean, Tensor& running_var, const T* mean, const T* var, int64_t count,
+                          double momentum) {
+  const double unbiased = static_cast<double>(count) / (count - 1);
+  for (Tensor* buffer : {&running_mean, &running_var}) {
+    if (!buffer->defined()) continue;
+    T* p = buffer->data<T>();
+    const int64_t stride = buffer->strides()[0];
+    const bool is_mean = buffer == &running_mean;
+    for (int64_t c = 0; c < buffer->size(0); ++c) {
+      const double batch = is_mean ? mean[c] : var[c] * unbiased;
+      p[c * stride] = static_cast<T>((1 - momentum) * p[c * stride] + momentum * batch);
+    }
+    ++buffer->storage()->version;
+  }
+}
+
+}  // namespace
+
+Tensor layer_norm(const Tensor& x, const Tensor& weight, const Tensor& bias, double eps) {
+  if (x.dim() < 1) throw std::invalid_argument("layer_norm: input must have at least one dimension");
+  const int64_t c = x.size(-1);
+  check_channel_param("layer_norm", "weight", weight, c, x);
+  check_channel_param("layer_norm", "bias", bias, c, x);
+  return normalize_groups("layer_norm", x, weight, bias, {c > 0 ? x.numel() / c : 0, c, 1}, 1, eps);
+}
+
+Tensor group_norm(const Tensor& x, int groups, const Tensor& weight, const Tensor& bias, double eps) {
+  const NormLayout l = channel_layout("group_norm", x);
+  if (groups <= 0 || l.C % groups != 0)
+    throw std::invalid_argument("group_norm: " + std::to_string(l.C) + " channels of input " + shape_str(x.shape()) +
+                                " are not divisible into " + std::to_string(groups) + " groups");
+  check_channel_param("group_norm", "weight", weight, l.C, x);
+  check_channel_param("group_norm", "bias", bias, l.C, x);
+  return normalize_groups("group_norm", x, weight, bias, l, groups, eps);
+}
+
+Tensor batch_norm(const Tensor& x, Tensor running_mean, Tensor running_var, const Tensor& weight, const Tensor& bias,
+                  bool training, double momentum, double eps) {
+  const char* op = "batch_norm";
+  const NormLayout l = channel_layout(op, x);
+  check_channel_param(op, "weight", weight, l.C, x);
+  check_channel_param(op, "bias", bias, l.C, x);
+  check_channel_param(op, "running_mean", running_mean, l.C, x);
+  check_channel_param(op, "running_var", running_var, l.C, x);
+  if (!training && !(running_mean.defined() && running_var.defined()))
+    throw std::invalid_argument("batch_norm: eval mode needs running_mean and running_var");
+  if (training && l.A * l.S <= 1)
+    throw std::invalid_argument("batch_norm: training needs more than one value per channel, got input " +
+                                shape_str(x.shape()));
+
+  const Tensor xc = x.detach().contiguous(), wc = contiguous_or_none(weight), bc = contiguous_or_none(bias);
+  Tensor mean, rstd = Tensor::empty({l.C}, x.dtype()), y = Tensor::empty(x.shape(), x.dtype());
+  dispatch(x.dtype(), [&](auto zero) {
+    using T = decltype(zero);
+    Tensor var;
+    if (training) {
+      mean = Tensor::empty({l.C}, x.dtype());
+      var = Tensor::empty({l.C}, x.dtype());
+      batch_norm_stats<T>(mean.data<T>(), var.data<T>(), xc.data<T>(), l);
+      update_running_stats<T>(running_mean, running_var, mean.data<T>(), var.data<T>(), l.A * l.S, momentum);
+    } else {  // copies: later in-place updates of the buffers must not change what backward uses
+      mean = running_mean.detach().clone();
+      var = running_var.detach().contiguous();
+    }
+    const T* v = var.data<T>();
+    T* rs = rstd.data<T>();
+    for (int64_t c = 0; c < l.C; ++c) rs[c] = static_cast<T>(1 / std::sqrt(v[c] + eps));
+    batch_norm_forward<T>(y.data<T>(), xc.data<T>(), mean.data<T>(), rs, ptr<T>(wc), ptr<T>(bc), l);
+  });
+  if (!needs_grad({&x, &weight, &bias})) return y;
+  SavedTensor sx(xc), sw(wc), smean(mean), srstd(rstd);
+  const bool gx = x.requires_grad(), gw = weight.defined() && weight.requires_grad(),
+             gb = bias.defined() && bias.requires_grad();
+  const Shape x_shape = x.shape();
+  return record(op, y, {x, weight, bias}, [=](const Tensor& g) {
+    const Tensor dy = g.contiguous();
+    Tensor dx, dw, db;
+    dispatch(dy.dtype(), [&](auto zero) {
+      using T = decltype(zero);
+      batch_norm_backward<T>(ptr_if<T>(gx, dx, x_shape, dy.dtype()), ptr_if<T>(gw, dw, {l.C}, dy.dtype()),
+                             ptr_if<T>(gb, db, {l.C}, dy.dtype()), dy.data<T>(), sx.get(op).data<T>(),
+                             ptr<T>(sw.get(op)), smean.get(op).data<T>(), srstd.get(op).data<T>(), l, training);
+    });
+    return Grads{dx, dw, db};
+  });
+}
+
+}  // namespace rag6d
