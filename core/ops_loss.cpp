@@ -1,0 +1,130 @@
+// Losses and dropout. Cross-entropy is one fused kernel pair (log-softmax + NLL) because it is the
+// InfoNCE hot path: (16 x 2048) rows of 2049 logits; forward keeps only the per-row logsumexp.
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "core/autograd.h"
+#include "core/elementwise_map.h"
+#include "core/ops.h"
+#include "core/random.h"
+
+namespace rag6d {
+
+namespace {
+
+using Grads = std::vector<Tensor>;
+
+// Returns sum_i (lse_i - x[i, target_i]) and stores lse_i = log sum_j exp x[i, j] per row.
+template <class T>
+double cross_entropy_forward(T* lse, const T* logits, const std::vector<int64_t>& target, int64_t N, int64_t C) {
+  double total = 0;
+#pragma omp parallel for reduction(+ : total) if (N * C > (1 << 15))
+  for (int64_t i = 0; i < N; ++i) {
+    const T* x = logits + i * C;
+    T m = x[0];
+    for (int64_t j = 1; j < C; ++j) m = std::max(m, x[j]);
+    T sum = 0;
+    for (int64_t j = 0; j < C; ++j) sum += std::exp(x[j] - m);
+    lse[i] = m + std::log(sum);
+    total += lse[i] - x[target[i]];
+  }
+  return total;
+}
+
+// dlogits = scale (softmax(x) - onehot(target)) with scale = dloss / N.
+template <class T>
+void cross_entropy_backward(T* dlogits, const T* logits, const T* lse, const std::vector<int64_t>& target, int64_t N,
+                            int64_t C, T scale) {
+#pragma omp parallel for if (N * C > (1 << 15))
+  for (int64_t i = 0; i < N; ++i) {
+    const T* x = logits + i * C;
+    T* d = dlogits + i * C;
+    for (int64_t j = 0; j < C; ++j) d[j] = std::exp(x[j] - lse[i]) * scale;
+    d[target[i]] -= scale;
+  }
+}
+
+}  // namespace
+
+Tensor cross_entropy(const Tensor& logits, const std::vector<int64_t>& target) {
+  if (logits.dim() != 2 || logits.size(0) != static_cast<int64_t>(target.size()) || logits.size(0) == 0 ||
+      logits.size(1) == 0)
+    throw std::invalid_argument("cross_entropy: expected logits (N, C) with N, C > 0 and N targets, got " +
+                                shape_str(logits.shape()) + " and " + std::to_string(target.size()) + " targets");
+  const int64_t N = logits.size(0), C = logits.size(1);
+  for (int64_t i = 0; i < N; ++i)
+    if (target[i] < 0 || target[i] >= C)
+      throw std::out_of_range("cross_entropy: target " + std::to_string(target[i]) + " of row " + std::to_string(i) +
+                              " is not a class of logits " + shape_str(logits.shape()));
+  const Tensor x = logits.detach().contiguous();
+  Tensor lse = Tensor::empty({N}, x.dtype());
+  double total = 0;
+  dispatch(x.dtype(), [&](auto zero) {
+    using T = decltype(zero);
+    total = cross_entropy_forward<T>(lse.data<T>(), x.data<T>(), target, N, C);
+  });
+  Tensor loss = scalar_tensor(total / N, x.dtype());
+  if (!needs_grad({&logits})) return loss;
+  SavedTensor sx(x), slse(lse);
+  return record("cross_entropy", loss, {logits}, [=](const Tensor& g) {
+    const Tensor& xv = sx.get("cross_entropy");
+    Tensor d = Tensor::empty(xv.shape(), xv.dtype());
+    dispatch(xv.dtype(), [&](auto zero) {
+      using T = decltype(zero);
+      cross_entropy_backward<T>(d.data<T>(), xv.data<T>(), slse.get("cross_entropy").data<T>(), target, N, C,
+                                static_cast<T>(g.item() / N));
+    });
+    return Grads{d};
+  });
+}
+
+Tensor l1_loss(const Tensor& prediction, const Tensor& target) {
+  if (prediction.shape() != target.shape())
+    throw std::invalid_argument("l1_loss: prediction " + shape_str(prediction.shape()) + " and target " +
+                                shape_str(target.shape()) + " differ in shape");
+  return mean(abs(sub(prediction, target)));
+}
+
+// Per element max(x, 0) - x t + log(1 + exp(-|x|)): equal to -t log s(x) - (1 - t) log(1 - s(x))
+// without overflow for large |x|. Gradients: d/dx = s(x) - t, d/dt = -x.
+Tensor bce_with_logits(const Tensor& logits, const Tensor& target) {
+  if (logits.shape() != target.shape())
+    throw std::invalid_argument("bce_with_logits: logits " + shape_str(logits.shape()) + " and target " +
+                                shape_str(target.shape()) + " differ in shape");
+  Tensor per_element = map_binary(logits, target, "bce_with_logits", [](auto x, auto t) {
+    using T = decltype(x);
+    return std::max(x, T(0)) - x * t + std::log1p(std::exp(-std::abs(x)));
+  });
+  if (needs_grad({&logits, &target})) {
+    SavedTensor sx(logits), st(target);
+    const bool gt = target.requires_grad();
+    per_element = record("bce_with_logits", per_element, {logits, target}, [=](const Tensor& g) {
+      const Tensor &x = sx.get("bce_with_logits"), &t = st.get("bce_with_logits");
+      Tensor dx = mul(g, map_binary(x, t, "bce_with_logits", [](auto xv, auto tv) {
+                        return 1 / (1 + std::exp(-xv)) - tv;
+                      }));
+      return Grads{dx, gt ? neg(mul(g, x)) : Tensor()};
+    });
+  }
+  return mean(per_element);
+}
+
+Tensor dropout(const Tensor& x, double p, bool training, Generator& gen) {
+  if (!(p >= 0 && p <= 1)) throw std::invalid_argument("dropout: probability " + std::to_string(p) + " not in [0, 1]");
+  if (!training || p == 0) return x;
+  // The mask holds 0 or 1 / (1 - p), so that the expected value of every element is unchanged.
+  Tensor mask = Tensor::empty(x.shape(), x.dtype());
+  dispatch(x.dtype(), [&](auto zero) {
+    using T = decltype(zero);
+    const T keep = p < 1 ? static_cast<T>(1 / (1 - p)) : T(0);
+    T* m = mask.data<T>();
+    for (int64_t i = 0; i < mask.numel(); ++i) m[i] = gen.uniform() < p ? T(0) : keep;
+  });
+  Tensor out = map_binary(x, mask, "dropout", [](auto a, auto b) { return a * b; });
+  if (!needs_grad({&x})) return out;
+  SavedTensor smask(mask);
+  return record("dropout", out, {x}, [=](const Tensor& g) { return Grads{mul(g, smask.get("dropout"))}; });
+}
+
+}  // namespace rag6d
