@@ -1,7 +1,5 @@
 #include "core/safetensors.h"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <cstring>
 #include <filesystem>
@@ -11,6 +9,8 @@
 #include <set>
 #include <stdexcept>
 #include <vector>
+
+#include "core/atomic_file.h"
 
 namespace rag6d {
 
@@ -256,28 +256,14 @@ void save_safetensors(const std::string& path, const std::map<std::string, Tenso
   std::string text = header.dump();
   text.append((8 - text.size() % 8) % 8, ' ');
 
-  const std::string temp = path + ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-    if (!out) fail(path, "cannot open the temporary file " + temp + " for writing");
+  write_file_atomically(path, [&](std::ostream& out) {
     const uint64_t header_bytes = text.size();
     out.write(reinterpret_cast<const char*>(&header_bytes), 8);
     out.write(text.data(), static_cast<std::streamsize>(text.size()));
     for (const Tensor& t : data)
       out.write(static_cast<const char*>(t.storage()->data) + t.offset() * dtype_size(t.dtype()),
                 static_cast<std::streamsize>(t.numel() * dtype_size(t.dtype())));
-    out.close();
-    if (!out) {
-      std::filesystem::remove(temp);
-      fail(path, "writing failed (disk full?)");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(temp, path, ec);
-  if (ec) {
-    std::filesystem::remove(temp);
-    fail(path, "cannot move the temporary file into place: " + ec.message());
-  }
+  });
 }
 
 }  // namespace rag6d

@@ -19,7 +19,7 @@ using SafetensorsMetadata = std::map<std::string, std::string>;
 // receives the `__metadata__` map (empty when the file has none).
 std::map<std::string, Tensor> load_safetensors(const std::string& path, SafetensorsMetadata* metadata = nullptr);
 
-// Writes atomically (a temporary file in the same folder, then rename), so a failed save never
+// Writes atomically (core/atomic_file.h: a temporary file, then rename), so a failed save never
 // leaves a half-written file at `path`.
 void save_safetensors(const std::string& path, const std::map<std::string, Tensor>& tensors,
                       const SafetensorsMetadata& metadata = {});

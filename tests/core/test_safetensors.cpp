@@ -187,7 +187,7 @@ TEST_CASE("save_safetensors leaves an existing file intact when it fails") {
   REQUIRE_THROWS_WITH(save_safetensors(path, {{"__metadata__", ones({2})}}), Contains(path) && Contains("reserved"));
   CHECK(file_text(path) == before);
   REQUIRE_THROWS_WITH(save_safetensors((dir / "no_such_dir" / "x.safetensors").string(), {{"w", ones({2})}}),
-                      Contains("cannot open the temporary file"));
+                      Contains("does not exist"));
   CHECK(std::distance(fs::directory_iterator(dir), fs::directory_iterator()) == 1);
   fs::remove_all(dir);
 }
