@@ -1,0 +1,43 @@
+#pragma once
+// nn.Conv1d, nn.Conv2d and nn.ConvTranspose2d with PyTorch's parameter shapes and default
+// initialisation: conv weight (out, in/groups, k...), transposed weight (in, out/groups, kh, kw).
+#include "core/ops.h"
+#include "nn/module.h"
+
+namespace rag6d::nn {
+
+struct ConvOptions {
+  int64_t in_channels = 0, out_channels = 0;
+  int kernel = 1, stride = 1, padding = 0, dilation = 1, groups = 1;
+  bool bias = true;
+  int output_padding = 0;  // ConvTranspose2d only
+};
+
+class Conv1d : public Layer {
+ public:
+  explicit Conv1d(const ConvOptions& options);
+  Tensor forward(const Tensor& x) override;  // (N, C, L)
+
+  ConvOptions options;
+  Tensor weight, bias;
+};
+
+class Conv2d : public Layer {
+ public:
+  explicit Conv2d(const ConvOptions& options);
+  Tensor forward(const Tensor& x) override;  // (N, C, H, W)
+
+  ConvOptions options;
+  Tensor weight, bias;
+};
+
+class ConvTranspose2d : public Layer {
+ public:
+  explicit ConvTranspose2d(const ConvOptions& options);
+  Tensor forward(const Tensor& x) override;
+
+  ConvOptions options;
+  Tensor weight, bias;
+};
+
+}  // namespace rag6d::nn

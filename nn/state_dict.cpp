@@ -1,0 +1,60 @@
+#include "nn/state_dict.h"
+
+#include <set>
+#include <stdexcept>
+
+#include "core/autograd.h"
+
+namespace rag6d::nn {
+
+namespace {
+std::string join(const std::vector<std::string>& names) {
+  std::string s;
+  for (const auto& n : names) s += (s.empty() ? "" : ", ") + n;
+  return s;
+}
+
+bool ignored(const std::string& key, const std::vector<std::string>& prefixes) {
+  for (const auto& p : prefixes)
+    if (key.rfind(p, 0) == 0) return true;
+  return false;
+}
+}  // namespace
+
+std::string LoadReport::summary() const {
+  std::string s;
+  if (!missing.empty()) s += "missing keys: " + join(missing) + "\n";
+  if (!unexpected.empty()) s += "unexpected keys: " + join(unexpected) + "\n";
+  if (!mismatched.empty()) s += "shape mismatches: " + join(mismatched) + "\n";
+  return s;
+}
+
+LoadReport load_state_dict(Module& module, const std::map<std::string, Tensor>& tensors, const LoadOptions& options,
+                           const std::string& source) {
+  LoadReport report;
+  std::set<std::string> known;
+  std::vector<std::pair<Tensor*, const Tensor*>> copies;
+  for (const Module::Slot& slot : module.named_slots()) {
+    known.insert(slot.name);
+    const auto it = tensors.find(slot.name);
+    if (it == tensors.end()) {
+      report.missing.push_back(slot.name);
+    } else if (it->second.shape() != slot.tensor->shape()) {
+      report.mismatched.push_back(slot.name + ": checkpoint " + shape_str(it->second.shape()) + " vs module " +
+                                  shape_str(slot.tensor->shape()));
+    } else {
+      copies.emplace_back(slot.tensor, &it->second);
+      report.loaded.push_back(slot.name);
+    }
+  }
+  for (const auto& [name, t] : tensors)
+    if (!known.count(name) && !ignored(name, options.ignore_prefixes)) report.unexpected.push_back(name);
+
+  if (options.strict && !report.complete())
+    throw std::runtime_error(source + ": does not match the module (strict load):\n" + report.summary());
+  NoGradGuard no_grad;
+  for (auto& [dst, src] : copies) dst->copy_(*src);
+  return report;
+}
+
+}  // namespace rag6d::nn

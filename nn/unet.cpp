@@ -1,0 +1,44 @@
+#include "nn/unet.h"
+
+#include <stdexcept>
+
+#include "core/ops.h"
+#include "nn/activation.h"
+#include "nn/conv.h"
+
+namespace rag6d::nn {
+
+namespace {
+std::shared_ptr<Conv2d> conv3x3(int64_t in, int64_t out) {
+  ConvOptions o;
+  o.in_channels = in;
+  o.out_channels = out;
+  o.kernel = 3;
+  o.padding = 1;
+  return std::make_shared<Conv2d>(o);
+}
+}  // namespace
+
+DoubleConv::DoubleConv(int64_t in_channels, int64_t mid_channels, int64_t out_channels)
+    : net(std::make_shared<Sequential>()) {
+  register_module("net", net);
+  net->push_back(conv3x3(in_channels, mid_channels));
+  net->push_back(std::make_shared<ReLU>());
+  net->push_back(conv3x3(mid_channels, out_channels));
+  net->push_back(std::make_shared<ReLU>());
+}
+
+Tensor upsample2x(const Tensor& x) {
+  if (x.dim() != 4) throw std::invalid_argument("upsample2x: expected (N, C, H, W), got " + shape_str(x.shape()));
+  return interpolate_bilinear(x, static_cast<int>(2 * x.size(2)), static_cast<int>(2 * x.size(3)), true);
+}
+
+Tensor upsample2x_concat(const Tensor& x, const Tensor& skip) {
+  const Tensor up = upsample2x(x);
+  if (skip.dim() != 4 || skip.size(0) != up.size(0) || skip.size(2) != up.size(2) || skip.size(3) != up.size(3))
+    throw std::invalid_argument("upsample2x_concat: skip " + shape_str(skip.shape()) + " does not match upsampled " +
+                                shape_str(up.shape()));
+  return cat({up, skip}, 1);
+}
+
+}  // namespace rag6d::nn
