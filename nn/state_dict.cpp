@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "core/autograd.h"
+#include "core/safetensors.h"
 
 namespace rag6d::nn {
 
@@ -55,6 +56,16 @@ LoadReport load_state_dict(Module& module, const std::map<std::string, Tensor>& 
   NoGradGuard no_grad;
   for (auto& [dst, src] : copies) dst->copy_(*src);
   return report;
+}
+
+LoadReport load_state_dict(Module& module, const std::string& safetensors_path, const LoadOptions& options) {
+  return load_state_dict(module, load_safetensors(safetensors_path), options, safetensors_path);
+}
+
+void save_state_dict(const Module& module, const std::string& safetensors_path) {
+  std::map<std::string, Tensor> tensors;
+  for (const auto& [name, t] : module.state_dict()) tensors[name] = t.detach().to(DType::F32);
+  save_safetensors(safetensors_path, tensors);
 }
 
 }  // namespace rag6d::nn
