@@ -18,7 +18,7 @@ inline std::string source_dir() { return RAG6D_SOURCE_DIR; }
 // A fresh, empty temporary folder per call, removed by the caller (or left for inspection on failure).
 inline std::filesystem::path temp_dir(const std::string& tag) {
   auto dir = std::filesystem::temp_directory_path() /
-             ("rag6d_test_" + tag + "_" + std::to_string(::getpid()) + "_" + std::to_string(rand()));
+             ("rag6d_test_" + tag + "_" + std::to_string(::getpid()) + "_" + std::to_string(::rand()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;

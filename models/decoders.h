@@ -1,0 +1,35 @@
+#pragma once
+// The two decoders on concat(F_r, F_i) at crop/8 (SPEC §1.3, §2): a U-Net query decoder with
+// skips to the trunk's layer1 (crop/4) and stem (crop/2) giving per-pixel query embeddings at crop
+// resolution, and a mask decoder (no skips) giving one visible-mask logit per pixel.
+#include <memory>
+#include <vector>
+
+#include "models/model_config.h"
+#include "nn/conv.h"
+#include "nn/unet.h"
+
+namespace rag6d {
+
+class QueryDecoder : public nn::Module {
+ public:
+  QueryDecoder(int64_t in_channels, int64_t layer1_channels, int64_t stem_channels,
+               const std::vector<DoubleConvWidths>& stages, int64_t emb_dim);
+  // x (B, in, H/8, W/8), layer1 (B, l1, H/4, W/4), stem (B, s, H/2, W/2) -> (B, emb_dim, H, W)
+  Tensor forward(const Tensor& x, const Tensor& layer1, const Tensor& stem);
+
+  std::shared_ptr<nn::ModuleList<nn::DoubleConv>> stages;
+  std::shared_ptr<nn::Conv2d> head;
+};
+
+class MaskDecoder : public nn::Module {
+ public:
+  MaskDecoder(int64_t in_channels, const std::vector<int>& widths, int64_t out_channels = 1);
+  // (B, in, H/8, W/8) -> (B, out_channels, H, W) logits
+  Tensor forward(const Tensor& x);
+
+  std::shared_ptr<nn::ModuleList<nn::DoubleConv>> stages;
+  std::shared_ptr<nn::Conv2d> head;
+};
+
+}  // namespace rag6d

@@ -1,0 +1,92 @@
+#include "models/encoders.h"
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <sstream>
+
+#include "core/random.h"
+#include "nn/state_dict.h"
+
+namespace rag6d {
+
+namespace {
+constexpr uint64_t kVitSeed = 0x51e7;
+constexpr uint64_t kResNetSeed = 0x7e57;
+
+void warn_random(const std::string& what) {
+  if (std::getenv("RAG6D_QUIET")) return;
+  std::fprintf(stderr,
+               "warning: %s has no pretrained weights (\"weights\": null): using a seeded random initialisation; "
+               "see docs/weights.md to convert and load real weights\n",
+               what.c_str());
+}
+
+void load_weights(nn::Module& module, const std::string& path, const std::vector<std::string>& ignore,
+                  const std::string& what) {
+  nn::LoadOptions options;
+  options.strict = true;
+  options.ignore_prefixes = ignore;
+  const nn::LoadReport report = nn::load_state_dict(module, path, options);
+  if (!report.complete()) throw std::runtime_error(path + ": does not fit the " + what + ": " + report.summary());
+}
+}  // namespace
+
+std::string resolve_path(const std::string& path, const std::string& base_dir) {
+  if (path.empty() || std::filesystem::path(path).is_absolute() || base_dir.empty()) return path;
+  return (std::filesystem::path(base_dir) / path).lexically_normal().string();
+}
+
+std::shared_ptr<nn::VisionTransformer> make_vit(const VitConfig& c, const std::string& base_dir) {
+  nn::VitOptions o = nn::VitOptions::dinov2(c.embed_dim, c.depth, c.heads, c.registers);
+  o.patch = c.patch;
+  o.mlp_ratio = c.mlp_ratio;
+  o.img_size = 37 * c.patch;  // DINOv2's pretraining grid (518 / 14 = 37): pos_embed has 1 + 37^2 rows
+  default_generator().seed(kVitSeed);
+  auto vit = std::make_shared<nn::VisionTransformer>(o);
+  const std::string what = "DINOv2 ViT (" + std::to_string(c.embed_dim) + "-d, " + std::to_string(c.depth) + " blocks)";
+  if (c.weights.empty())
+    warn_random(what);
+  else
+    load_weights(*vit, resolve_path(c.weights, base_dir), {}, what);
+  vit->eval();
+  vit->freeze();
+  return vit;
+}
+
+std::shared_ptr<nn::ResNet> make_resnet(const ResNetConfig& c, int stages, const std::string& base_dir) {
+  nn::ResNetOptions o;
+  o.depth = c.depth;
+  o.groups = c.groups;
+  o.width_per_group = c.width_per_group;
+  o.stages = stages;
+  default_generator().seed(kResNetSeed + static_cast<uint64_t>(c.depth) * 131 + stages);
+  auto net = std::make_shared<nn::ResNet>(o);
+  const std::string what = "ResNet-" + std::to_string(c.depth) +
+                           (c.groups > 1 ? " (" + std::to_string(c.groups) + "x" + std::to_string(c.width_per_group) + "d)" : "");
+  if (c.weights.empty())
+    warn_random(what);
+  else
+    load_weights(*net, resolve_path(c.weights, base_dir), net->absent_checkpoint_prefixes(), what);
+  return net;
+}
+
+std::string weights_fingerprint(const nn::Module& module) {
+  // FNV-1a over names, shapes and the float bits of every value: exact, and cheap next to a forward.
+  uint64_t h = 1469598103934665603ull;
+  auto mix = [&h](const void* data, size_t n) {
+    const auto* p = static_cast<const unsigned char*>(data);
+    for (size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 1099511628211ull;
+  };
+  for (const auto& [name, t] : module.state_dict()) {
+    mix(name.data(), name.size());
+    for (int64_t s : t.shape()) mix(&s, sizeof(s));
+    const std::vector<float> v = t.to_floats();
+    mix(v.data(), v.size() * sizeof(float));
+  }
+  std::ostringstream out;
+  out << std::hex << h;
+  return out.str();
+}
+
+}  // namespace rag6d

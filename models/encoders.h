@@ -1,0 +1,29 @@
+#pragma once
+// The image encoders built from their config blocks (models/model_config.h): the frozen DINOv2
+// ViT, the trainable ResNet trunk and the global ResNet. Pretrained weights load from safetensors
+// with the original PyTorch names (tools/convert_weights.py); without them an encoder keeps a
+// seeded random initialisation and a warning says so (the method then has no pretrained prior).
+#include <memory>
+#include <string>
+
+#include "models/model_config.h"
+#include "nn/resnet.h"
+#include "nn/vit.h"
+
+namespace rag6d {
+
+// `base_dir` resolves a relative weights path (the folder of the config file). The random
+// initialisation is the same in every process (fixed seed), so a knowledge base built with a
+// random ViT matches the ViT of a later training run.
+std::shared_ptr<nn::VisionTransformer> make_vit(const VitConfig& config, const std::string& base_dir);
+// `stages` = 2 builds stem, layer1, layer2 only (the trunk up to stride 8).
+std::shared_ptr<nn::ResNet> make_resnet(const ResNetConfig& config, int stages, const std::string& base_dir);
+
+// A fingerprint of a module's weights (names, shapes and values), stored with a knowledge base so
+// that a KB built with another encoder is detected.
+std::string weights_fingerprint(const nn::Module& module);
+
+// Resolves `path` against `base_dir` unless it is absolute or empty.
+std::string resolve_path(const std::string& path, const std::string& base_dir);
+
+}  // namespace rag6d

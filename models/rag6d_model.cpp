@@ -1,0 +1,127 @@
+#include "models/rag6d_model.h"
+
+#include <stdexcept>
+
+#include "core/autograd.h"
+#include "core/ops.h"
+#include "core/random.h"
+#include "models/dino_upsample.h"
+#include "models/encoders.h"
+
+namespace rag6d {
+
+namespace {
+constexpr uint64_t kHeadSeed = 0x4ead;
+
+std::map<int, std::pair<Tensor, Tensor>> key_inputs(const std::map<int, KnowledgeBase>& knowledge) {
+  std::map<int, std::pair<Tensor, Tensor>> out;
+  for (const auto& [id, kb] : knowledge) out[id] = {kb.points, kb.features};
+  return out;
+}
+}  // namespace
+
+Tensor normalize_imagenet(const Tensor& rgb) {
+  const Tensor mean = from_vector({0.485f, 0.456f, 0.406f}, {1, 3, 1, 1}).to(rgb.dtype());
+  const Tensor inv_std = from_vector({1 / 0.229f, 1 / 0.224f, 1 / 0.225f}, {1, 3, 1, 1}).to(rgb.dtype());
+  return mul(sub(rgb, mean), inv_std);
+}
+
+Rag6dModel::Rag6dModel(const ModelConfig& c, const KbConfig& kb, const std::map<int, KnowledgeBase>& knowledge,
+                       const std::string& base_dir)
+    : config(c), kb_config(kb) {
+  if (knowledge.empty()) throw std::invalid_argument("Rag6dModel: no objects");
+  const bool use_kb = c.variant == "rag6d";
+  const int64_t n_objects = static_cast<int64_t>(knowledge.size());
+
+  trunk = register_module("trunk", make_resnet(c.trunk, 2, base_dir));
+  const int64_t stem_ch = 64, layer1_ch = trunk->stage_channels(1), layer2_ch = trunk->stage_channels(2);
+  int64_t image_ch = layer2_ch, decoder_in = layer2_ch;
+
+  if (use_kb) {
+    vit_ = make_vit(c.vit, base_dir);
+    const int64_t D = c.vit.embed_dim;
+    const DinoUpsampleGeometry g = dino_upsample_geometry(c.crop / c.vit.patch, c.crop / 8, "model");
+    default_generator().seed(kHeadSeed);
+    nn::ConvOptions up;
+    up.in_channels = up.out_channels = D;
+    up.kernel = 3;
+    up.stride = 2;
+    up.padding = g.padding;
+    up.output_padding = g.output_padding;
+    vit_upsample = register_module("vit_upsample", std::make_shared<nn::ConvTranspose2d>(up));
+    global = register_module("global", make_resnet(c.global, 4, base_dir));
+    image_ch = layer2_ch + D;
+    const int64_t row_width = kb_row_width(kb, c.vit);
+    respc = register_module("respc", std::make_shared<Respc>(c.respc, row_width, image_ch, global->stage_channels(4)));
+    decoder_in = 2 * image_ch;
+    const int64_t points = knowledge.begin()->second.size();
+    for (const auto& [id, base] : knowledge) {
+      if (base.size() != points)
+        throw std::invalid_argument("Rag6dModel: every knowledge base needs the same point count (object " +
+                                    std::to_string(id) + " has " + std::to_string(base.size()) + ", expected " +
+                                    std::to_string(points) + ")");
+      if (base.features.size(1) != D)
+        throw std::invalid_argument("Rag6dModel: the knowledge base of object " + std::to_string(id) +
+                                    " has features of width " + std::to_string(base.features.size(1)) +
+                                    ", the ViT gives " + std::to_string(D) + "; rebuild it with `rag6d kb`");
+      kb_rows_[id] = base.rows(kb.posenc_frequencies).detach();
+    }
+  }
+  default_generator().seed(kHeadSeed + 1);
+  // The SurfEmb variant has one output slice per object in each head.
+  const int64_t slices = use_kb ? 1 : n_objects;
+  query_decoder = register_module(
+      "query_decoder", std::make_shared<QueryDecoder>(decoder_in, layer1_ch, stem_ch, c.query_decoder, c.emb_dim * slices));
+  mask_decoder = register_module("mask_decoder", std::make_shared<MaskDecoder>(decoder_in, c.mask_decoder, slices));
+  keys = register_module("keys", std::make_shared<KeyModel>(c.keys, use_kb, use_kb ? c.vit.embed_dim : 0,
+                                                           key_inputs(knowledge)));
+}
+
+NetworkOutput Rag6dModel::forward(const Tensor& images, const std::vector<int>& obj_ids) {
+  const int64_t B = images.size(0);
+  if (images.dim() != 4 || images.size(1) != 3 || images.size(2) != config.crop || images.size(3) != config.crop)
+    throw std::invalid_argument("Rag6dModel: images must be (B, 3, " + std::to_string(config.crop) + ", " +
+                                std::to_string(config.crop) + "), got " + shape_str(images.shape()));
+  if (static_cast<int64_t>(obj_ids.size()) != B)
+    throw std::invalid_argument("Rag6dModel: " + std::to_string(obj_ids.size()) + " object ids for " +
+                                std::to_string(B) + " images");
+  for (int id : obj_ids) keys->object_index(id);  // validates the ids
+
+  const nn::ResNetFeatures t = trunk->forward(images);
+  const Tensor &stem = t.conv1, &layer1 = t.layers[0], &layer2 = t.layers[1];
+  Tensor decoder_input = layer2;
+  if (uses_knowledge_base()) {
+    Tensor patches;
+    {
+      NoGradGuard frozen;
+      patches = vit_->forward(images).patch_tokens.detach();  // (B, P*P, D)
+    }
+    const int64_t P = config.crop / config.vit.patch, D = config.vit.embed_dim;
+    const Tensor grid = patches.transpose(1, 2).reshape({B, D, P, P});
+    const Tensor f_i = cat({layer2, vit_upsample->forward(grid)}, 1);
+    const Tensor f_g = global->forward(images).pool;
+    // F_sa depends only on the object: once per distinct object of the batch.
+    std::map<int, Tensor> f_sa_of;
+    for (int id : obj_ids)
+      if (!f_sa_of.count(id)) f_sa_of[id] = respc->self_attend(kb_rows_.at(id).unsqueeze(0));
+    std::vector<Tensor> per_image;
+    for (int id : obj_ids) per_image.push_back(f_sa_of[id]);
+    const Tensor f_r = respc->retrieve(cat(per_image, 0), f_g, f_i);
+    decoder_input = cat({f_r, f_i}, 1);
+  }
+  NetworkOutput out{query_decoder->forward(decoder_input, layer1, stem), mask_decoder->forward(decoder_input)};
+  if (!uses_knowledge_base()) {  // pick each image's object slice
+    std::vector<Tensor> q, m;
+    const int64_t E = config.emb_dim;
+    for (int64_t b = 0; b < B; ++b) {
+      const int64_t k = keys->object_index(obj_ids[b]);
+      q.push_back(out.queries.slice(0, b, b + 1).slice(1, k * E, (k + 1) * E));
+      m.push_back(out.mask_logits.slice(0, b, b + 1).slice(1, k, k + 1));
+    }
+    out.queries = cat(q, 0);
+    out.mask_logits = cat(m, 0);
+  }
+  return out;
+}
+
+}  // namespace rag6d

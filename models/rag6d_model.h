@@ -1,0 +1,65 @@
+#pragma once
+// The RAG-6DPose network (SPEC §1-2) and, with model.variant = "surfemb", its no-knowledge-base
+// ablation, as one module: the image encoders, ReSPC, the two decoders and the key model.
+//
+//   trunk (ResNet, trainable):      stem (crop/2), layer1 (crop/4), layer2 (crop/8)
+//   ViT (DINOv2, frozen):           patch tokens -> ConvTranspose2d -> crop/8
+//   F_i = concat(layer2, ViT up)    global ResNet: F_g (avg-pooled)
+//   ReSPC(F_b, F_g, F_i) -> F_r     decoders(concat(F_r, F_i)) -> queries (crop), mask logits (crop)
+//
+// The SurfEmb variant decodes layer2 alone and has one output slice per object in the decoder
+// heads and one key Siren per object, as SurfEmb does.
+#include <map>
+#include <memory>
+#include <vector>
+
+#include "models/decoders.h"
+#include "models/key_model.h"
+#include "models/knowledge_base.h"
+#include "models/model_config.h"
+#include "models/respc.h"
+#include "nn/conv.h"
+#include "nn/resnet.h"
+#include "nn/vit.h"
+
+namespace rag6d {
+
+struct NetworkOutput {
+  Tensor queries;      // (B, emb_dim, crop, crop)
+  Tensor mask_logits;  // (B, 1, crop, crop)
+};
+
+class Rag6dModel : public nn::Module {
+ public:
+  // `knowledge` holds the KB of every object the model handles (only the ids for "surfemb").
+  // `base_dir` resolves the encoders' weights paths.
+  Rag6dModel(const ModelConfig& config, const KbConfig& kb, const std::map<int, KnowledgeBase>& knowledge,
+             const std::string& base_dir);
+
+  // images (B, 3, crop, crop), ImageNet-normalised RGB; obj_ids: the object of each crop.
+  NetworkOutput forward(const Tensor& images, const std::vector<int>& obj_ids);
+
+  bool uses_knowledge_base() const { return config.variant == "rag6d"; }
+  // The frozen ViT (rag6d variant), e.g. to build knowledge bases with exactly this encoder.
+  nn::VisionTransformer* vit_encoder() const { return vit_.get(); }
+  const std::vector<int>& object_ids() const { return keys->obj_ids; }
+
+  ModelConfig config;
+  KbConfig kb_config;
+  std::shared_ptr<nn::ResNet> trunk, global;
+  std::shared_ptr<nn::ConvTranspose2d> vit_upsample;
+  std::shared_ptr<Respc> respc;
+  std::shared_ptr<QueryDecoder> query_decoder;
+  std::shared_ptr<MaskDecoder> mask_decoder;
+  std::shared_ptr<KeyModel> keys;
+
+ private:
+  // The ViT is frozen and not part of the state dict: it is rebuilt from its config (and weights).
+  std::shared_ptr<nn::VisionTransformer> vit_;
+  std::map<int, Tensor> kb_rows_;  // F_b per object (N_p, row width), fixed
+};
+
+// ImageNet mean/std normalisation of (B, 3, H, W) RGB in [0, 1].
+Tensor normalize_imagenet(const Tensor& rgb01);
+
+}  // namespace rag6d

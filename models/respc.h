@@ -1,0 +1,29 @@
+#pragma once
+// ReSPC, the retrieval module of RAG-6DPose (SPEC §1.2, §2). Tokens are the knowledge-base points
+// in the self-attention and the PointNet, and the image pixels in the cross-attention queries:
+//   F_sa = SelfAttention(F_b)                         per object, independent of the image
+//   F_pn = PointNet(concat(F_sa, F_g per point))      per image
+//   F_r  = CrossAttention(query = F_i pixels, key = value = F_pn)
+#include <memory>
+
+#include "models/model_config.h"
+#include "nn/attention.h"
+#include "nn/pointnet.h"
+
+namespace rag6d {
+
+class Respc : public nn::Module {
+ public:
+  // kb_width: width of a KB row; image_width: channels of F_i; global_width: width of F_g.
+  Respc(const RespcConfig& config, int64_t kb_width, int64_t image_width, int64_t global_width);
+
+  // (1, N_p, kb_width) -> (1, N_p, self_attention_dim). Compute once per distinct object.
+  Tensor self_attend(const Tensor& kb_rows);
+  // F_sa (B, N_p, sa), F_g (B, G), F_i (B, C, H, W) -> F_r (B, C, H, W).
+  Tensor retrieve(const Tensor& f_sa, const Tensor& f_g, const Tensor& f_i);
+
+  std::shared_ptr<nn::MultiheadAttention> self_attention, cross_attention;
+  std::shared_ptr<nn::PointNet> pointnet;
+};
+
+}  // namespace rag6d

@@ -1,0 +1,39 @@
+#include <catch2/catch.hpp>
+
+#include <fstream>
+
+#include "core/strict_json.h"
+#include "train/run_config.h"
+#include "test_data.h"
+
+using namespace rag6d;
+
+TEST_CASE("the shipped configs load and validate") {
+  for (const char* name : {"paper.json", "cpu.json", "tiny.json"}) {
+    INFO(name);
+    const LoadedConfig c = load_run_config(std::string(RAG6D_SOURCE_DIR) + "/configs/" + name);
+    CHECK(c.config.model.crop % 8 == 0);
+  }
+  const LoadedConfig paper = load_run_config(std::string(RAG6D_SOURCE_DIR) + "/configs/paper.json");
+  CHECK(paper.config.model.crop == 224);
+  CHECK(kb_row_width(paper.config.kb, paper.config.model.vit) == 798);  // SPEC §2: 27 + 3 + 768
+  CHECK(paper.config.model.trunk.depth == 101);
+  CHECK(paper.config.model.trunk.groups == 32);
+}
+
+TEST_CASE("config errors name the file and the key") {
+  const auto dir = test::temp_dir("config");
+  const std::string path = (dir / "run.json").string();
+  auto write = [&](const std::string& text) { std::ofstream(path) << text; };
+  write(R"({"model": {"crop": 100}})");
+  CHECK_THROWS_WITH(load_run_config(path), Catch::Contains(path + ": model.crop: must be a multiple of 8"));
+  write(R"({"train": {"lrr": 1}})");
+  CHECK_THROWS_WITH(load_run_config(path), Catch::Contains(path + ".train: unknown key 'lrr'"));
+  write(R"({"model": {"crop": 72}})");  // 72 / 14 is not whole
+  CHECK_THROWS_WITH(load_run_config(path), Catch::Contains("multiple of the patch"));
+  write(R"({"model": {"variant": "surfemb", "keys": {"geometry": {"out": 7}}}})");
+  CHECK_THROWS_WITH(load_run_config(path), Catch::Contains("model.keys.geometry.out"));
+  write(R"({"eval": {"errors": ["add"]}})");
+  CHECK_THROWS_WITH(load_run_config(path), Catch::Contains("unknown error 'add'"));
+  std::filesystem::remove_all(dir);
+}

@@ -1,0 +1,38 @@
+#include "train/run_config.h"
+
+#include <filesystem>
+
+#include "core/strict_json.h"
+#include "models/encoders.h"
+
+namespace rag6d {
+
+std::string LoadedConfig::resolve(const std::string& relative) const { return resolve_path(relative, base_dir); }
+
+LoadedConfig load_run_config(const std::string& path) {
+  LoadedConfig loaded;
+  loaded.path = path;
+  loaded.base_dir = std::filesystem::absolute(path).parent_path().string();
+  loaded.config = parse_strict<RunConfig>(read_json_file(path), path);
+  const RunConfig& c = loaded.config;
+  validate_model_config(c.model, c.kb, path);
+  auto require = [&](bool ok, const std::string& key, const std::string& what) {
+    if (!ok) throw ConfigError(path + ": " + key + ": " + what);
+  };
+  require(c.train.batch >= 1, "train.batch", "must be at least 1");
+  require(c.train.steps >= 0, "train.steps", "must not be negative");
+  require(c.train.lr > 0, "train.lr", "must be positive");
+  require(c.train.n_pos >= 1 && c.train.n_neg >= 1, "train.n_pos/n_neg", "must be at least 1");
+  require(c.train.checkpoint_every >= 1 && c.train.log_every >= 1, "train.checkpoint_every/log_every",
+          "must be at least 1");
+  require(c.dataset.crop_scale > 0, "dataset.crop_scale", "must be positive");
+  require(c.infer.hypotheses >= 1 && c.infer.scored >= 1 && c.infer.downsample >= 1, "infer",
+          "hypotheses, scored and downsample must be at least 1");
+  for (const std::string& e : c.eval.errors)
+    require(e == "vsd" || e == "mssd" || e == "mspd", "eval.errors", "unknown error '" + e + "' (vsd, mssd, mspd)");
+  return loaded;
+}
+
+nlohmann::json default_run_config() { return RunConfig{}; }
+
+}  // namespace rag6d

@@ -1,0 +1,89 @@
+#pragma once
+// One run config file (SPEC §3): the dataset, model, kb, train, infer and eval sections. Every key
+// has a default (the structs below; `rag6d config --defaults` prints them all); an unknown key or a
+// value of the wrong type is an error naming the key and the file. Paths are relative to the
+// config file's folder.
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "models/model_config.h"
+
+namespace rag6d {
+
+struct DatasetConfig {
+  std::string root = "data";        // a BOP dataset folder (models/, train split, test split)
+  std::string models = "models";    // relative to root
+  std::string train_split = "train";
+  std::string test_split = "test";
+  std::vector<int> obj_ids;         // empty: every object of models_info.json
+  double min_visib_fract = 0.1;     // training instances below this visibility are skipped
+  int min_px_count_visib = 1024;    // ... and below this many visible pixels
+  double crop_scale = 1.2;          // crop side = crop_scale x the larger side of the visible box
+};
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(DatasetConfig, root, models, train_split, test_split, obj_ids,
+                                                min_visib_fract, min_px_count_visib, crop_scale)
+
+struct TrainConfig {
+  std::string out = "runs/run";  // checkpoints, log.jsonl, loss curve
+  int batch = 32;
+  int steps = 100000;
+  double lr = 3e-5;
+  int warmup_steps = 100;        // linear warm-up, then constant
+  int n_pos = 2048, n_neg = 2048;
+  double key_noise = 1e-3;
+  double mask_weight = 1.0;      // alpha
+  double grad_clip = 0;          // max global gradient norm; 0 = off
+  bool augment = true;
+  int checkpoint_every = 1000;
+  int log_every = 10;
+  int validation_images = 0;     // held-out training images for a validation loss; 0 = none
+  int workers = 2;               // data-loading threads
+  uint64_t seed = 0;
+};
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TrainConfig, out, batch, steps, lr, warmup_steps, n_pos, n_neg, key_noise,
+                                                mask_weight, grad_clip, augment, checkpoint_every, log_every,
+                                                validation_images, workers, seed)
+
+struct InferConfig {
+  int hypotheses = 10000;   // 4-point correspondence sets sampled
+  int scored = 1000;        // hypotheses kept for scoring
+  double alpha = 1.5;       // sharpening of the correspondence distribution
+  int downsample = 3;       // query image stride for sampling (SurfEmb: 3)
+  int surface_points = 20000;
+  bool refine = true;
+  bool depth_refine = false;  // RGB-D: move along the viewing ray by the median depth difference
+  bool icp = false;
+  bool rotation_ensemble = false;  // 4 in-plane rotations of the crop at test time
+};
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(InferConfig, hypotheses, scored, alpha, downsample, surface_points, refine,
+                                                depth_refine, icp, rotation_ensemble)
+
+struct EvalConfig {
+  std::vector<std::string> errors = {"vsd", "mssd", "mspd"};
+};
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(EvalConfig, errors)
+
+struct RunConfig {
+  DatasetConfig dataset;
+  ModelConfig model;
+  KbConfig kb;
+  TrainConfig train;
+  InferConfig infer;
+  EvalConfig eval;
+};
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(RunConfig, dataset, model, kb, train, infer, eval)
+
+struct LoadedConfig {
+  RunConfig config;
+  std::string path;      // the file
+  std::string base_dir;  // its folder: relative paths resolve against it
+  std::string resolve(const std::string& relative) const;
+};
+
+// Reads, validates (keys, types, relations between values) and returns a run config; throws
+// ConfigError naming the file and the key.
+LoadedConfig load_run_config(const std::string& path);
+nlohmann::json default_run_config();
+
+}  // namespace rag6d
