@@ -78,9 +78,7 @@ int run_eval(const Args& args) {
   }
   settings.threads = threads_from_environment();
 
-  const bool point_errors = std::any_of(settings.errors.begin(), settings.errors.end(),
-                                        [](PoseErrorType t) { return t != PoseErrorType::vsd; });
-  EvaluationData data = load_evaluation_data(dataset, split, args.get("results"), args.get("targets"), point_errors);
+  EvaluationData data = load_evaluation_data(dataset, split, args.get("results"), args.get("targets"), settings.errors);
 
   std::map<std::string, std::string> skipped;
   const auto vsd = std::find(settings.errors.begin(), settings.errors.end(), PoseErrorType::vsd);

@@ -16,10 +16,24 @@ cv::Mat as_float32(const cv::Mat& depth, const char* name) {
   return out;
 }
 
-// BOP19 visibility: rendered where the model is, and not more than delta behind the scene (or the
-// scene depth is missing). The difference is taken in float32, as the toolkit does.
-bool visible(float d_model, float d_test, double delta) {
-  return d_model > 0 && (static_cast<double>(d_model - d_test) <= delta || d_test == 0);
+// BOP19 visibility on distance images: where the model is rendered and is not more than delta
+// behind the scene, or the scene has no measurement. The difference is taken in float32, as the
+// toolkit does.
+cv::Mat visible_surface(const cv::Mat& dist_model, const cv::Mat& dist_test, double delta) {
+  cv::Mat mask(dist_model.size(), CV_8U);
+  for (int y = 0; y < mask.rows; ++y)
+    for (int x = 0; x < mask.cols; ++x) {
+      const float m = static_cast<float>(dist_model.at<double>(y, x)), t = static_cast<float>(dist_test.at<double>(y, x));
+      mask.at<uint8_t>(y, x) = (m > 0 && (static_cast<double>(m - t) <= delta || t == 0)) ? 255 : 0;
+    }
+  return mask;
+}
+
+void require_same_size(const cv::Mat& a, const cv::Mat& b, const char* what) {
+  if (a.size() != b.size())
+    throw std::invalid_argument(std::string(what) + ": the rendered depth (" + std::to_string(a.cols) + "x" +
+                                std::to_string(a.rows) + ") must have the test depth's size " + std::to_string(b.cols) +
+                                "x" + std::to_string(b.rows));
 }
 
 }  // namespace
@@ -38,30 +52,31 @@ cv::Mat depth_to_distance(const cv::Mat& depth, const Intrinsics& intrinsics) {
   return dist;
 }
 
+cv::Mat visibility_mask(const cv::Mat& depth_model, const cv::Mat& depth_test, const Intrinsics& intrinsics,
+                        double delta) {
+  require_same_size(depth_model, depth_test, "visibility_mask");
+  return visible_surface(depth_to_distance(depth_model, intrinsics), depth_to_distance(depth_test, intrinsics), delta);
+}
+
 std::vector<double> vsd(const cv::Mat& depth_est, const cv::Mat& depth_gt, const cv::Mat& depth_test,
                         const Intrinsics& intrinsics, double delta, const std::vector<double>& taus,
                         double diameter) {
-  const cv::Mat est = as_float32(depth_est, "estimate's"), gt = as_float32(depth_gt, "ground truth's"),
-                test = as_float32(depth_test, "test");
-  if (est.size() != test.size() || gt.size() != test.size())
-    throw std::invalid_argument("vsd: the rendered depths (" + std::to_string(est.cols) + "x" + std::to_string(est.rows) +
-                                ", " + std::to_string(gt.cols) + "x" + std::to_string(gt.rows) +
-                                ") must have the test depth's size " + std::to_string(test.cols) + "x" +
-                                std::to_string(test.rows));
-  // Distances of the test depth are only compared through the depths themselves (visibility), so
-  // only the two rendered depths need converting.
-  const cv::Mat dist_est = depth_to_distance(est, intrinsics), dist_gt = depth_to_distance(gt, intrinsics);
+  require_same_size(depth_est, depth_test, "vsd");
+  require_same_size(depth_gt, depth_test, "vsd");
+  const cv::Mat dist_est = depth_to_distance(depth_est, intrinsics), dist_gt = depth_to_distance(depth_gt, intrinsics),
+                dist_test = depth_to_distance(depth_test, intrinsics);
+  const cv::Mat visib_gt = visible_surface(dist_gt, dist_test, delta);
+  // The estimate is also visible wherever the GT is (Hodan et al. ECCVW'16, eq. 14).
+  const cv::Mat visib_est = visible_surface(dist_est, dist_test, delta) | (visib_gt & (dist_est > 0));
 
   long long union_count = 0, inter_count = 0;
   std::vector<double> inter_dists;
-  for (int y = 0; y < test.rows; ++y)
-    for (int x = 0; x < test.cols; ++x) {
-      const float t = test.at<float>(y, x), e = est.at<float>(y, x), g = gt.at<float>(y, x);
-      const bool visib_gt = visible(g, t, delta);
-      const bool visib_est = visible(e, t, delta) || (visib_gt && e > 0);
-      if (!visib_gt && !visib_est) continue;
+  for (int y = 0; y < dist_test.rows; ++y)
+    for (int x = 0; x < dist_test.cols; ++x) {
+      const bool g = visib_gt.at<uint8_t>(y, x) != 0, e = visib_est.at<uint8_t>(y, x) != 0;
+      if (!g && !e) continue;
       ++union_count;
-      if (visib_gt && visib_est) {
+      if (g && e) {
         ++inter_count;
         double d = std::abs(dist_gt.at<double>(y, x) - dist_est.at<double>(y, x));
         if (diameter > 0) d /= diameter;

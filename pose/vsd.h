@@ -13,11 +13,11 @@
 
 namespace rag6d {
 
-// One VSD error per misalignment tolerance tau. Pixel distances |dist_gt - dist_est| (distances
-// from the camera centre, not depths) are divided by `diameter` when it is > 0, so taus are then
-// fractions of the diameter. delta is the visibility tolerance (mm, 15 for BOP real data).
-// Visibility (BOP19): a rendered pixel is visible where it is at most delta behind the test depth
-// or the test depth is missing; the estimate is also visible wherever the GT is visible.
+// One VSD error per misalignment tolerance tau. All comparisons are on distance images (distance
+// from the camera centre, not depth), as in the toolkit. Pixel distances |dist_gt - dist_est| are
+// divided by `diameter` when it is > 0, so taus are then fractions of the diameter. delta is the
+// visibility tolerance (mm, 15 for BOP real data). Visibility (BOP19): see visibility_mask(); the
+// estimate is also visible wherever the GT is visible and the estimate is rendered.
 // Error per tau = (#pixels of the union with distance >= tau + #union - #intersection) / #union,
 // and 1 for every tau when the union is empty.
 std::vector<double> vsd(const cv::Mat& depth_est, const cv::Mat& depth_gt, const cv::Mat& depth_test,
@@ -37,6 +37,12 @@ std::vector<double> vsd(const Pose& est, const Pose& gt, const cv::Mat& depth_te
 // Whether the image projections of two spheres of `radius` centred at c1 and c2 (camera frame) may
 // overlap, with the toolkit's approximation (misc.overlapping_sphere_projections).
 bool sphere_projections_overlap(double radius, const Eigen::Vector3d& c1, const Eigen::Vector3d& c2);
+
+// The visible part (CV_8U, 255) of a rendered object in a scene (BOP19 rule, visibility.py): where
+// the object is rendered and its distance is at most delta beyond the scene's, or the scene has no
+// depth there. Both depths in mm, same size.
+cv::Mat visibility_mask(const cv::Mat& depth_model, const cv::Mat& depth_test, const Intrinsics& intrinsics,
+                        double delta);
 
 // Depth image -> distance from the camera centre per pixel (CV_64F), 0 where the depth is 0.
 cv::Mat depth_to_distance(const cv::Mat& depth, const Intrinsics& intrinsics);

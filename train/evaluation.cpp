@@ -17,6 +17,7 @@
 #include "train/bop_camera.h"
 #include "train/bop_images.h"
 #include "train/bop_scoring.h"
+#include "train/model_depth_renderer.h"
 
 namespace rag6d::bop {
 
@@ -269,9 +270,7 @@ EvaluationReport evaluate_bop19(const EvaluationData& data, const EvaluationSett
 
 namespace {
 
-Eigen::Matrix3Xd mesh_points(const std::string& path) {
-  const Mesh mesh = load_mesh(path);
-  if (mesh.vertices.empty()) throw std::runtime_error(path + ": the model has no vertices");
+Eigen::Matrix3Xd mesh_points(const Mesh& mesh) {
   Eigen::Matrix3Xd pts(3, mesh.vertices.size());
   for (size_t i = 0; i < mesh.vertices.size(); ++i) pts.col(i) = mesh.vertices[i].cast<double>();
   return pts;
@@ -281,7 +280,7 @@ Eigen::Matrix3Xd mesh_points(const std::string& path) {
 
 EvaluationData load_evaluation_data(const BopDataset& dataset, const std::string& split,
                                     const std::string& results_path, const std::string& targets_path,
-                                    bool with_models) {
+                                    const std::vector<PoseErrorType>& errors) {
   namespace fs = std::filesystem;
   EvaluationData data;
   data.targets = read_targets(targets_path.empty() ? dataset.targets_path() : targets_path);
@@ -324,12 +323,23 @@ EvaluationData load_evaluation_data(const BopDataset& dataset, const std::string
   };
   data.estimates = read_results(results_path, check);
 
-  if (with_models)
+  const bool vsd = std::find(errors.begin(), errors.end(), PoseErrorType::vsd) != errors.end();
+  const bool point_errors = std::any_of(errors.begin(), errors.end(), [](PoseErrorType t) { return t != PoseErrorType::vsd; });
+  std::map<int, Mesh> meshes;
+  if (vsd || point_errors)
     for (int obj_id : target_objects) {
       if (!data.models_info.count(obj_id))
         throw std::runtime_error(info_path + ": obj_id " + std::to_string(obj_id) + " of the targets is not listed");
-      data.model_points[obj_id] = mesh_points(dataset.model_path(models_dir, obj_id));
+      const std::string path = dataset.model_path(models_dir, obj_id);
+      Mesh mesh = load_mesh(path);
+      if (mesh.vertices.empty()) throw std::runtime_error(path + ": the model has no vertices");
+      if (point_errors) data.model_points[obj_id] = mesh_points(mesh);
+      if (vsd) meshes[obj_id] = std::move(mesh);
     }
+  if (vsd) {
+    auto renderer = std::make_shared<ModelDepthRenderer>(std::move(meshes));
+    data.render_depth = [renderer](int obj_id, const Pose& pose, const Intrinsics& k) { return renderer->render(obj_id, pose, k); };
+  }
 
   std::map<std::pair<int, int>, double> depth_scales;
   for (const auto& [scene_id, cams] : data.scene_cameras)

@@ -88,11 +88,12 @@ EvaluationReport evaluate_bop19(const EvaluationData& data, const EvaluationSett
 
 // Loads a dataset split for evaluation: targets (the dataset's test_targets_bop19.json when
 // `targets_path` is empty), the results (checked against the dataset's objects and images, errors
-// naming the line), models_info and the meshes of models_eval/ (else models/) when `with_models`,
-// the scene files of the target scenes, and the test-depth reader. render_depth is left empty.
+// naming the line), models_info, the scene files of the target scenes, the test-depth reader, and
+// for the given errors the meshes of models_eval/ (else models/): vertices for MSSD / MSPD, a depth
+// renderer (one OSMesa context per thread) for VSD.
 EvaluationData load_evaluation_data(const BopDataset& dataset, const std::string& split,
                                     const std::string& results_path, const std::string& targets_path,
-                                    bool with_models);
+                                    const std::vector<PoseErrorType>& errors);
 
 // Why VSD cannot be computed on the targets of `data` ("" when it can): target images without a
 // depth image (names the count and the first missing file), or no depth renderer.
