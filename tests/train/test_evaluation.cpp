@@ -8,6 +8,7 @@
 #include "pose/vsd.h"
 #include "render/mesh.h"
 #include "render/mesh_geometry.h"
+#include "render/shapes.h"
 #include "test_data.h"
 #include "train/bop_images.h"
 #include "train/bop_scoring.h"
@@ -217,6 +218,24 @@ TEST_CASE("LM-O: diameters computed from models_eval, boxes from models, match m
     CHECK((from_models.at(obj_id).min - info.min).norm() < 1e-3);
     CHECK((from_models.at(obj_id).size - info.size).norm() < 1e-3);
   }
+}
+
+TEST_CASE("VSD on rendered scenes: 0 for the GT pose, the hand-computed fraction for a shifted one") {
+  // A 40 mm cube whose front face is at z = 1000 mm, on the optical axis: with f = 500 px the face
+  // spans exactly 20 x 20 pixels (edges at half-pixel positions, so no pixel centre is on an edge),
+  // and the side faces hide behind it. The scene is the GT cube in front of a wall at 2000 mm.
+  ModelDepthRenderer renderer({{1, test::box_mesh({40, 40, 40})}});
+  const Intrinsics k{500, 500, 319.5, 239.5, 640, 480};
+  const Pose gt = at(0, 0, 1020);
+  cv::Mat scene = renderer.render(1, gt, k);
+  REQUIRE(cv::countNonZero(scene > 0) == 400);
+  scene.setTo(2000, scene == 0);
+  const DepthRenderer render = [&](const Pose& p) { return renderer.render(1, p, k); };
+
+  for (double e : vsd(gt, gt, scene, k, 15, bop19_fractions(), 69.3, render)) CHECK(e == 0.0);
+  // 10 mm to the right = 5 columns: the estimate is visible on its 20 x 20 pixels (in front of the
+  // wall), 15 x 20 overlap at equal distance, union 25 x 20: error (500 - 300) / 500 = 0.4.
+  for (double e : vsd(at(10, 0, 1020), gt, scene, k, 15, bop19_fractions(), 69.3, render)) CHECK(e == Approx(0.4));
 }
 
 TEST_CASE("LM-O: VSD on the real depth image 000003: the GT visibility matches scene_gt_info") {
