@@ -66,6 +66,18 @@ void print_table(const EvaluationReport& report) {
     std::printf("AR (BOP19): not computed (needs vsd, mssd and mspd)\n");
 }
 
+// The toolkit derives method, dataset and split from the file name; we only point out a mismatch.
+void describe_results_name(const std::string& path, const std::string& split) {
+  try {
+    const ResultsName name = parse_results_filename(path);
+    std::cout << "method " << name.method << ", dataset " << name.dataset << ", split " << name.split << "\n";
+    if (name.split != split)
+      std::cout << "warning: the results file name says split '" << name.split << "', evaluating split '" << split << "'\n";
+  } catch (const std::runtime_error& e) {
+    std::cout << "warning: " << e.what() << "\n";
+  }
+}
+
 int run_eval(const Args& args) {
   const auto start = std::chrono::steady_clock::now();
   const BopDataset dataset(args.get("dataset"));
@@ -93,6 +105,7 @@ int run_eval(const Args& args) {
   if (settings.errors.empty()) throw std::runtime_error("nothing to evaluate: VSD was the only error requested and it was skipped");
 
   const EvaluationReport report = evaluate_bop19(data, settings);
+  describe_results_name(args.get("results"), split);
   std::cout << report.estimates << " estimates, " << report.estimates_evaluated << " evaluated against "
             << report.instances << " target instances in " << report.images << " images\n";
   print_table(report);

@@ -30,7 +30,7 @@ TEST_CASE("RLE strings: multi-character and negative deltas, as pycocotools enco
   CHECK(rle_encode(rle_decode(rle)).counts == counts);
 }
 
-TEST_CASE("RLE: a mask starting with foreground begins with a zero count; round trips on a random mask") {
+TEST_CASE("RLE: a mask starting with foreground begins with a zero count, and random masks round trip") {
   cv::Mat mask(5, 4, CV_8U, cv::Scalar(0));
   mask.at<uint8_t>(0, 0) = 255;
   CHECK(rle_encode(mask).counts == std::vector<uint32_t>{0, 1, 19});

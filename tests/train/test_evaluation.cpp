@@ -106,7 +106,7 @@ TEST_CASE("scoring: greedy one-to-one matching in descending score") {
   CHECK(r.errors[0].object_average_recall.at(1) == 0.5);
 }
 
-TEST_CASE("scoring: only the inst_count best-scored estimates count; the most visible instances are the targets") {
+TEST_CASE("scoring: only the inst_count best-scored estimates count and the most visible instances are the targets") {
   EvaluationData d = two_instance_scene(1);
   d.estimates = {estimate(1, 0.5, at(0, 0, 1000)), estimate(1, 0.9, at(0, 0, 800))};
   EvaluationReport r = evaluate_bop19(d, point_errors());
@@ -134,7 +134,7 @@ TEST_CASE("scoring: estimates of other objects and images than the targets are i
   CHECK(r.object_instances.count(2) == 0);
 }
 
-TEST_CASE("scoring: MSPD is scaled to a 640-pixel-wide image; MSSD beyond a diameter is infinite") {
+TEST_CASE("scoring: MSPD is scaled to a 640-pixel-wide image and MSSD beyond a diameter is infinite") {
   EvaluationData d = two_instance_scene(2);
   // 10 mm in x at z from 950 to 1050: the nearest corners move 600 * 10 / 950 = 6.3 px.
   d.estimates = {estimate(1, 0.9, at(10, 0, 1000))};
