@@ -8,9 +8,9 @@ namespace rag6d {
 
 namespace {
 
-cv::Mat as_float32(const cv::Mat& depth, const char* name) {
+cv::Mat as_float32(const cv::Mat& depth) {
   if (depth.empty() || depth.channels() != 1)
-    throw std::invalid_argument(std::string("vsd: the ") + name + " depth must be a non-empty single-channel image");
+    throw std::invalid_argument("depth_to_distance: a depth image must be non-empty and single-channel");
   cv::Mat out;
   depth.convertTo(out, CV_32F);
   return out;
@@ -39,7 +39,7 @@ void require_same_size(const cv::Mat& a, const cv::Mat& b, const char* what) {
 }  // namespace
 
 cv::Mat depth_to_distance(const cv::Mat& depth, const Intrinsics& intrinsics) {
-  const cv::Mat d = as_float32(depth, "input");
+  const cv::Mat d = as_float32(depth);
   cv::Mat dist(d.size(), CV_64F);
   for (int y = 0; y < d.rows; ++y) {
     const double ry = (y - intrinsics.cy) / intrinsics.fy;
