@@ -1,0 +1,54 @@
+// Times the BOP19 evaluation on a dataset: loading, MSSD + MSPD, and VSD on the target images that
+// have a depth image.
+//   bench_eval DATASET_DIR RESULTS.csv [THREADS]
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+
+#include "train/evaluation.h"
+
+using namespace rag6d::bop;
+
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 3) {
+    std::fprintf(stderr, "usage: bench_eval DATASET_DIR RESULTS.csv [THREADS]\n");
+    return 2;
+  }
+  const BopDataset dataset(argv[1]);
+  EvaluationSettings settings;
+  settings.threads = argc > 3 ? std::atoi(argv[3]) : 0;
+
+  auto start = std::chrono::steady_clock::now();
+  EvaluationData data = load_evaluation_data(dataset, "test", argv[2], "", settings.errors);
+  std::printf("load (targets, results, scenes, meshes): %.3f s\n", seconds_since(start));
+
+  settings.errors = {PoseErrorType::mssd, PoseErrorType::mspd};
+  start = std::chrono::steady_clock::now();
+  EvaluationReport r = evaluate_bop19(data, settings);
+  std::printf("MSSD + MSPD, %d estimates evaluated: %.3f s (AR_MSSD %.17g, AR_MSPD %.17g)\n", r.estimates_evaluated,
+              seconds_since(start), r.errors[0].average_recall, r.errors[1].average_recall);
+
+  // VSD only on the targets whose image has a depth image.
+  std::vector<TestTarget> with_depth;
+  for (const TestTarget& t : data.targets)
+    if (std::filesystem::exists(dataset.depth_path("test", t.scene_id, t.im_id))) with_depth.push_back(t);
+  if (with_depth.empty()) return 0;
+  data.targets = with_depth;
+  settings.errors = {PoseErrorType::vsd};
+  for (int run = 0; run < 2; ++run) {  // the first run includes the GL contexts' start-up
+    start = std::chrono::steady_clock::now();
+    r = evaluate_bop19(data, settings);
+    std::printf("VSD run %d, %d estimates on %d images: %.3f s\n", run + 1, r.estimates_evaluated, r.images,
+                seconds_since(start));
+  }
+  return 0;
+}
