@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "pose/vsd.h"
 #include "train/evaluation.h"
 
 using namespace rag6d::bop;
@@ -50,5 +51,20 @@ int main(int argc, char** argv) {
     std::printf("VSD run %d, %d estimates on %d images: %.3f s\n", run + 1, r.estimates_evaluated, r.images,
                 seconds_since(start));
   }
+  // One depth render and one VSD error from given depths, to see where VSD's time goes.
+  const TestTarget& t = with_depth.front();
+  const ImageCamera& cam = data.scene_cameras.at(t.scene_id).at(t.im_id);
+  const rag6d::Pose& gt = data.scene_gts.at(t.scene_id).at(t.im_id).front().pose;
+  const int obj_id = data.scene_gts.at(t.scene_id).at(t.im_id).front().obj_id;
+  const cv::Mat depth = data.test_depth(t.scene_id, t.im_id);
+  const rag6d::Intrinsics k = rag6d::Intrinsics::from_K(cam.K, depth.cols, depth.rows);
+  const int repeats = 10;
+  start = std::chrono::steady_clock::now();
+  cv::Mat rendered;
+  for (int i = 0; i < repeats; ++i) rendered = data.render_depth(obj_id, gt, k);
+  std::printf("one %dx%d depth render: %.1f ms\n", depth.cols, depth.rows, 1000 * seconds_since(start) / repeats);
+  start = std::chrono::steady_clock::now();
+  for (int i = 0; i < repeats; ++i) rag6d::vsd(rendered, rendered, depth, k, 15, settings.vsd_taus, 100);
+  std::printf("one VSD error from depth images: %.1f ms\n", 1000 * seconds_since(start) / repeats);
   return 0;
 }

@@ -1,6 +1,7 @@
 #include "pose/vsd.h"
 
 #include <cmath>
+#include <opencv2/imgproc.hpp>
 #include <stdexcept>
 #include <string>
 
@@ -16,17 +17,16 @@ cv::Mat as_float32(const cv::Mat& depth) {
   return out;
 }
 
-// BOP19 visibility on distance images: where the model is rendered and is not more than delta
-// behind the scene, or the scene has no measurement. The difference is taken in float32, as the
-// toolkit does.
-cv::Mat visible_surface(const cv::Mat& dist_model, const cv::Mat& dist_test, double delta) {
-  cv::Mat mask(dist_model.size(), CV_8U);
-  for (int y = 0; y < mask.rows; ++y)
-    for (int x = 0; x < mask.cols; ++x) {
-      const float m = static_cast<float>(dist_model.at<double>(y, x)), t = static_cast<float>(dist_test.at<double>(y, x));
-      mask.at<uint8_t>(y, x) = (m > 0 && (static_cast<double>(m - t) <= delta || t == 0)) ? 255 : 0;
-    }
-  return mask;
+// Distance from the camera centre of the point at depth z seen through the pixel whose normalised
+// coordinates are (rx, ry) = ((x - cx) / fx, (y - cy) / fy), as misc.depth_im_to_dist_im_fast.
+double distance_from_depth(double z, double rx, double ry) { return std::sqrt((rx * z) * (rx * z) + (ry * z) * (ry * z) + z * z); }
+
+// BOP19 visibility of a rendered pixel at distance `model` in a scene at distance `test`: rendered,
+// and not more than delta behind the scene or the scene has no measurement. The difference is taken
+// in float32, as the toolkit does.
+bool visible(double model, double test, double delta) {
+  const float m = static_cast<float>(model), t = static_cast<float>(test);
+  return m > 0 && (static_cast<double>(m - t) <= delta || t == 0);
 }
 
 void require_same_size(const cv::Mat& a, const cv::Mat& b, const char* what) {
@@ -45,8 +45,7 @@ cv::Mat depth_to_distance(const cv::Mat& depth, const Intrinsics& intrinsics) {
     const double ry = (y - intrinsics.cy) / intrinsics.fy;
     for (int x = 0; x < d.cols; ++x) {
       const double rx = (x - intrinsics.cx) / intrinsics.fx;
-      const double z = d.at<float>(y, x);
-      dist.at<double>(y, x) = std::sqrt((rx * z) * (rx * z) + (ry * z) * (ry * z) + z * z);
+      dist.at<double>(y, x) = distance_from_depth(d.at<float>(y, x), rx, ry);
     }
   }
   return dist;
@@ -55,7 +54,11 @@ cv::Mat depth_to_distance(const cv::Mat& depth, const Intrinsics& intrinsics) {
 cv::Mat visibility_mask(const cv::Mat& depth_model, const cv::Mat& depth_test, const Intrinsics& intrinsics,
                         double delta) {
   require_same_size(depth_model, depth_test, "visibility_mask");
-  return visible_surface(depth_to_distance(depth_model, intrinsics), depth_to_distance(depth_test, intrinsics), delta);
+  const cv::Mat model = depth_to_distance(depth_model, intrinsics), test = depth_to_distance(depth_test, intrinsics);
+  cv::Mat mask(model.size(), CV_8U);
+  for (int y = 0; y < mask.rows; ++y)
+    for (int x = 0; x < mask.cols; ++x) mask.at<uint8_t>(y, x) = visible(model.at<double>(y, x), test.at<double>(y, x), delta) ? 255 : 0;
+  return mask;
 }
 
 std::vector<double> vsd(const cv::Mat& depth_est, const cv::Mat& depth_gt, const cv::Mat& depth_test,
@@ -63,26 +66,32 @@ std::vector<double> vsd(const cv::Mat& depth_est, const cv::Mat& depth_gt, const
                         double diameter) {
   require_same_size(depth_est, depth_test, "vsd");
   require_same_size(depth_gt, depth_test, "vsd");
-  const cv::Mat dist_est = depth_to_distance(depth_est, intrinsics), dist_gt = depth_to_distance(depth_gt, intrinsics),
-                dist_test = depth_to_distance(depth_test, intrinsics);
-  const cv::Mat visib_gt = visible_surface(dist_gt, dist_test, delta);
-  // The estimate is also visible wherever the GT is (Hodan et al. ECCVW'16, eq. 14).
-  const cv::Mat visib_est = visible_surface(dist_est, dist_test, delta) | (visib_gt & (dist_est > 0));
+  const cv::Mat est = as_float32(depth_est), gt = as_float32(depth_gt), test = as_float32(depth_test);
+  // Both visibility masks lie inside the rendered pixels, so only their bounding box is visited.
+  const cv::Rect roi = cv::boundingRect((est > 0) | (gt > 0));
 
   long long union_count = 0, inter_count = 0;
   std::vector<double> inter_dists;
-  for (int y = 0; y < dist_test.rows; ++y)
-    for (int x = 0; x < dist_test.cols; ++x) {
-      const bool g = visib_gt.at<uint8_t>(y, x) != 0, e = visib_est.at<uint8_t>(y, x) != 0;
-      if (!g && !e) continue;
+  for (int y = roi.y; y < roi.y + roi.height; ++y) {
+    const double ry = (y - intrinsics.cy) / intrinsics.fy;
+    for (int x = roi.x; x < roi.x + roi.width; ++x) {
+      const double rx = (x - intrinsics.cx) / intrinsics.fx;
+      const double d_est = distance_from_depth(est.at<float>(y, x), rx, ry),
+                   d_gt = distance_from_depth(gt.at<float>(y, x), rx, ry),
+                   d_test = distance_from_depth(test.at<float>(y, x), rx, ry);
+      const bool visib_gt = visible(d_gt, d_test, delta);
+      // The estimate is also visible wherever the GT is (Hodan et al. ECCVW'16, eq. 14).
+      const bool visib_est = visible(d_est, d_test, delta) || (visib_gt && d_est > 0);
+      if (!visib_gt && !visib_est) continue;
       ++union_count;
-      if (g && e) {
+      if (visib_gt && visib_est) {
         ++inter_count;
-        double d = std::abs(dist_gt.at<double>(y, x) - dist_est.at<double>(y, x));
+        double d = std::abs(d_gt - d_est);
         if (diameter > 0) d /= diameter;
         inter_dists.push_back(d);
       }
     }
+  }
 
   std::vector<double> errors(taus.size(), 1.0);
   if (union_count == 0) return errors;

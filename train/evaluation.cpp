@@ -112,6 +112,29 @@ std::vector<const PoseEstimate*> top_estimates(std::vector<const PoseEstimate*> 
   return ests;
 }
 
+// The rendered depths of one image: each estimate and each GT instance is rendered once, however many
+// (estimate, GT) pairs it is part of.
+class DepthCache {
+ public:
+  explicit DepthCache(const EvaluationData& data) : data_(data) {}
+
+  cv::Mat depth(int obj_id, const Pose& pose, const Intrinsics& k) {
+    for (const Entry& e : entries_)
+      if (e.obj_id == obj_id && e.pose.R == pose.R && e.pose.t == pose.t) return e.depth;
+    entries_.push_back({obj_id, pose, data_.render_depth(obj_id, pose, k)});
+    return entries_.back().depth;
+  }
+
+ private:
+  struct Entry {
+    int obj_id;
+    Pose pose;
+    cv::Mat depth;
+  };
+  const EvaluationData& data_;
+  std::vector<Entry> entries_;
+};
+
 class ErrorComputer {
  public:
   ErrorComputer(const EvaluationData& data, const EvaluationSettings& settings) : data_(data), settings_(settings) {
@@ -138,6 +161,7 @@ class ErrorComputer {
     out.by_type.resize(settings_.errors.size());
 
     cv::Mat depth;
+    DepthCache renders(data_);
     const bool vsd = std::find(settings_.errors.begin(), settings_.errors.end(), PoseErrorType::vsd) != settings_.errors.end();
     if (vsd) {
       if (!data_.test_depth || !data_.render_depth) throw std::runtime_error("VSD needs a test-depth reader and a depth renderer");
@@ -155,7 +179,7 @@ class ErrorComputer {
           for (size_t gt_id = 0; gt_id < gts.size(); ++gt_id)
             if (gts[gt_id].obj_id == obj_id)
               scored.errors.emplace_back(static_cast<int>(gt_id),
-                                         errors(settings_.errors[ti], *est, gts[gt_id].pose, info, cam, depth));
+                                         errors(settings_.errors[ti], *est, gts[gt_id].pose, info, cam, depth, renders));
           out.by_type[ti][obj_id].push_back(std::move(scored));
         }
       }
@@ -170,7 +194,7 @@ class ErrorComputer {
 
   // The normalised errors of one estimate w.r.t. one GT pose, as eval_calc_errors.py + eval_calc_scores.py.
   std::vector<double> errors(PoseErrorType type, const PoseEstimate& est, const Pose& gt, const ModelInfo& info,
-                             const ImageCamera& cam, const cv::Mat& depth) const {
+                             const ImageCamera& cam, const cv::Mat& depth, DepthCache& renders) const {
     switch (type) {
       case PoseErrorType::mssd:
         // The toolkit skips the computation (infinite error) when the bounding spheres do not overlap.
@@ -180,7 +204,7 @@ class ErrorComputer {
         return {(640.0 / data_.image_width) * mspd(est.pose, gt, cam.K, points(est.obj_id), symmetries_.at(est.obj_id))};
       case PoseErrorType::vsd: {
         const Intrinsics k = Intrinsics::from_K(cam.K, depth.cols, depth.rows);
-        const DepthRenderer render = [&](const Pose& pose) { return data_.render_depth(est.obj_id, pose, k); };
+        const DepthRenderer render = [&](const Pose& pose) { return renders.depth(est.obj_id, pose, k); };
         return vsd(est.pose, gt, depth, k, settings_.vsd_delta, settings_.vsd_taus, info.diameter, render);
       }
     }
