@@ -4,6 +4,8 @@
 
 namespace rag6d::cli {
 
+extern const Command cmd_render_gt;
+
 // The registry, in the order --help lists them.
 const std::vector<const Command*>& all_commands();
 

@@ -1,8 +1,10 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <Eigen/Geometry>
 #include <fstream>
+#include <map>
 
 #include "render/mesh_geometry.h"
 #include "render/renderer.h"
@@ -192,28 +194,51 @@ TEST_CASE("unlit colours are the vertex colours; textures follow the v-up conven
   CHECK(lit.rgb.at<cv::Vec3b>(242, 325)[0] == Approx(255 * ((l.ambient + l.diffuse) * 0.5 + l.specular)).margin(2));
 }
 
-TEST_CASE("every LM-O model renders at its ground-truth pose in scene 2", "[renderer]") {
+TEST_CASE("LM-O ground-truth silhouettes match the BOP toolkit's px_count_all and bbox_obj", "[renderer]") {
   REQUIRE_SHARED_DATA();
-  std::ifstream in(test::lmo_dir() + "/test/000002/scene_gt.json");
-  const nlohmann::json gt = nlohmann::json::parse(in)["3"];
+  const std::string scene = test::lmo_dir() + "/test/000002/";
+  std::ifstream gt_file(scene + "scene_gt.json"), info_file(scene + "scene_gt_info.json"), camera_file(scene + "scene_camera.json");
+  const nlohmann::json gt = nlohmann::json::parse(gt_file), info = nlohmann::json::parse(info_file),
+                       cameras = nlohmann::json::parse(camera_file);
   Renderer& r = shared_renderer();
-  for (const nlohmann::json& object : gt) {
-    const int id = object["obj_id"];
-    INFO("object " << id);
-    char name[32];
-    std::snprintf(name, sizeof name, "/models/obj_%06d.ply", id);
-    const Mesh mesh = load_mesh(test::lmo_dir() + name);
-    Pose pose;
-    for (int i = 0; i < 9; ++i) pose.R(i / 3, i % 3) = object["cam_R_m2c"][i];
-    for (int i = 0; i < 3; ++i) pose.t[i] = object["cam_t_m2c"][i];
-    const RenderOutput out = r.render(kCamera, r.upload(mesh), pose);
-    const int pixels = cv::countNonZero(out.mask(0));
-    CHECK(pixels > 500);
-    double lo, hi;
-    cv::minMaxLoc(out.depth, &lo, &hi, nullptr, nullptr, out.mask(0));
-    const double radius = bounding_sphere(mesh.vertices).radius;
-    CHECK(lo > pose.t.z() - 1.5 * radius);
-    CHECK(hi < pose.t.z() + 1.5 * radius);
-    CHECK(cv::mean(out.rgb, out.mask(0))[2] > 20);  // shaded vertex colours, not black
+  std::map<int, MeshHandle> meshes;
+  std::map<int, BoundingSphere> spheres;
+  int rendered = 0;
+  for (const char* image : {"3", "438"}) {
+    const std::vector<double> k = cameras[image]["cam_K"];
+    const Intrinsics camera{k[0], k[4], k[2], k[5], 640, 480};
+    for (size_t i = 0; i < gt[image].size(); ++i) {
+      const nlohmann::json& object = gt[image][i];
+      const int id = object["obj_id"];
+      INFO("image " << image << ", object " << id);
+      if (!meshes.count(id)) {
+        char name[32];
+        std::snprintf(name, sizeof name, "/models/obj_%06d.ply", id);
+        const Mesh mesh = load_mesh(test::lmo_dir() + name);
+        meshes[id] = r.upload(mesh);
+        spheres[id] = bounding_sphere(mesh.vertices);
+      }
+      Pose pose;
+      for (int j = 0; j < 9; ++j) pose.R(j / 3, j % 3) = object["cam_R_m2c"][j];
+      for (int j = 0; j < 3; ++j) pose.t[j] = object["cam_t_m2c"][j];
+      const RenderOutput out = r.render(camera, meshes[id], pose);
+      const cv::Mat mask = out.mask(0);
+      const int expected = info[image][i]["px_count_all"];
+      CHECK(cv::countNonZero(mask) == Approx(expected).epsilon(0.01));
+      const cv::Rect box = cv::boundingRect(mask);
+      const std::vector<int> bop_box = info[image][i]["bbox_obj"];
+      // Measured: our box starts 0-1 px right/below the toolkit's and is 0-2 px larger (its renderer
+      // rasterises with a different pixel convention); the areas agree within 0.3 %.
+      for (int c = 0; c < 4; ++c) CHECK(std::abs(std::vector<int>{box.x, box.y, box.width, box.height}[c] - bop_box[c]) <= 2);
+      double lo, hi;
+      cv::minMaxLoc(out.depth, &lo, &hi, nullptr, nullptr, mask);
+      const double centre_z = pose.apply(spheres[id].center).z();
+      CHECK(lo > centre_z - spheres[id].radius);
+      CHECK(hi < centre_z + spheres[id].radius);
+      CHECK(cv::mean(out.rgb, mask)[2] > 20);  // shaded vertex colours, not black
+      ++rendered;
+    }
   }
+  CHECK(meshes.size() == 8);  // every LM-O model rendered
+  CHECK(rendered == 16);
 }
