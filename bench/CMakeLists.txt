@@ -5,3 +5,7 @@ foreach(src ${benches})
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE rag6d_train rag6d_flags)
 endforeach()
+# The renderer benchmark finds the shared LM-O models by default.
+if(TARGET bench_render)
+  target_compile_definitions(bench_render PRIVATE RAG6D_BENCH_SHARED_DATA="${RAG6D_SHARED_DATA}")
+endif()

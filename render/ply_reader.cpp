@@ -2,6 +2,7 @@
 // red green blue [alpha], texture_u texture_v and a "comment TextureFile" line. Reading it
 // ourselves keeps the vertex order and count exactly as in the file (the BOP toolkit indexes
 // vertices as stored) and gives errors that name the file, the line or byte and the property.
+// Files with per-face "texcoord" lists are the exception: each face corner becomes a vertex.
 #include <opencv2/imgcodecs.hpp>
 
 #include <cstdlib>
@@ -277,31 +278,58 @@ void read_vertices(PlyBody& body, const PlyElement& e, const std::string& path, 
   }
 }
 
+// Per-face texture coordinates ("property list uchar float texcoord", two per corner) become
+// per-vertex ones by giving every face corner its own vertex.
+void split_corners(const std::vector<Eigen::Vector2f>& corner_uvs, Mesh* mesh) {
+  Mesh split;
+  for (size_t f = 0; f < mesh->faces.size(); ++f) {
+    Eigen::Vector3i face;
+    for (int k = 0; k < 3; ++k) {
+      const int v = mesh->faces[f][k];
+      face[k] = static_cast<int>(split.vertices.size());
+      split.vertices.push_back(mesh->vertices[v]);
+      if (!mesh->normals.empty()) split.normals.push_back(mesh->normals[v]);
+      if (!mesh->colors.empty()) split.colors.push_back(mesh->colors[v]);
+      split.uvs.push_back(corner_uvs[3 * f + k]);
+    }
+    split.faces.push_back(face);
+  }
+  *mesh = std::move(split);
+}
+
 void read_faces(PlyBody& body, const PlyElement& e, const std::string& path, Mesh* mesh) {
   int indices = e.index_of("vertex_indices");
   if (indices < 0) indices = e.index_of("vertex_index");
   if (indices < 0 || !e.properties[indices].is_list)
     fail(path, "the face element has no 'vertex_indices' list property");
+  const int texcoords = e.index_of("texcoord");
+  std::vector<Eigen::Vector2f> corner_uvs;
   mesh->faces.reserve(e.count);
   const double n_vertices = static_cast<double>(mesh->vertices.size());
   for (size_t i = 0; i < e.count; ++i) {
+    std::vector<double> ids, uvs;
     for (size_t p = 0; p < e.properties.size(); ++p) {
       const PlyProperty& prop = e.properties[p];
-      if (static_cast<int>(p) != indices) {
-        if (prop.is_list) read_list(body, e, i, prop, path);
-        else body.next(prop.type, describe(e, i, prop));
-        continue;
-      }
-      const std::vector<double> ids = read_list(body, e, i, prop, path);
-      if (ids.size() < 3) fail(path, "face " + std::to_string(i) + " has " + std::to_string(ids.size()) + " vertices (need 3 or more)");
-      for (double id : ids)
-        if (id < 0 || id >= n_vertices)
-          fail(path, "face " + std::to_string(i) + " refers to vertex " + std::to_string(static_cast<long long>(id)) +
-                         " but there are " + std::to_string(mesh->vertices.size()) + " vertices");
-      for (size_t k = 1; k + 1 < ids.size(); ++k)  // polygons as triangle fans
-        mesh->faces.emplace_back(static_cast<int>(ids[0]), static_cast<int>(ids[k]), static_cast<int>(ids[k + 1]));
+      if (static_cast<int>(p) == indices) ids = read_list(body, e, i, prop, path);
+      else if (static_cast<int>(p) == texcoords && prop.is_list) uvs = read_list(body, e, i, prop, path);
+      else if (prop.is_list) read_list(body, e, i, prop, path);
+      else body.next(prop.type, describe(e, i, prop));
+    }
+    if (ids.size() < 3) fail(path, "face " + std::to_string(i) + " has " + std::to_string(ids.size()) + " vertices (need 3 or more)");
+    for (double id : ids)
+      if (id < 0 || id >= n_vertices)
+        fail(path, "face " + std::to_string(i) + " refers to vertex " + std::to_string(static_cast<long long>(id)) +
+                       " but there are " + std::to_string(mesh->vertices.size()) + " vertices");
+    if (texcoords >= 0 && uvs.size() != 2 * ids.size())
+      fail(path, "face " + std::to_string(i) + " has " + std::to_string(uvs.size()) + " texcoord values for " +
+                     std::to_string(ids.size()) + " corners (expected two per corner)");
+    for (size_t k = 1; k + 1 < ids.size(); ++k) {  // polygons as triangle fans
+      mesh->faces.emplace_back(static_cast<int>(ids[0]), static_cast<int>(ids[k]), static_cast<int>(ids[k + 1]));
+      if (texcoords >= 0)
+        for (size_t c : {size_t{0}, k, k + 1}) corner_uvs.emplace_back(uvs[2 * c], uvs[2 * c + 1]);
     }
   }
+  if (texcoords >= 0) split_corners(corner_uvs, mesh);
 }
 
 void skip_element(PlyBody& body, const PlyElement& e, const std::string& path) {

@@ -169,6 +169,22 @@ TEST_CASE("PLY quads are triangulated and texture coordinates load with the Text
   fs::remove_all(dir);
 }
 
+TEST_CASE("per-face PLY texcoords give every corner its own vertex", "[mesh]") {
+  const fs::path dir = test::temp_dir("ply_facetex");
+  cv::imwrite((dir / "skin.png").string(), cv::Mat(4, 4, CV_8UC3, cv::Scalar(1, 2, 3)));
+  write_text(dir / "quad.ply",
+             "ply\nformat ascii 1.0\ncomment TextureFile skin.png\nelement vertex 4\nproperty float x\nproperty float y\n"
+             "property float z\nelement face 2\nproperty list uchar int vertex_indices\nproperty list uchar float texcoord\n"
+             "end_header\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2 6 0 0 1 0 1 1\n3 0 2 3 6 0 0 0.9 0.9 0 1\n");
+  const Mesh mesh = load_mesh((dir / "quad.ply").string());
+  REQUIRE(mesh.vertices.size() == 6);
+  REQUIRE(mesh.has_texture());
+  CHECK(mesh.vertices[mesh.faces[1][1]] == Eigen::Vector3f(1, 1, 0));
+  CHECK(mesh.uvs[mesh.faces[1][1]] == Eigen::Vector2f(0.9f, 0.9f));  // the same vertex, another uv in this face
+  CHECK(mesh.uvs[mesh.faces[0][2]] == Eigen::Vector2f(1, 1));
+  fs::remove_all(dir);
+}
+
 TEST_CASE("OBJ loads through assimp and glTF through tinygltf", "[mesh]") {
   const fs::path dir = test::temp_dir("mesh_formats");
   write_text(dir / "square.obj", "v 0 0 0\nv 2 0 0\nv 2 2 0\nv 0 2 0\nf 1 2 3 4\n");
