@@ -1,8 +1,9 @@
 // Renderer throughput at 640x480 on an LM-O model (run by hand):
 //   build/bench/bench_render [MODELS_DIR] [ITERATIONS]
-// MODELS_DIR defaults to the shared LM-O models. Prints renders per second for several output sets.
+// MODELS_DIR defaults to the shared LM-O models. Prints renders per second and CPU time per render.
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <cstdlib>
 #include <string>
 
@@ -12,18 +13,20 @@ using namespace rag6d;
 
 namespace {
 
-double renders_per_second(Renderer& renderer, const Intrinsics& camera, const std::vector<RenderInstance>& scene,
-                          const RenderOptions& options, int iterations) {
+// Prints renders per second (wall clock) and CPU milliseconds per render (all threads: on a
+// shared machine the CPU time is the steadier number).
+void measure(const char* name, Renderer& renderer, const Intrinsics& camera, const std::vector<RenderInstance>& scene,
+             const RenderOptions& options, int iterations) {
   renderer.render(camera, scene, options);  // warm-up: framebuffer allocation, shader JIT
   const auto start = std::chrono::steady_clock::now();
+  const std::clock_t cpu_start = std::clock();
   for (int i = 0; i < iterations; ++i) renderer.render(camera, scene, options);
+  const double cpu = double(std::clock() - cpu_start) / CLOCKS_PER_SEC;
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  return iterations / seconds;
+  std::printf("  %-28s %8.1f %10.1f\n", name, iterations / seconds, 1000 * cpu / iterations);
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   const std::string models = argc > 1 ? argv[1] : std::string(RAG6D_BENCH_SHARED_DATA) + "/lmo/models";
   const int iterations = argc > 2 ? std::atoi(argv[2]) : 100;
   const Intrinsics camera{572.4114, 573.57043, 325.2611, 242.04899, 640, 480};  // LM-O
@@ -53,10 +56,21 @@ int main(int argc, char** argv) {
   depth_only.rgb = false;
   RenderOptions everything;
   everything.coords = everything.normals = true;
-  std::printf("640x480, %d iterations each (renders per second):\n", iterations);
-  std::printf("  obj 5, rgb + depth        %7.1f\n", renders_per_second(renderer, camera, one, rgb_depth, iterations));
-  std::printf("  obj 5, depth only         %7.1f\n", renders_per_second(renderer, camera, one, depth_only, iterations));
-  std::printf("  obj 5, all images         %7.1f\n", renders_per_second(renderer, camera, one, everything, iterations));
-  std::printf("  8 objects, rgb + depth    %7.1f\n", renders_per_second(renderer, camera, all, rgb_depth, iterations));
+  std::printf("640x480, %d iterations each:\n  %-28s %8s %10s\n", iterations, "case", "renders/s", "CPU ms");
+  measure("obj 5, rgb + depth", renderer, camera, one, rgb_depth, iterations);
+  measure("obj 5, depth only", renderer, camera, one, depth_only, iterations);
+  measure("obj 5, all images", renderer, camera, one, everything, iterations);
+  measure("8 objects, rgb + depth", renderer, camera, all, rgb_depth, iterations);
   return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_render: %s\n", e.what());
+    return 1;
+  }
 }

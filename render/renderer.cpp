@@ -198,7 +198,11 @@ Renderer::Renderer() : impl_(std::make_unique<Impl>()) {
 }
 
 Renderer::~Renderer() {
-  impl_->context.make_current();
+  try {
+    impl_->context.make_current();
+  } catch (const std::exception&) {
+    return;  // the context is gone with its objects; OSMesaDestroyContext still runs
+  }
   const detail::Gl& gl = impl_->gl();
   for (GpuMesh& m : impl_->meshes) {
     gl.glDeleteVertexArrays(1, &m.vao);
