@@ -45,6 +45,7 @@ int run(int argc, char** argv) {
     all.push_back({renderer.upload(mesh), pose, ids[k]});
   }
   const double upload_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - upload_start).count();
+  std::printf("%s\n", renderer.backend().c_str());
   std::printf("loaded and uploaded 8 LM-O models (%zu triangles) in %.2f s\n", faces, upload_s);
 
   // obj_000005 (watering can, 45666 triangles) alone, filling about a quarter of the image height.

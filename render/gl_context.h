@@ -11,20 +11,19 @@
 
 namespace rag6d::detail {
 
-#define RAG6D_GL_FUNCTIONS(X)                                                                              \
-  X(glGetError) X(glGetString) X(glEnable) X(glDisable) X(glDepthFunc) X(glViewport) X(glPixelStorei)       \
-  X(glReadBuffer) X(glReadPixels) X(glDrawBuffers) X(glClearBufferfv) X(glClearBufferfi) X(glDrawElements) \
-  X(glGenVertexArrays) X(glBindVertexArray) X(glDeleteVertexArrays) X(glGenBuffers) X(glBindBuffer)        \
-  X(glBufferData) X(glDeleteBuffers) X(glEnableVertexAttribArray) X(glVertexAttribPointer)                 \
-  X(glGenTextures) X(glBindTexture) X(glActiveTexture) X(glTexImage2D) X(glTexParameteri)                 \
-  X(glGenerateMipmap) X(glDeleteTextures) X(glGenFramebuffers) X(glBindFramebuffer)                        \
-  X(glFramebufferTexture2D) X(glFramebufferRenderbuffer) X(glCheckFramebufferStatus)                       \
-  X(glDeleteFramebuffers) X(glGenRenderbuffers) X(glBindRenderbuffer) X(glRenderbufferStorage)             \
-  X(glDeleteRenderbuffers) X(glCreateShader) X(glShaderSource) X(glCompileShader) X(glGetShaderiv)         \
-  X(glGetShaderInfoLog) X(glDeleteShader) X(glCreateProgram) X(glAttachShader) X(glLinkProgram)            \
-  X(glGetProgramiv) X(glGetProgramInfoLog) X(glUseProgram) X(glDeleteProgram) X(glGetUniformLocation)      \
-  X(glUniform1i) X(glUniform1f) X(glUniform3f) X(glUniform3fv) X(glUniformMatrix4fv) X(glUniformMatrix3fv) \
-  X(glFinish)
+#define RAG6D_GL_FUNCTIONS(X)                                                                                 \
+  X(glGetError) X(glGetString) X(glEnable) X(glDepthFunc) X(glViewport) X(glPixelStorei)                      \
+  X(glReadBuffer) X(glReadPixels) X(glDrawBuffers) X(glClearBufferfv) X(glDrawElements)                       \
+  X(glGenVertexArrays) X(glBindVertexArray) X(glDeleteVertexArrays) X(glGenBuffers) X(glBindBuffer)           \
+  X(glBufferData) X(glDeleteBuffers) X(glEnableVertexAttribArray) X(glVertexAttribPointer)                    \
+  X(glGenTextures) X(glBindTexture) X(glActiveTexture) X(glTexImage2D) X(glTexParameteri)                     \
+  X(glGenerateMipmap) X(glDeleteTextures) X(glGenFramebuffers) X(glBindFramebuffer)                           \
+  X(glFramebufferTexture2D) X(glFramebufferRenderbuffer) X(glCheckFramebufferStatus)                          \
+  X(glDeleteFramebuffers) X(glGenRenderbuffers) X(glBindRenderbuffer) X(glRenderbufferStorage)                \
+  X(glDeleteRenderbuffers) X(glCreateShader) X(glShaderSource) X(glCompileShader) X(glGetShaderiv)            \
+  X(glGetShaderInfoLog) X(glDeleteShader) X(glCreateProgram) X(glAttachShader) X(glLinkProgram)               \
+  X(glGetProgramiv) X(glGetProgramInfoLog) X(glUseProgram) X(glDeleteProgram) X(glGetUniformLocation)         \
+  X(glUniform1i) X(glUniform1f) X(glUniform3f) X(glUniform3fv) X(glUniformMatrix4fv) X(glUniformMatrix3fv)
 
 struct Gl {
 #define RAG6D_GL_DECLARE(name) decltype(&::name) name = nullptr;

@@ -214,6 +214,12 @@ Renderer::~Renderer() {
   gl.glDeleteProgram(impl_->program);
 }
 
+std::string Renderer::backend() const {
+  impl_->context.make_current();
+  auto text = [&](GLenum name) { return std::string(reinterpret_cast<const char*>(impl_->gl().glGetString(name))); };
+  return text(GL_RENDERER) + ", " + text(GL_VERSION);
+}
+
 MeshHandle Renderer::upload(const Mesh& mesh) {
   if (mesh.vertices.empty() || mesh.faces.empty()) throw std::invalid_argument("renderer: cannot upload an empty mesh");
   if (mesh.normals.size() != mesh.vertices.size())
@@ -276,7 +282,8 @@ RenderOutput Renderer::render(const Intrinsics& camera, const std::vector<Render
   gl.glClearBufferfv(GL_COLOR, 0, background);
   gl.glClearBufferfv(GL_COLOR, 1, zero);
   gl.glClearBufferfv(GL_COLOR, 2, zero);
-  gl.glClearBufferfi(GL_DEPTH_STENCIL, 0, 1.f, 0);
+  const float far_depth = 1.f;
+  gl.glClearBufferfv(GL_DEPTH, 0, &far_depth);
   gl.glUseProgram(r.program);
   r.set_frame_uniforms(camera, options);
   for (size_t i = 0; i < instances.size(); ++i) r.draw(instances[i], static_cast<int>(i), options);

@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <memory>
 #include <opencv2/core.hpp>
+#include <string>
 #include <vector>
 
 #include "render/camera.h"
@@ -68,6 +69,9 @@ class Renderer {
   ~Renderer();
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;
+
+  // The GL implementation, e.g. "llvmpipe (LLVM 15.0.6, 256 bits), 4.5 (Core Profile) Mesa 22.3.6".
+  std::string backend() const;
 
   // Copies the mesh to the GL context (vertex data, texture); the Mesh need not outlive this.
   MeshHandle upload(const Mesh& mesh);
