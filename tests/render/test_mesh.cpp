@@ -214,6 +214,31 @@ TEST_CASE("OBJ loads through assimp and glTF through tinygltf", "[mesh]") {
   CHECK(gltf.colors[0] == Eigen::Vector3f(1, 0, 0));
   CHECK(gltf.normals[0].isApprox(Eigen::Vector3f(0, 0, 1)));
   CHECK_THROWS_WITH(load_mesh((dir / "missing.obj").string()), Catch::Contains("missing.obj"));
+
+  // The same triangle textured: glTF's v = 0 is the image top, Mesh's the bottom.
+  const float uv[6] = {0.25f, 0.1f, 1, 0, 0, 1};
+  std::ofstream textured_bin(dir / "textured.bin", std::ios::binary);
+  textured_bin.write(reinterpret_cast<const char*>(xyz), sizeof xyz).write(reinterpret_cast<const char*>(uv), sizeof uv);
+  textured_bin.write(reinterpret_cast<const char*>(ids), sizeof ids);
+  textured_bin.close();
+  cv::Mat skin(2, 2, CV_8UC3, cv::Scalar(200, 100, 50));
+  skin.at<cv::Vec3b>(0, 0) = cv::Vec3b(1, 2, 3);
+  cv::imwrite((dir / "skin.png").string(), skin);
+  write_text(dir / "textured.gltf", R"({"asset": {"version": "2.0"}, "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}],
+    "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "TEXCOORD_0": 1}, "indices": 2, "material": 0}]}],
+    "materials": [{"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}}],
+    "textures": [{"source": 0}], "images": [{"uri": "skin.png"}],
+    "buffers": [{"uri": "textured.bin", "byteLength": 68}],
+    "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 36}, {"buffer": 0, "byteOffset": 36, "byteLength": 24},
+                    {"buffer": 0, "byteOffset": 60, "byteLength": 6}],
+    "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]},
+                  {"bufferView": 1, "componentType": 5126, "count": 3, "type": "VEC2"},
+                  {"bufferView": 2, "componentType": 5123, "count": 3, "type": "SCALAR"}]})");
+  const Mesh textured = load_mesh((dir / "textured.gltf").string());
+  REQUIRE(textured.has_texture());
+  CHECK(textured.uvs[0].isApprox(Eigen::Vector2f(0.25f, 0.9f)));
+  CHECK(textured.texture.at<cv::Vec3b>(0, 0) == cv::Vec3b(1, 2, 3));
+  CHECK(textured.texture.at<cv::Vec3b>(1, 1) == cv::Vec3b(200, 100, 50));
   fs::remove_all(dir);
 }
 
