@@ -1,6 +1,7 @@
 #include "pose/vsd.h"
 
 #include <cmath>
+#include <opencv2/imgproc.hpp>
 #include <stdexcept>
 #include <string>
 
@@ -8,66 +9,89 @@ namespace rag6d {
 
 namespace {
 
-cv::Mat as_float32(const cv::Mat& depth, const char* name) {
+cv::Mat as_float32(const cv::Mat& depth) {
   if (depth.empty() || depth.channels() != 1)
-    throw std::invalid_argument(std::string("vsd: the ") + name + " depth must be a non-empty single-channel image");
+    throw std::invalid_argument("depth_to_distance: a depth image must be non-empty and single-channel");
   cv::Mat out;
   depth.convertTo(out, CV_32F);
   return out;
 }
 
-// BOP19 visibility: rendered where the model is, and not more than delta behind the scene (or the
-// scene depth is missing). The difference is taken in float32, as the toolkit does.
-bool visible(float d_model, float d_test, double delta) {
-  return d_model > 0 && (static_cast<double>(d_model - d_test) <= delta || d_test == 0);
+// Distance from the camera centre of the point at depth z seen through the pixel whose normalised
+// coordinates are (rx, ry) = ((x - cx) / fx, (y - cy) / fy), as misc.depth_im_to_dist_im_fast.
+double distance_from_depth(double z, double rx, double ry) { return std::sqrt((rx * z) * (rx * z) + (ry * z) * (ry * z) + z * z); }
+
+// BOP19 visibility of a rendered pixel at distance `model` in a scene at distance `test`: rendered,
+// and not more than delta behind the scene or the scene has no measurement. The difference is taken
+// in float32, as the toolkit does.
+bool visible(double model, double test, double delta) {
+  const float m = static_cast<float>(model), t = static_cast<float>(test);
+  return m > 0 && (static_cast<double>(m - t) <= delta || t == 0);
+}
+
+void require_same_size(const cv::Mat& a, const cv::Mat& b, const char* what) {
+  if (a.size() != b.size())
+    throw std::invalid_argument(std::string(what) + ": the rendered depth (" + std::to_string(a.cols) + "x" +
+                                std::to_string(a.rows) + ") must have the test depth's size " + std::to_string(b.cols) +
+                                "x" + std::to_string(b.rows));
 }
 
 }  // namespace
 
 cv::Mat depth_to_distance(const cv::Mat& depth, const Intrinsics& intrinsics) {
-  const cv::Mat d = as_float32(depth, "input");
+  const cv::Mat d = as_float32(depth);
   cv::Mat dist(d.size(), CV_64F);
   for (int y = 0; y < d.rows; ++y) {
     const double ry = (y - intrinsics.cy) / intrinsics.fy;
     for (int x = 0; x < d.cols; ++x) {
       const double rx = (x - intrinsics.cx) / intrinsics.fx;
-      const double z = d.at<float>(y, x);
-      dist.at<double>(y, x) = std::sqrt((rx * z) * (rx * z) + (ry * z) * (ry * z) + z * z);
+      dist.at<double>(y, x) = distance_from_depth(d.at<float>(y, x), rx, ry);
     }
   }
   return dist;
 }
 
+cv::Mat visibility_mask(const cv::Mat& depth_model, const cv::Mat& depth_test, const Intrinsics& intrinsics,
+                        double delta) {
+  require_same_size(depth_model, depth_test, "visibility_mask");
+  const cv::Mat model = depth_to_distance(depth_model, intrinsics), test = depth_to_distance(depth_test, intrinsics);
+  cv::Mat mask(model.size(), CV_8U);
+  for (int y = 0; y < mask.rows; ++y)
+    for (int x = 0; x < mask.cols; ++x) mask.at<uint8_t>(y, x) = visible(model.at<double>(y, x), test.at<double>(y, x), delta) ? 255 : 0;
+  return mask;
+}
+
 std::vector<double> vsd(const cv::Mat& depth_est, const cv::Mat& depth_gt, const cv::Mat& depth_test,
                         const Intrinsics& intrinsics, double delta, const std::vector<double>& taus,
                         double diameter) {
-  const cv::Mat est = as_float32(depth_est, "estimate's"), gt = as_float32(depth_gt, "ground truth's"),
-                test = as_float32(depth_test, "test");
-  if (est.size() != test.size() || gt.size() != test.size())
-    throw std::invalid_argument("vsd: the rendered depths (" + std::to_string(est.cols) + "x" + std::to_string(est.rows) +
-                                ", " + std::to_string(gt.cols) + "x" + std::to_string(gt.rows) +
-                                ") must have the test depth's size " + std::to_string(test.cols) + "x" +
-                                std::to_string(test.rows));
-  // Distances of the test depth are only compared through the depths themselves (visibility), so
-  // only the two rendered depths need converting.
-  const cv::Mat dist_est = depth_to_distance(est, intrinsics), dist_gt = depth_to_distance(gt, intrinsics);
+  require_same_size(depth_est, depth_test, "vsd");
+  require_same_size(depth_gt, depth_test, "vsd");
+  const cv::Mat est = as_float32(depth_est), gt = as_float32(depth_gt), test = as_float32(depth_test);
+  // Both visibility masks lie inside the rendered pixels, so only their bounding box is visited.
+  const cv::Rect roi = cv::boundingRect((est > 0) | (gt > 0));
 
   long long union_count = 0, inter_count = 0;
   std::vector<double> inter_dists;
-  for (int y = 0; y < test.rows; ++y)
-    for (int x = 0; x < test.cols; ++x) {
-      const float t = test.at<float>(y, x), e = est.at<float>(y, x), g = gt.at<float>(y, x);
-      const bool visib_gt = visible(g, t, delta);
-      const bool visib_est = visible(e, t, delta) || (visib_gt && e > 0);
+  for (int y = roi.y; y < roi.y + roi.height; ++y) {
+    const double ry = (y - intrinsics.cy) / intrinsics.fy;
+    for (int x = roi.x; x < roi.x + roi.width; ++x) {
+      const double rx = (x - intrinsics.cx) / intrinsics.fx;
+      const double d_est = distance_from_depth(est.at<float>(y, x), rx, ry),
+                   d_gt = distance_from_depth(gt.at<float>(y, x), rx, ry),
+                   d_test = distance_from_depth(test.at<float>(y, x), rx, ry);
+      const bool visib_gt = visible(d_gt, d_test, delta);
+      // The estimate is also visible wherever the GT is (Hodan et al. ECCVW'16, eq. 14).
+      const bool visib_est = visible(d_est, d_test, delta) || (visib_gt && d_est > 0);
       if (!visib_gt && !visib_est) continue;
       ++union_count;
       if (visib_gt && visib_est) {
         ++inter_count;
-        double d = std::abs(dist_gt.at<double>(y, x) - dist_est.at<double>(y, x));
+        double d = std::abs(d_gt - d_est);
         if (diameter > 0) d /= diameter;
         inter_dists.push_back(d);
       }
     }
+  }
 
   std::vector<double> errors(taus.size(), 1.0);
   if (union_count == 0) return errors;

@@ -198,7 +198,11 @@ Renderer::Renderer() : impl_(std::make_unique<Impl>()) {
 }
 
 Renderer::~Renderer() {
-  impl_->context.make_current();
+  try {
+    impl_->context.make_current();
+  } catch (const std::exception&) {
+    return;  // the context is gone with its objects; OSMesaDestroyContext still runs
+  }
   const detail::Gl& gl = impl_->gl();
   for (GpuMesh& m : impl_->meshes) {
     gl.glDeleteVertexArrays(1, &m.vao);
@@ -208,6 +212,12 @@ Renderer::~Renderer() {
   }
   impl_->release_framebuffer();
   gl.glDeleteProgram(impl_->program);
+}
+
+std::string Renderer::backend() const {
+  impl_->context.make_current();
+  auto text = [&](GLenum name) { return std::string(reinterpret_cast<const char*>(impl_->gl().glGetString(name))); };
+  return text(GL_RENDERER) + ", " + text(GL_VERSION);
 }
 
 MeshHandle Renderer::upload(const Mesh& mesh) {
@@ -272,7 +282,8 @@ RenderOutput Renderer::render(const Intrinsics& camera, const std::vector<Render
   gl.glClearBufferfv(GL_COLOR, 0, background);
   gl.glClearBufferfv(GL_COLOR, 1, zero);
   gl.glClearBufferfv(GL_COLOR, 2, zero);
-  gl.glClearBufferfi(GL_DEPTH_STENCIL, 0, 1.f, 0);
+  const float far_depth = 1.f;
+  gl.glClearBufferfv(GL_DEPTH, 0, &far_depth);
   gl.glUseProgram(r.program);
   r.set_frame_uniforms(camera, options);
   for (size_t i = 0; i < instances.size(); ++i) r.draw(instances[i], static_cast<int>(i), options);

@@ -169,6 +169,22 @@ TEST_CASE("PLY quads are triangulated and texture coordinates load with the Text
   fs::remove_all(dir);
 }
 
+TEST_CASE("per-face PLY texcoords give every corner its own vertex", "[mesh]") {
+  const fs::path dir = test::temp_dir("ply_facetex");
+  cv::imwrite((dir / "skin.png").string(), cv::Mat(4, 4, CV_8UC3, cv::Scalar(1, 2, 3)));
+  write_text(dir / "quad.ply",
+             "ply\nformat ascii 1.0\ncomment TextureFile skin.png\nelement vertex 4\nproperty float x\nproperty float y\n"
+             "property float z\nelement face 2\nproperty list uchar int vertex_indices\nproperty list uchar float texcoord\n"
+             "end_header\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2 6 0 0 1 0 1 1\n3 0 2 3 6 0 0 0.9 0.9 0 1\n");
+  const Mesh mesh = load_mesh((dir / "quad.ply").string());
+  REQUIRE(mesh.vertices.size() == 6);
+  REQUIRE(mesh.has_texture());
+  CHECK(mesh.vertices[mesh.faces[1][1]] == Eigen::Vector3f(1, 1, 0));
+  CHECK(mesh.uvs[mesh.faces[1][1]] == Eigen::Vector2f(0.9f, 0.9f));  // the same vertex, another uv in this face
+  CHECK(mesh.uvs[mesh.faces[0][2]] == Eigen::Vector2f(1, 1));
+  fs::remove_all(dir);
+}
+
 TEST_CASE("OBJ loads through assimp and glTF through tinygltf", "[mesh]") {
   const fs::path dir = test::temp_dir("mesh_formats");
   write_text(dir / "square.obj", "v 0 0 0\nv 2 0 0\nv 2 2 0\nv 0 2 0\nf 1 2 3 4\n");
@@ -198,6 +214,31 @@ TEST_CASE("OBJ loads through assimp and glTF through tinygltf", "[mesh]") {
   CHECK(gltf.colors[0] == Eigen::Vector3f(1, 0, 0));
   CHECK(gltf.normals[0].isApprox(Eigen::Vector3f(0, 0, 1)));
   CHECK_THROWS_WITH(load_mesh((dir / "missing.obj").string()), Catch::Contains("missing.obj"));
+
+  // The same triangle textured: glTF's v = 0 is the image top, Mesh's the bottom.
+  const float uv[6] = {0.25f, 0.1f, 1, 0, 0, 1};
+  std::ofstream textured_bin(dir / "textured.bin", std::ios::binary);
+  textured_bin.write(reinterpret_cast<const char*>(xyz), sizeof xyz).write(reinterpret_cast<const char*>(uv), sizeof uv);
+  textured_bin.write(reinterpret_cast<const char*>(ids), sizeof ids);
+  textured_bin.close();
+  cv::Mat skin(2, 2, CV_8UC3, cv::Scalar(200, 100, 50));
+  skin.at<cv::Vec3b>(0, 0) = cv::Vec3b(1, 2, 3);
+  cv::imwrite((dir / "skin.png").string(), skin);
+  write_text(dir / "textured.gltf", R"({"asset": {"version": "2.0"}, "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}],
+    "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "TEXCOORD_0": 1}, "indices": 2, "material": 0}]}],
+    "materials": [{"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}}],
+    "textures": [{"source": 0}], "images": [{"uri": "skin.png"}],
+    "buffers": [{"uri": "textured.bin", "byteLength": 68}],
+    "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 36}, {"buffer": 0, "byteOffset": 36, "byteLength": 24},
+                    {"buffer": 0, "byteOffset": 60, "byteLength": 6}],
+    "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]},
+                  {"bufferView": 1, "componentType": 5126, "count": 3, "type": "VEC2"},
+                  {"bufferView": 2, "componentType": 5123, "count": 3, "type": "SCALAR"}]})");
+  const Mesh textured = load_mesh((dir / "textured.gltf").string());
+  REQUIRE(textured.has_texture());
+  CHECK(textured.uvs[0].isApprox(Eigen::Vector2f(0.25f, 0.9f)));
+  CHECK(textured.texture.at<cv::Vec3b>(0, 0) == cv::Vec3b(1, 2, 3));
+  CHECK(textured.texture.at<cv::Vec3b>(1, 1) == cv::Vec3b(200, 100, 50));
   fs::remove_all(dir);
 }
 
