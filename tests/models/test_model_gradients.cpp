@@ -1,0 +1,45 @@
+#include <catch2/catch.hpp>
+
+#include "core/ops.h"
+#include "models/key_model.h"
+#include "models/respc.h"
+#include "model_fixtures.h"
+#include "../core/grad_helpers.h"
+
+using namespace rag6d;
+using test::leaf;
+
+TEST_CASE("gradcheck: ReSPC self-attention, PointNet and cross-attention") {
+  RespcConfig c;
+  c.self_attention_dim = 4;
+  c.self_attention_heads = 2;
+  c.pointnet_hidden = {6};
+  c.cross_attention_heads = 2;
+  Respc respc(c, /*kb_width=*/7, /*image_width=*/8, /*global_width=*/3);
+  respc.to(DType::F64);
+  CHECK_GRADS([&](const std::vector<Tensor>& in) { return respc.self_attend(in[0]); }, {leaf({1, 5, 7}, 1)});
+  CHECK_GRADS([&](const std::vector<Tensor>& in) { return respc.retrieve(in[0], in[1], in[2]); },
+              {leaf({2, 5, 4}, 2), leaf({2, 3}, 3), leaf({2, 8, 2, 3}, 4)});
+}
+
+TEST_CASE("gradcheck: key model w.r.t. points and the learnable KB features") {
+  KeyModelConfig c;
+  c.geometry = {6, 2, 4};
+  c.visual = {5, 2, 3};
+  c.fusion = {6, 2, 4};
+  c.omega_0 = 3.0;  // a gentler Siren keeps central differences accurate
+  const KnowledgeBase kb = test::random_knowledge_base(2, 6, 5, 9);
+  KeyModel keys(c, true, 5, {{2, {kb.points, kb.features}}});
+  keys.to(DType::F64);
+  // Far from the Voronoi boundaries of the KB points, so the nearest point does not change under eps.
+  const Tensor points = add(kb.points.to(DType::F64), mul(test::constant({6, 3}, 5), 1e-3)).detach().requires_grad_();
+  Tensor* features = nullptr;
+  for (auto& slot : keys.named_slots())
+    if (slot.name == "objects.0.visual_features") features = slot.tensor;
+  REQUIRE(features);
+  CHECK_GRADS([&](const std::vector<Tensor>& in) {
+    *features = in[1];
+    return keys.forward(2, in[0]);
+  }, {points, leaf({6, 5}, 6)});
+  CHECK(keys.nearest_kb_points(2, kb.points) == std::vector<int64_t>{0, 1, 2, 3, 4, 5});
+}
