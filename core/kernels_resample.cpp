@@ -61,46 +61,71 @@ ResampleAxis bicubic_axis(int64_t in, int64_t out, bool align_corners) {
   return a;
 }
 
+// Two passes per plane: along each input row into a (H, OW) buffer (a gather of a few columns),
+// then every output row is a weighted sum of a few buffer rows (contiguous, so it vectorises).
 template <class T>
 void resample_forward(int64_t planes, int64_t height, int64_t width, const ResampleAxis& rows,
                       const ResampleAxis& cols, const T* x, T* y) {
   const int64_t OH = rows.size(), OW = cols.size(), tr = rows.taps, tc = cols.taps;
   const std::vector<T> wr(rows.weight.begin(), rows.weight.end()), wc(cols.weight.begin(), cols.weight.end());
-#pragma omp parallel for if (planes * OH * OW * tr * tc > kParallelWork)
-  for (int64_t p = 0; p < planes; ++p) {
-    const T* in = x + p * height * width;
-    T* out = y + p * OH * OW;
-    for (int64_t oh = 0; oh < OH; ++oh)
-      for (int64_t ow = 0; ow < OW; ++ow) {
-        T s = 0;
-        for (int64_t a = 0; a < tr; ++a) {
-          const T* row = in + rows.index[oh * tr + a] * width;
-          T along = 0;
-          for (int64_t b = 0; b < tc; ++b) along += wc[ow * tc + b] * row[cols.index[ow * tc + b]];
-          s += wr[oh * tr + a] * along;
+#pragma omp parallel if (planes * (height + OH) * OW > kParallelWork)
+  {
+    std::vector<T> buffer(height * OW);
+#pragma omp for
+    for (int64_t p = 0; p < planes; ++p) {
+      const T* in = x + p * height * width;
+      for (int64_t ih = 0; ih < height; ++ih) {
+        const T* row = in + ih * width;
+        T* b = buffer.data() + ih * OW;
+        for (int64_t ow = 0; ow < OW; ++ow) {
+          T s = 0;
+          for (int64_t t = 0; t < tc; ++t) s += wc[ow * tc + t] * row[cols.index[ow * tc + t]];
+          b[ow] = s;
         }
-        out[oh * OW + ow] = s;
       }
+      T* out = y + p * OH * OW;
+      for (int64_t oh = 0; oh < OH; ++oh) {
+        T* o = out + oh * OW;
+        std::fill_n(o, OW, T(0));
+        for (int64_t t = 0; t < tr; ++t) {
+          const T w = wr[oh * tr + t];
+          const T* b = buffer.data() + rows.index[oh * tr + t] * OW;
+          for (int64_t ow = 0; ow < OW; ++ow) o[ow] += w * b[ow];
+        }
+      }
+    }
   }
 }
 
+// The adjoint, passes in reverse order: spread each output row over its buffer rows, then
+// scatter every buffer row into the columns it was gathered from.
 template <class T>
 void resample_backward(int64_t planes, int64_t height, int64_t width, const ResampleAxis& rows,
                        const ResampleAxis& cols, const T* dy, T* dx) {
   const int64_t OH = rows.size(), OW = cols.size(), tr = rows.taps, tc = cols.taps;
   const std::vector<T> wr(rows.weight.begin(), rows.weight.end()), wc(cols.weight.begin(), cols.weight.end());
-#pragma omp parallel for if (planes * OH * OW * tr * tc > kParallelWork)
-  for (int64_t p = 0; p < planes; ++p) {
-    T* grad = dx + p * height * width;
-    const T* g = dy + p * OH * OW;
-    std::fill_n(grad, height * width, T(0));
-    for (int64_t oh = 0; oh < OH; ++oh)
-      for (int64_t ow = 0; ow < OW; ++ow)
-        for (int64_t a = 0; a < tr; ++a) {
-          T* row = grad + rows.index[oh * tr + a] * width;
-          const T ga = wr[oh * tr + a] * g[oh * OW + ow];
-          for (int64_t b = 0; b < tc; ++b) row[cols.index[ow * tc + b]] += wc[ow * tc + b] * ga;
+#pragma omp parallel if (planes * (height + OH) * OW > kParallelWork)
+  {
+    std::vector<T> buffer(height * OW);
+#pragma omp for
+    for (int64_t p = 0; p < planes; ++p) {
+      const T* g = dy + p * OH * OW;
+      std::fill(buffer.begin(), buffer.end(), T(0));
+      for (int64_t oh = 0; oh < OH; ++oh)
+        for (int64_t t = 0; t < tr; ++t) {
+          const T w = wr[oh * tr + t];
+          T* b = buffer.data() + rows.index[oh * tr + t] * OW;
+          for (int64_t ow = 0; ow < OW; ++ow) b[ow] += w * g[oh * OW + ow];
         }
+      T* grad = dx + p * height * width;
+      std::fill_n(grad, height * width, T(0));
+      for (int64_t ih = 0; ih < height; ++ih) {
+        T* row = grad + ih * width;
+        const T* b = buffer.data() + ih * OW;
+        for (int64_t ow = 0; ow < OW; ++ow)
+          for (int64_t t = 0; t < tc; ++t) row[cols.index[ow * tc + t]] += wc[ow * tc + t] * b[ow];
+      }
+    }
   }
 }
 
