@@ -18,12 +18,18 @@ namespace {
 
 constexpr int64_t kTileBytes = 1 << 20;  // im2col block per tile: half of a 2 MB L2
 constexpr int64_t kMinTileColumns = 64;  // below this the GEMMs get too thin
+constexpr int64_t kParallelMacs = 1 << 18;  // below this, waking the threads costs more than it saves
 
 // ---- the parallel driver
 
-bool spread_over_threads(int64_t items) {
+// Multiply-adds of the convolution (each of its three products has this many).
+int64_t conv_macs(const ConvGeometry& g) { return g.batch * g.out_channels * g.out_size() * g.patch_size(); }
+
+// Enough items to keep every thread busy (a multiple of the thread count, or many), and enough work.
+bool spread_over_threads(int64_t items, const ConvGeometry& g) {
   const int threads = num_threads();
-  return threads > 1 && (items >= 4 * threads || (items >= threads && items % threads == 0));
+  return threads > 1 && conv_macs(g) >= kParallelMacs &&
+         (items >= 4 * threads || (items >= threads && items % threads == 0));
 }
 
 // Runs body(item, slot) for every item; slot < slots(spread) indexes per-thread scratch.
@@ -165,7 +171,7 @@ template <class T>
 void conv2d_forward(const ConvGeometry& g, const T* image, const T* weight, const T* bias, T* out) {
   const Tiling tiling = tile_columns<T>(g);
   const int64_t items = g.batch * g.groups * tiling.count;
-  const bool spread = spread_over_threads(items);
+  const bool spread = spread_over_threads(items, g);
   const int64_t scratch_size = g.pointwise() ? 0 : g.patch_size() * tiling.columns;
   std::vector<T> scratch(slots(spread) * scratch_size);
   const int64_t R = g.patch_size(), Og = g.group_out_channels(), OHW = g.out_size();
@@ -188,7 +194,7 @@ void conv2d_backward_input(const ConvGeometry& g, const T* grad_out, const T* we
   // and one item owns the whole (image, group).
   const int64_t tiles_per_item = g.pointwise() ? 1 : tiling.count;
   const int64_t items = g.batch * g.groups * (tiling.count / tiles_per_item);
-  const bool spread = spread_over_threads(items);
+  const bool spread = spread_over_threads(items, g);
   const int64_t scratch_size = g.pointwise() ? 0 : R * tiling.columns;
   std::vector<T> scratch(slots(spread) * scratch_size);
   for_items(items, spread, [&](int64_t i, int64_t slot) {
@@ -217,7 +223,7 @@ template <class T>
 void conv2d_backward_weight(const ConvGeometry& g, const T* image, const T* grad_out, T* grad_weight) {
   const Tiling tiling = tile_columns<T>(g);
   const int64_t items = g.batch * g.groups * tiling.count;
-  const bool spread = spread_over_threads(items);
+  const bool spread = spread_over_threads(items, g);
   const int64_t R = g.patch_size(), Og = g.group_out_channels(), OHW = g.out_size();
   const int64_t weight_size = g.out_channels * R;
   const int64_t scratch_size = g.pointwise() ? 0 : R * tiling.columns;

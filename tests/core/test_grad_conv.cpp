@@ -127,6 +127,7 @@ TEST_CASE("gradcheck: conv_transpose2d with stride, padding, output_padding, dil
   CHECK_GRADS(deconv(1, 0, 0, 1, 1), {leaf({1, 2, 3, 3}, 1), leaf({2, 3, 2, 2}, 2), leaf({3}, 3)});
   CHECK_GRADS(deconv(2, 1, 1, 1, 1), {leaf({2, 3, 3, 2}, 4), leaf({3, 2, 3, 3}, 5), leaf({2}, 6)});
   CHECK_GRADS(deconv(2, 0, 1, 2, 2), {leaf({1, 4, 2, 3}, 7), leaf({4, 1, 2, 2}, 8)});
+  CHECK_GRADS(deconv(1, 0, 1, 2, 1), {leaf({1, 2, 3, 3}, 11), leaf({2, 2, 2, 2}, 12)});  // output_padding >= stride
   auto permuted = [](const Inputs& in) { return conv_transpose2d(in[0].permute({0, 3, 1, 2}), in[1], Tensor(), 2, 1); };
   CHECK_GRADS(permuted, {leaf({1, 3, 3, 2}, 9), leaf({2, 2, 4, 4}, 10)});
 }
@@ -137,6 +138,9 @@ TEST_CASE("conv2d values and gradients match a naive direct convolution") {
     check_conv2d_values({2, 6, 11, 10}, {6, 2, 3, 3}, {2, 1, 1, 2, 1, 2, 3});     // stride, dilation, groups
     check_conv2d_values({2, 3, 17, 17}, {8, 3, 7, 7}, Conv2dOptions::square(2, 3));  // a stem-like 7x7
     check_conv2d_values({4, 6, 5, 7}, {3, 6, 1, 1}, {});                              // pointwise
+    // Enough work to spread images (and groups) over the threads.
+    check_conv2d_values({4, 8, 16, 16}, {8, 8, 3, 3}, Conv2dOptions::square(1, 1));
+    check_conv2d_values({4, 16, 16, 16}, {16, 4, 3, 3}, Conv2dOptions::square(1, 1, 1, 4));
     // Several im2col tiles per image (the tile holds about 1 MB of patches).
     check_conv2d_values({1, 8, 64, 64}, {4, 8, 3, 3}, Conv2dOptions::square(1, 1));
     check_conv2d_values({1, 256, 40, 40}, {4, 256, 1, 1}, {});
@@ -166,15 +170,21 @@ TEST_CASE("conv_transpose2d values: hand-computed cases and the adjoint of conv2
   CHECK(conv_transpose2d(x, k, Tensor(), 1, 1).to_floats() == std::vector<float>{1234});
 
   // <conv_transpose(u), v> = <u, conv(v)> for the convolution it is the adjoint of.
-  Generator gen(9);
-  Tensor u = randn({2, 6, 4, 3}, gen), w = randn({6, 2, 3, 3}, gen);
-  const int stride = 2, pad = 1, output_padding = 1, dilation = 1, groups = 3;
-  Tensor t = conv_transpose2d(u, w, Tensor(), stride, pad, output_padding, dilation, groups);
-  REQUIRE(t.shape() == Shape{2, 6, 8, 6});
-  Tensor v = randn(t.shape(), gen);
-  Tensor cv = conv2d(v, w, Tensor(), Conv2dOptions::square(stride, pad, dilation, groups));
-  REQUIRE(cv.shape() == u.shape());
-  CHECK(sum(mul(t, v)).item() == Approx(sum(mul(u, cv)).item()).epsilon(1e-4));
+  auto check_adjoint = [](const Shape& us, const Shape& ws, int stride, int pad, int output_padding, int groups,
+                          const Shape& expected) {
+    Generator gen(9);
+    Tensor u = randn(us, gen), w = randn(ws, gen);
+    Tensor t = conv_transpose2d(u, w, Tensor(), stride, pad, output_padding, 1, groups);
+    REQUIRE(t.shape() == expected);
+    Tensor v = randn(t.shape(), gen);
+    Tensor cv = conv2d(v, w, Tensor(), Conv2dOptions::square(stride, pad, 1, groups));
+    REQUIRE(cv.shape() == u.shape());
+    CHECK(sum(mul(t, v)).item() == Approx(sum(mul(u, cv)).item()).epsilon(1e-4));
+  };
+  with_one_and_two_threads([&] {
+    check_adjoint({2, 6, 4, 3}, {6, 2, 3, 3}, 2, 1, 1, 3, {2, 6, 8, 6});
+    check_adjoint({4, 16, 12, 12}, {16, 8, 4, 4}, 2, 1, 0, 1, {4, 8, 24, 24});  // a decoder's 2x upsampling
+  });
 }
 
 TEST_CASE("convolutions reject bad shapes and arguments, naming the op and the shapes") {
