@@ -61,28 +61,39 @@ ResampleAxis bicubic_axis(int64_t in, int64_t out, bool align_corners) {
   return a;
 }
 
+// One row of the column pass, with the tap count known at compile time (2 or 4) so that the
+// inner loop unrolls: out[ow] = sum_t weight[ow, t] * row[index[ow, t]], and its adjoint.
+template <int64_t Taps, class T>
+void gather_columns(const T* row, int64_t count, const int64_t* index, const T* weight, T* out) {
+  for (int64_t o = 0; o < count; ++o) {
+    T s = 0;
+    for (int64_t t = 0; t < Taps; ++t) s += weight[o * Taps + t] * row[index[o * Taps + t]];
+    out[o] = s;
+  }
+}
+
+template <int64_t Taps, class T>
+void scatter_columns(const T* in, int64_t count, const int64_t* index, const T* weight, T* row) {
+  for (int64_t o = 0; o < count; ++o)
+    for (int64_t t = 0; t < Taps; ++t) row[index[o * Taps + t]] += weight[o * Taps + t] * in[o];
+}
+
 // Two passes per plane: along each input row into a (H, OW) buffer (a gather of a few columns),
 // then every output row is a weighted sum of a few buffer rows (contiguous, so it vectorises).
 template <class T>
 void resample_forward(int64_t planes, int64_t height, int64_t width, const ResampleAxis& rows,
                       const ResampleAxis& cols, const T* x, T* y) {
-  const int64_t OH = rows.size(), OW = cols.size(), tr = rows.taps, tc = cols.taps;
+  const int64_t OH = rows.size(), OW = cols.size(), tr = rows.taps;
   const std::vector<T> wr(rows.weight.begin(), rows.weight.end()), wc(cols.weight.begin(), cols.weight.end());
+  const auto gather = cols.taps == 2 ? gather_columns<2, T> : gather_columns<4, T>;
 #pragma omp parallel if (planes * (height + OH) * OW > kParallelWork)
   {
     std::vector<T> buffer(height * OW);
 #pragma omp for
     for (int64_t p = 0; p < planes; ++p) {
       const T* in = x + p * height * width;
-      for (int64_t ih = 0; ih < height; ++ih) {
-        const T* row = in + ih * width;
-        T* b = buffer.data() + ih * OW;
-        for (int64_t ow = 0; ow < OW; ++ow) {
-          T s = 0;
-          for (int64_t t = 0; t < tc; ++t) s += wc[ow * tc + t] * row[cols.index[ow * tc + t]];
-          b[ow] = s;
-        }
-      }
+      for (int64_t ih = 0; ih < height; ++ih)
+        gather(in + ih * width, OW, cols.index.data(), wc.data(), buffer.data() + ih * OW);
       T* out = y + p * OH * OW;
       for (int64_t oh = 0; oh < OH; ++oh) {
         T* o = out + oh * OW;
@@ -102,8 +113,9 @@ void resample_forward(int64_t planes, int64_t height, int64_t width, const Resam
 template <class T>
 void resample_backward(int64_t planes, int64_t height, int64_t width, const ResampleAxis& rows,
                        const ResampleAxis& cols, const T* dy, T* dx) {
-  const int64_t OH = rows.size(), OW = cols.size(), tr = rows.taps, tc = cols.taps;
+  const int64_t OH = rows.size(), OW = cols.size(), tr = rows.taps;
   const std::vector<T> wr(rows.weight.begin(), rows.weight.end()), wc(cols.weight.begin(), cols.weight.end());
+  const auto scatter = cols.taps == 2 ? scatter_columns<2, T> : scatter_columns<4, T>;
 #pragma omp parallel if (planes * (height + OH) * OW > kParallelWork)
   {
     std::vector<T> buffer(height * OW);
@@ -119,12 +131,8 @@ void resample_backward(int64_t planes, int64_t height, int64_t width, const Resa
         }
       T* grad = dx + p * height * width;
       std::fill_n(grad, height * width, T(0));
-      for (int64_t ih = 0; ih < height; ++ih) {
-        T* row = grad + ih * width;
-        const T* b = buffer.data() + ih * OW;
-        for (int64_t ow = 0; ow < OW; ++ow)
-          for (int64_t t = 0; t < tc; ++t) row[cols.index[ow * tc + t]] += wc[ow * tc + t] * b[ow];
-      }
+      for (int64_t ih = 0; ih < height; ++ih)
+        scatter(buffer.data() + ih * OW, OW, cols.index.data(), wc.data(), grad + ih * width);
     }
   }
 }
