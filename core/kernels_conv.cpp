@@ -56,8 +56,9 @@ template <class T>
 Tiling tile_columns(const ConvGeometry& g) {
   const int64_t total = std::max<int64_t>(g.out_size(), 1);
   const int64_t fit = kTileBytes / static_cast<int64_t>(g.patch_size() * sizeof(T));
-  const int64_t columns = std::min(total, std::max(kMinTileColumns, fit));
-  return {columns, (total + columns - 1) / columns};
+  const int64_t widest = std::min(total, std::max(kMinTileColumns, fit));
+  const int64_t count = (total + widest - 1) / widest;
+  return {(total + count - 1) / count, count};  // equal widths, so the last tile is not a sliver
 }
 
 // One work item: image n, group, and the column range [p0, p1) of one tile.
