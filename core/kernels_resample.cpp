@@ -11,9 +11,9 @@ namespace {
 
 constexpr int64_t kParallelWork = 1 << 15;
 
-double source_scale(int64_t in, int64_t out, bool align_corners) {
+double source_step(int64_t in, int64_t out, bool align_corners, double scale_factor) {
   if (align_corners) return out > 1 ? double(in - 1) / double(out - 1) : 0.0;
-  return double(in) / double(out);
+  return scale_factor > 0 ? 1.0 / scale_factor : double(in) / double(out);
 }
 
 // The input position that output i samples (before bilinear's clamp at 0).
@@ -33,10 +33,10 @@ double cubic_far(double d) { return ((kCubicA * d - 5 * kCubicA) * d + 8 * kCubi
 
 }  // namespace
 
-ResampleAxis bilinear_axis(int64_t in, int64_t out, bool align_corners) {
+ResampleAxis bilinear_axis(int64_t in, int64_t out, bool align_corners, double scale_factor) {
   ResampleAxis a;
   a.taps = 2;
-  const double scale = source_scale(in, out, align_corners);
+  const double scale = source_step(in, out, align_corners, scale_factor);
   for (int64_t i = 0; i < out; ++i) {
     int64_t i0;
     double t;
@@ -47,10 +47,10 @@ ResampleAxis bilinear_axis(int64_t in, int64_t out, bool align_corners) {
   return a;
 }
 
-ResampleAxis bicubic_axis(int64_t in, int64_t out, bool align_corners) {
+ResampleAxis bicubic_axis(int64_t in, int64_t out, bool align_corners, double scale_factor) {
   ResampleAxis a;
   a.taps = 4;
-  const double scale = source_scale(in, out, align_corners);
+  const double scale = source_step(in, out, align_corners, scale_factor);
   for (int64_t i = 0; i < out; ++i) {
     int64_t i0;
     double t;

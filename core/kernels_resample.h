@@ -16,11 +16,12 @@ struct ResampleAxis {
 };
 
 // PyTorch's source indices: align_corners maps the corner pixel centres onto each other
-// (scale (in - 1) / (out - 1)); otherwise pixel areas are aligned (scale in / out, half-pixel
-// offsets) and, for bilinear only, source positions below 0 are clamped to 0.
-ResampleAxis bilinear_axis(int64_t in, int64_t out, bool align_corners);
+// (step (in - 1) / (out - 1)); otherwise pixel areas are aligned (step in / out, or 1 / scale_factor
+// when scale_factor > 0, with half-pixel offsets) and, for bilinear only, source positions below 0
+// are clamped to 0.
+ResampleAxis bilinear_axis(int64_t in, int64_t out, bool align_corners, double scale_factor);
 // Keys' cubic convolution with A = -0.75 over the 4 nearest inputs, indices clamped to the border.
-ResampleAxis bicubic_axis(int64_t in, int64_t out, bool align_corners);
+ResampleAxis bicubic_axis(int64_t in, int64_t out, bool align_corners, double scale_factor);
 
 // y (planes, OH, OW) from x (planes, H, W); the backward assigns dx.
 template <class T>

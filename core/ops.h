@@ -81,8 +81,13 @@ Tensor avg_pool2d(const Tensor& x, int kernel, int stride, int pad = 0);  // cou
 Tensor adaptive_avg_pool2d(const Tensor& x, int out_h, int out_w);
 
 // ---- resampling (ops_resample.cpp)
-Tensor interpolate_bilinear(const Tensor& x, int out_h, int out_w, bool align_corners);
-Tensor interpolate_bicubic(const Tensor& x, int out_h, int out_w, bool align_corners);  // A = -0.75
+// Source positions follow PyTorch. A positive scale_h / scale_w is PyTorch's scale_factor passed
+// through (recompute_scale_factor = False): without align_corners the source step is then
+// 1 / scale instead of in / out, as DINOv2's position-embedding interpolation relies on.
+Tensor interpolate_bilinear(const Tensor& x, int out_h, int out_w, bool align_corners, double scale_h = 0,
+                            double scale_w = 0);
+Tensor interpolate_bicubic(const Tensor& x, int out_h, int out_w, bool align_corners, double scale_h = 0,
+                           double scale_w = 0);  // A = -0.75
 // x (N, C, H, W), grid (N, Ho, Wo, 2) in [-1, 1] (x then y); zero padding outside.
 Tensor grid_sample(const Tensor& x, const Tensor& grid, bool align_corners);
 

@@ -86,6 +86,8 @@ TEST_CASE("gradcheck: bilinear and bicubic interpolation, align_corners both way
                 {leaf({1, 3, 3, 2}, 3)});
     CHECK_GRADS([=](const Inputs& in) { return interpolate_bicubic(in[0], 5, 6, align); }, {leaf({1, 2, 3, 4}, 4)});
     CHECK_GRADS([=](const Inputs& in) { return interpolate_bicubic(in[0], 3, 2, align); }, {leaf({1, 1, 6, 5}, 5)});
+    CHECK_GRADS([=](const Inputs& in) { return interpolate_bicubic(in[0], 4, 5, align, 4.1 / 3, 5.1 / 3); },
+                {leaf({1, 1, 3, 3}, 7)});  // DINOv2's scale factors (size + 0.1) / size
     CHECK_GRADS([=](const Inputs& in) { return interpolate_bicubic(in[0].transpose(2, 3), 4, 5, align); },
                 {leaf({1, 2, 3, 3}, 6)});
   }
@@ -99,6 +101,11 @@ TEST_CASE("bilinear values as PyTorch: half-pixel centres clamped at 0, or align
   // One output with align_corners samples the first pixel; downsampling 4 -> 2 averages pairs.
   check_values(interpolate_bilinear(ramp2x2(), 1, 1, true), {1});
   check_values(interpolate_bilinear(arange(4).reshape({1, 1, 1, 4}), 1, 2, false), {0.5, 2.5});
+  // A scale factor (1.6 for 4 -> 6) sets the step to 1 / 1.6 = 0.625 instead of 4 / 6.
+  check_values(interpolate_bilinear(arange(4).reshape({1, 1, 1, 4}), 1, 6, false, 1.0, 1.6),
+               {0, 0.4375, 1.0625, 1.6875, 2.3125, 2.9375});
+  check_values(interpolate_bilinear(arange(4).reshape({1, 1, 1, 4}), 1, 6, true, 1.0, 1.6),  // ignored
+               {0, 0.6, 1.2, 1.8, 2.4, 3});
 }
 
 TEST_CASE("bicubic values as PyTorch: A = -0.75, border indices clamped") {
