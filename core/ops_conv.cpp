@@ -6,6 +6,7 @@
 
 #include "core/autograd.h"
 #include "core/elementwise_map.h"
+#include "core/kernel_input.h"
 #include "core/kernels_conv.h"
 #include "core/ops.h"
 
@@ -14,8 +15,6 @@ namespace rag6d {
 namespace {
 
 using Grads = std::vector<Tensor>;
-
-std::string ints_str(const std::vector<int64_t>& v) { return shape_str(v); }
 
 [[noreturn]] void fail(const char* op, const std::string& what) {
   throw std::invalid_argument(std::string(op) + ": " + what);
@@ -31,8 +30,8 @@ void check_params(const char* op, const ConvParams& p) {
   bool ok = p.groups >= 1;
   for (size_t d = 0; d < p.stride.size(); ++d) ok = ok && p.stride[d] >= 1 && p.pad[d] >= 0 && p.dilation[d] >= 1;
   if (!ok)
-    fail(op, "stride, dilation and groups must be >= 1 and padding >= 0, got stride " + ints_str(p.stride) +
-                 ", padding " + ints_str(p.pad) + ", dilation " + ints_str(p.dilation) + ", groups " +
+    fail(op, "stride, dilation and groups must be >= 1 and padding >= 0, got stride " + shape_str(p.stride) +
+                 ", padding " + shape_str(p.pad) + ", dilation " + shape_str(p.dilation) + ", groups " +
                  std::to_string(p.groups));
 }
 
@@ -68,7 +67,7 @@ Shape check_conv(const char* op, const Tensor& x, const Tensor& weight, const Te
     const int64_t span = in + 2 * p.pad[d] - p.dilation[d] * (k - 1) - 1;
     if (span < 0 || k < 1)
       fail(op, "input " + shape_str(x.shape()) + " is too small for weight " + shape_str(weight.shape()) +
-                   " with padding " + ints_str(p.pad) + " and dilation " + ints_str(p.dilation) +
+                   " with padding " + shape_str(p.pad) + " and dilation " + shape_str(p.dilation) +
                    " (the output would be empty)");
     out.push_back(span / p.stride[d] + 1);
   }
@@ -95,11 +94,6 @@ ConvGeometry geometry(const Shape& image, const Shape& weight, const Shape& redu
   g.dilation_w = o.dilation_w;
   g.groups = o.groups;
   return g;
-}
-
-Tensor contiguous_data(const Tensor& t) {
-  NoGradGuard no_grad;  // a layout copy for the kernels, not part of the graph
-  return t.defined() ? t.contiguous() : t;
 }
 
 // The three maps of the convolution, each into a new tensor: reduce an image (forward), expand a
@@ -144,7 +138,7 @@ Tensor bias_gradient(const Tensor& grad) {
 // conv2d on checked 4-D operands; out_shape from check_conv.
 Tensor conv2d_checked(const Tensor& x, const Tensor& weight, const Tensor& bias, const Conv2dOptions& o,
                       const Shape& out_shape) {
-  const Tensor xc = contiguous_data(x), wc = contiguous_data(weight), bc = contiguous_data(bias);
+  const Tensor xc = contiguous_for_kernel(x), wc = contiguous_for_kernel(weight), bc = contiguous_for_kernel(bias);
   const ConvGeometry g = geometry(x.shape(), weight.shape(), out_shape, o);
   Tensor out = reduce_image(g, xc, wc, bc);
   if (!needs_grad({&x, &weight, &bias})) return out;
@@ -153,7 +147,7 @@ Tensor conv2d_checked(const Tensor& x, const Tensor& weight, const Tensor& bias,
   const SavedTensor sx(gw ? xc : Tensor()), sw(gx ? wc : Tensor());
   const Shape weight_shape = weight.shape();
   return record("conv2d", out, {x, weight, bias}, [=](const Tensor& grad) {
-    const Tensor gy = contiguous_data(grad);
+    const Tensor gy = contiguous_for_kernel(grad);
     return Grads{gx ? expand_to_image(g, gy, sw.get("conv2d")) : Tensor(),
                  gw ? weight_gradient(g, sx.get("conv2d"), gy, weight_shape) : Tensor(),
                  gb ? bias_gradient(gy) : Tensor()};
@@ -202,7 +196,7 @@ Tensor conv_transpose2d(const Tensor& x, const Tensor& weight, const Tensor& bia
   }
   // The convolution this op is the adjoint of maps the output (image) back to x's shape.
   const ConvGeometry g = geometry(image, weight.shape(), x.shape(), Conv2dOptions::square(stride, pad, dilation, groups));
-  const Tensor xc = contiguous_data(x), wc = contiguous_data(weight), bc = contiguous_data(bias);
+  const Tensor xc = contiguous_for_kernel(x), wc = contiguous_for_kernel(weight), bc = contiguous_for_kernel(bias);
   Tensor out = expand_to_image(g, xc, wc);
   if (bc.defined())
     dispatch(out.dtype(), [&](auto zero) {
@@ -214,7 +208,7 @@ Tensor conv_transpose2d(const Tensor& x, const Tensor& weight, const Tensor& bia
   const SavedTensor sx(gw ? xc : Tensor()), sw(gx ? wc : Tensor());
   const Shape weight_shape = weight.shape();
   return record(op, out, {x, weight, bias}, [=](const Tensor& grad) {
-    const Tensor gy = contiguous_data(grad);
+    const Tensor gy = contiguous_for_kernel(grad);
     return Grads{gx ? reduce_image(g, gy, sw.get(op), Tensor()) : Tensor(),
                  gw ? weight_gradient(g, gy, sx.get(op), weight_shape) : Tensor(),
                  gb ? bias_gradient(gy) : Tensor()};

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "core/autograd.h"
+#include "core/kernel_input.h"
 #include "core/kernels_pool.h"
 #include "core/ops.h"
 #include "core/strided.h"
@@ -37,16 +38,11 @@ PoolGeometry sliding_geometry(const char* op, const Tensor& x, int kernel, int s
           sliding_pool_axis(W, out_w, kernel, stride, pad)};
 }
 
-Tensor contiguous_data(const Tensor& t) {
-  NoGradGuard no_grad;
-  return t.contiguous();
-}
-
 Shape output_shape(const Tensor& x, const PoolGeometry& g) { return {x.size(0), x.size(1), g.rows.size(), g.cols.size()}; }
 
 // Average pooling over the windows of g, with its adjoint as the backward.
 Tensor average_pool(const char* op, const Tensor& x, const PoolGeometry& g) {
-  const Tensor xc = contiguous_data(x);
+  const Tensor xc = contiguous_for_kernel(x);
   Tensor out = Tensor::empty(output_shape(x, g), x.dtype());
   dispatch(x.dtype(), [&](auto zero) {
     using T = decltype(zero);
@@ -54,7 +50,7 @@ Tensor average_pool(const char* op, const Tensor& x, const PoolGeometry& g) {
   });
   const Shape in_shape = x.shape();
   return record(op, out, {x}, [g, in_shape](const Tensor& grad) {
-    const Tensor gy = contiguous_data(grad);
+    const Tensor gy = contiguous_for_kernel(grad);
     Tensor dx = Tensor::empty(in_shape, gy.dtype());
     dispatch(gy.dtype(), [&](auto zero) {
       using T = decltype(zero);
@@ -68,7 +64,7 @@ Tensor average_pool(const char* op, const Tensor& x, const PoolGeometry& g) {
 
 Tensor max_pool2d(const Tensor& x, int kernel, int stride, int pad) {
   const PoolGeometry g = sliding_geometry("max_pool2d", x, kernel, stride, pad);
-  const Tensor xc = contiguous_data(x);
+  const Tensor xc = contiguous_for_kernel(x);
   Tensor out = Tensor::empty(output_shape(x, g), x.dtype());
   auto argmax = std::make_shared<std::vector<int32_t>>(out.numel());
   dispatch(x.dtype(), [&](auto zero) {
@@ -78,7 +74,7 @@ Tensor max_pool2d(const Tensor& x, int kernel, int stride, int pad) {
   if (!needs_grad({&x})) return out;
   const Shape in_shape = x.shape();
   return record("max_pool2d", out, {x}, [g, in_shape, argmax](const Tensor& grad) {
-    const Tensor gy = contiguous_data(grad);
+    const Tensor gy = contiguous_for_kernel(grad);
     Tensor dx = Tensor::empty(in_shape, gy.dtype());
     dispatch(gy.dtype(), [&](auto zero) {
       using T = decltype(zero);

@@ -6,6 +6,7 @@
 
 #include "core/autograd.h"
 #include "core/elementwise_map.h"
+#include "core/kernel_input.h"
 #include "core/kernels_resample.h"
 #include "core/ops.h"
 
@@ -14,11 +15,6 @@ namespace rag6d {
 namespace {
 
 using Grads = std::vector<Tensor>;
-
-Tensor contiguous_data(const Tensor& t) {
-  NoGradGuard no_grad;
-  return t.contiguous();
-}
 
 void check_resize(const char* op, const Tensor& x, int out_h, int out_w) {
   if (x.dim() != 4 || x.size(2) < 1 || x.size(3) < 1)
@@ -30,7 +26,7 @@ void check_resize(const char* op, const Tensor& x, int out_h, int out_w) {
 }
 
 Tensor separable_resample(const char* op, const Tensor& x, const ResampleAxis& rows, const ResampleAxis& cols) {
-  const Tensor xc = contiguous_data(x);
+  const Tensor xc = contiguous_for_kernel(x);
   const int64_t planes = x.size(0) * x.size(1), H = x.size(2), W = x.size(3);
   Tensor out = Tensor::empty({x.size(0), x.size(1), rows.size(), cols.size()}, x.dtype());
   dispatch(x.dtype(), [&](auto zero) {
@@ -40,7 +36,7 @@ Tensor separable_resample(const char* op, const Tensor& x, const ResampleAxis& r
   if (!needs_grad({&x})) return out;
   const Shape in_shape = x.shape();
   return record(op, out, {x}, [=](const Tensor& grad) {
-    const Tensor gy = contiguous_data(grad);
+    const Tensor gy = contiguous_for_kernel(grad);
     Tensor dx = Tensor::empty(in_shape, gy.dtype());
     dispatch(gy.dtype(), [&](auto zero) {
       using T = decltype(zero);
@@ -80,7 +76,7 @@ Tensor grid_sample(const Tensor& x, const Tensor& grid, bool align_corners) {
   g.out_height = grid.size(1);
   g.out_width = grid.size(2);
   g.align_corners = align_corners;
-  const Tensor xc = contiguous_data(x), gc = contiguous_data(grid);
+  const Tensor xc = contiguous_for_kernel(x), gc = contiguous_for_kernel(grid);
   Tensor out = Tensor::empty({g.batch, g.channels, g.out_height, g.out_width}, x.dtype());
   dispatch(x.dtype(), [&](auto zero) {
     using T = decltype(zero);
@@ -91,7 +87,7 @@ Tensor grid_sample(const Tensor& x, const Tensor& grid, bool align_corners) {
   const SavedTensor sx(want_grid ? xc : Tensor()), sg(gc);
   const Shape x_shape = x.shape(), grid_shape = grid.shape();
   return record("grid_sample", out, {x, grid}, [=](const Tensor& grad) {
-    const Tensor gy = contiguous_data(grad);
+    const Tensor gy = contiguous_for_kernel(grad);
     Tensor dx = want_x ? Tensor::empty(x_shape, gy.dtype()) : Tensor();
     Tensor dgrid = want_grid ? Tensor::empty(grid_shape, gy.dtype()) : Tensor();
     dispatch(gy.dtype(), [&](auto zero) {
