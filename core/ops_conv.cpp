@@ -154,6 +154,33 @@ Tensor conv2d_checked(const Tensor& x, const Tensor& weight, const Tensor& bias,
   });
 }
 
+// Checks x (N, C, H, W) against weight (C, O/groups, KH, KW) and returns the output's shape.
+Shape check_conv_transpose(const Tensor& x, const Tensor& weight, const Tensor& bias, int stride, int pad,
+                           int output_padding, int dilation, int groups) {
+  const char* op = "conv_transpose2d";
+  if (x.dim() != 4 || weight.dim() != 4 || weight.size(2) < 1 || weight.size(3) < 1)
+    fail(op, "expected input (N, C, H, W) and weight (C, O/groups, KH, KW), got " + shape_str(x.shape()) + " and " +
+                 shape_str(weight.shape()));
+  require_same_dtype(x, weight, op);
+  check_params(op, {{stride}, {pad}, {dilation}, groups});
+  if (output_padding < 0 || (output_padding >= stride && output_padding >= dilation))
+    fail(op, "output_padding " + std::to_string(output_padding) + " must be >= 0 and smaller than stride " +
+                 std::to_string(stride) + " or dilation " + std::to_string(dilation));
+  if (x.size(1) != weight.size(0) || weight.size(0) % groups != 0)
+    fail(op, "input " + shape_str(x.shape()) + " does not match weight " + shape_str(weight.shape()) +
+                 " (C, O/groups, KH, KW) with groups " + std::to_string(groups));
+  const int64_t out_channels = weight.size(1) * groups;
+  check_bias(op, bias, out_channels, weight);
+  Shape out = {x.size(0), out_channels, 0, 0};
+  for (int d = 0; d < 2; ++d) {
+    out[2 + d] = (x.size(2 + d) - 1) * stride - 2 * pad + dilation * (weight.size(2 + d) - 1) + output_padding + 1;
+    if (out[2 + d] <= 0)
+      fail(op, "input " + shape_str(x.shape()) + " with weight " + shape_str(weight.shape()) + ", stride " +
+                   std::to_string(stride) + " and padding " + std::to_string(pad) + " gives an empty output");
+  }
+  return out;
+}
+
 }  // namespace
 
 Tensor conv2d(const Tensor& x, const Tensor& weight, const Tensor& bias, const Conv2dOptions& o) {
@@ -174,26 +201,7 @@ Tensor conv1d(const Tensor& x, const Tensor& weight, const Tensor& bias, int str
 Tensor conv_transpose2d(const Tensor& x, const Tensor& weight, const Tensor& bias, int stride, int pad,
                         int output_padding, int dilation, int groups) {
   const char* op = "conv_transpose2d";
-  if (x.dim() != 4 || weight.dim() != 4)
-    fail(op, "expected input (N, C, H, W) and weight (C, O/groups, KH, KW), got " + shape_str(x.shape()) + " and " +
-                 shape_str(weight.shape()));
-  require_same_dtype(x, weight, op);
-  check_params(op, {{stride}, {pad}, {dilation}, groups});
-  if (output_padding < 0 || (output_padding >= stride && output_padding >= dilation))
-    fail(op, "output_padding " + std::to_string(output_padding) + " must be >= 0 and smaller than stride " +
-                 std::to_string(stride) + " or dilation " + std::to_string(dilation));
-  if (x.size(1) != weight.size(0) || weight.size(0) % groups != 0)
-    fail(op, "input " + shape_str(x.shape()) + " does not match weight " + shape_str(weight.shape()) +
-                 " (C, O/groups, KH, KW) with groups " + std::to_string(groups));
-  const int64_t out_channels = weight.size(1) * groups;
-  check_bias(op, bias, out_channels, weight);
-  Shape image = {x.size(0), out_channels, 0, 0};
-  for (int d = 0; d < 2; ++d) {
-    image[2 + d] = (x.size(2 + d) - 1) * stride - 2 * pad + dilation * (weight.size(2 + d) - 1) + output_padding + 1;
-    if (image[2 + d] <= 0)
-      fail(op, "input " + shape_str(x.shape()) + " with weight " + shape_str(weight.shape()) + ", stride " +
-                   std::to_string(stride) + " and padding " + std::to_string(pad) + " gives an empty output");
-  }
+  const Shape image = check_conv_transpose(x, weight, bias, stride, pad, output_padding, dilation, groups);
   // The convolution this op is the adjoint of maps the output (image) back to x's shape.
   const ConvGeometry g = geometry(image, weight.shape(), x.shape(), Conv2dOptions::square(stride, pad, dilation, groups));
   const Tensor xc = contiguous_for_kernel(x), wc = contiguous_for_kernel(weight), bc = contiguous_for_kernel(bias);
