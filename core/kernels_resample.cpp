@@ -61,6 +61,8 @@ ResampleAxis bicubic_axis(int64_t in, int64_t out, bool align_corners, double sc
   return a;
 }
 
+namespace {
+
 // One row of the column pass, with the tap count known at compile time (2 or 4) so that the
 // inner loop unrolls: out[ow] = sum_t weight[ow, t] * row[index[ow, t]], and its adjoint.
 template <int64_t Taps, class T>
@@ -78,63 +80,78 @@ void scatter_columns(const T* in, int64_t count, const int64_t* index, const T* 
     for (int64_t t = 0; t < Taps; ++t) row[index[o * Taps + t]] += weight[o * Taps + t] * in[o];
 }
 
-// Two passes per plane: along each input row into a (H, OW) buffer (a gather of a few columns),
-// then every output row is a weighted sum of a few buffer rows (contiguous, so it vectorises).
+// The row pass: out row oh = sum_t weight[oh, t] * buffer row index[oh, t] (contiguous rows, so
+// it vectorises), and its adjoint.
 template <class T>
-void resample_forward(int64_t planes, int64_t height, int64_t width, const ResampleAxis& rows,
-                      const ResampleAxis& cols, const T* x, T* y) {
-  const int64_t OH = rows.size(), OW = cols.size(), tr = rows.taps;
-  const std::vector<T> wr(rows.weight.begin(), rows.weight.end()), wc(cols.weight.begin(), cols.weight.end());
-  const auto gather = cols.taps == 2 ? gather_columns<2, T> : gather_columns<4, T>;
-#pragma omp parallel if (planes * (height + OH) * OW > kParallelWork)
-  {
-    std::vector<T> buffer(height * OW);
-#pragma omp for
-    for (int64_t p = 0; p < planes; ++p) {
-      const T* in = x + p * height * width;
-      for (int64_t ih = 0; ih < height; ++ih)
-        gather(in + ih * width, OW, cols.index.data(), wc.data(), buffer.data() + ih * OW);
-      T* out = y + p * OH * OW;
-      for (int64_t oh = 0; oh < OH; ++oh) {
-        T* o = out + oh * OW;
-        std::fill_n(o, OW, T(0));
-        for (int64_t t = 0; t < tr; ++t) {
-          const T w = wr[oh * tr + t];
-          const T* b = buffer.data() + rows.index[oh * tr + t] * OW;
-          for (int64_t ow = 0; ow < OW; ++ow) o[ow] += w * b[ow];
-        }
-      }
+void combine_rows(const T* buffer, int64_t width, const ResampleAxis& rows, const T* weight, T* out) {
+  for (int64_t oh = 0; oh < rows.size(); ++oh) {
+    T* o = out + oh * width;
+    std::fill_n(o, width, T(0));
+    for (int64_t t = 0; t < rows.taps; ++t) {
+      const T w = weight[oh * rows.taps + t];
+      const T* b = buffer + rows.index[oh * rows.taps + t] * width;
+      for (int64_t i = 0; i < width; ++i) o[i] += w * b[i];
     }
   }
 }
 
-// The adjoint, passes in reverse order: spread each output row over its buffer rows, then
-// scatter every buffer row into the columns it was gathered from.
+template <class T>
+void spread_rows(const T* in, int64_t width, const ResampleAxis& rows, const T* weight, T* buffer) {
+  for (int64_t oh = 0; oh < rows.size(); ++oh)
+    for (int64_t t = 0; t < rows.taps; ++t) {
+      const T w = weight[oh * rows.taps + t];
+      T* b = buffer + rows.index[oh * rows.taps + t] * width;
+      for (int64_t i = 0; i < width; ++i) b[i] += w * in[oh * width + i];
+    }
+}
+
+template <class T>
+std::vector<T> weights_as(const ResampleAxis& axis) {
+  return std::vector<T>(axis.weight.begin(), axis.weight.end());
+}
+
+// Runs f(plane, buffer) for every plane, with one (H, OW) buffer per thread.
+template <class T, class F>
+void for_each_plane(int64_t planes, int64_t height, const ResampleAxis& rows, const ResampleAxis& cols, F&& f) {
+  const int64_t buffer_size = height * cols.size();
+#pragma omp parallel if (planes * (height + rows.size()) * cols.size() > kParallelWork)
+  {
+    std::vector<T> buffer(buffer_size);
+#pragma omp for
+    for (int64_t p = 0; p < planes; ++p) f(p, buffer.data());
+  }
+}
+
+}  // namespace
+
+// Two passes per plane: along each input row into a (H, OW) buffer, then along the columns of
+// the buffer into the output. The backward runs the adjoint passes in reverse order.
+template <class T>
+void resample_forward(int64_t planes, int64_t height, int64_t width, const ResampleAxis& rows,
+                      const ResampleAxis& cols, const T* x, T* y) {
+  const int64_t OW = cols.size();
+  const std::vector<T> wr = weights_as<T>(rows), wc = weights_as<T>(cols);
+  const auto gather = cols.taps == 2 ? gather_columns<2, T> : gather_columns<4, T>;
+  for_each_plane<T>(planes, height, rows, cols, [&](int64_t p, T* buffer) {
+    const T* in = x + p * height * width;
+    for (int64_t ih = 0; ih < height; ++ih) gather(in + ih * width, OW, cols.index.data(), wc.data(), buffer + ih * OW);
+    combine_rows(buffer, OW, rows, wr.data(), y + p * rows.size() * OW);
+  });
+}
+
 template <class T>
 void resample_backward(int64_t planes, int64_t height, int64_t width, const ResampleAxis& rows,
                        const ResampleAxis& cols, const T* dy, T* dx) {
-  const int64_t OH = rows.size(), OW = cols.size(), tr = rows.taps;
-  const std::vector<T> wr(rows.weight.begin(), rows.weight.end()), wc(cols.weight.begin(), cols.weight.end());
+  const int64_t OW = cols.size();
+  const std::vector<T> wr = weights_as<T>(rows), wc = weights_as<T>(cols);
   const auto scatter = cols.taps == 2 ? scatter_columns<2, T> : scatter_columns<4, T>;
-#pragma omp parallel if (planes * (height + OH) * OW > kParallelWork)
-  {
-    std::vector<T> buffer(height * OW);
-#pragma omp for
-    for (int64_t p = 0; p < planes; ++p) {
-      const T* g = dy + p * OH * OW;
-      std::fill(buffer.begin(), buffer.end(), T(0));
-      for (int64_t oh = 0; oh < OH; ++oh)
-        for (int64_t t = 0; t < tr; ++t) {
-          const T w = wr[oh * tr + t];
-          T* b = buffer.data() + rows.index[oh * tr + t] * OW;
-          for (int64_t ow = 0; ow < OW; ++ow) b[ow] += w * g[oh * OW + ow];
-        }
-      T* grad = dx + p * height * width;
-      std::fill_n(grad, height * width, T(0));
-      for (int64_t ih = 0; ih < height; ++ih)
-        scatter(buffer.data() + ih * OW, OW, cols.index.data(), wc.data(), grad + ih * width);
-    }
-  }
+  for_each_plane<T>(planes, height, rows, cols, [&](int64_t p, T* buffer) {
+    std::fill_n(buffer, height * OW, T(0));
+    spread_rows(dy + p * rows.size() * OW, OW, rows, wr.data(), buffer);
+    T* grad = dx + p * height * width;
+    std::fill_n(grad, height * width, T(0));
+    for (int64_t ih = 0; ih < height; ++ih) scatter(buffer + ih * OW, OW, cols.index.data(), wc.data(), grad + ih * width);
+  });
 }
 
 namespace {
