@@ -57,15 +57,26 @@ void check_close(const std::vector<double>& actual, const std::vector<double>& e
 // conv2d forward and backward (float32) against the naive loops.
 void check_conv2d_values(const Shape& xs, const Shape& ws, const Conv2dOptions& o) {
   Generator gen(42);
-  Tensor x = randn(xs, gen).requires_grad_(), w = randn(ws, gen).requires_grad_();
-  Tensor y = conv2d(x, w, Tensor(), o);
+  Tensor x = randn(xs, gen).requires_grad_(), w = randn(ws, gen).requires_grad_(), b = randn({ws[0]}, gen).requires_grad_();
+  Tensor y = conv2d(x, w, b, o);
   Tensor gy = randn(y.shape(), gen);
   y.backward(gy);
-  const NaiveConv ref = naive_conv2d(x, w, o, gy);
+  NaiveConv ref = naive_conv2d(x, w, o, gy);
+  // The bias adds to every output pixel of its channel; its gradient sums those of gy.
+  const int64_t channels = y.size(1), pixels = y.size(2) * y.size(3);
+  const std::vector<double> bv = b.to_doubles(), gv = gy.to_doubles();
+  std::vector<double> db(channels, 0.0);
+  for (size_t i = 0; i < ref.y.size(); ++i) {
+    const int64_t c = int64_t(i) / pixels % channels;
+    ref.y[i] += bv[c];
+    db[c] += gv[i];
+  }
   const double tol = 1e-4 * std::sqrt(double(w.numel() / ws[0]));
+  const double sum_tol = tol * std::sqrt(double(xs[0] * pixels));  // sums over the batch and the pixels
   check_close(y.to_doubles(), ref.y, tol);
   check_close(x.grad().to_doubles(), ref.dx, tol);
-  check_close(w.grad().to_doubles(), ref.dw, tol * std::sqrt(double(xs[0] * y.size(2) * y.size(3))));
+  check_close(w.grad().to_doubles(), ref.dw, sum_tol);
+  check_close(b.grad().to_doubles(), db, sum_tol);
 }
 
 // Runs body once single-threaded and once with two threads (the batch-spread and GEMM-threaded paths).
