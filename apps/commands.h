@@ -6,6 +6,7 @@ namespace rag6d::cli {
 
 extern const Command cmd_eval;
 extern const Command cmd_objects;
+extern const Command cmd_kb;
 extern const Command cmd_render_gt;
 
 // The registry, in the order --help lists them.

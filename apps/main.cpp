@@ -12,7 +12,7 @@
 namespace rag6d::cli {
 
 const std::vector<const Command*>& all_commands() {
-  static const std::vector<const Command*> commands = {&cmd_objects, &cmd_eval, &cmd_render_gt};
+  static const std::vector<const Command*> commands = {&cmd_objects, &cmd_kb, &cmd_eval, &cmd_render_gt};
   return commands;
 }
 
