@@ -145,6 +145,8 @@ Eigen::Vector3f colour_at(const Mesh& mesh, const Eigen::Vector3i& f, float w0, 
 
 SurfaceSamples sample_surface(const Mesh& mesh, int count, uint64_t seed) {
   if (mesh.faces.empty()) throw std::invalid_argument("sample_surface: the mesh has no faces");
+  if (mesh.normals.size() != mesh.vertices.size())
+    throw std::invalid_argument("sample_surface: the mesh needs one normal per vertex (load_mesh provides them)");
   std::vector<double> cumulative_area(mesh.faces.size());
   double total = 0;
   for (size_t i = 0; i < mesh.faces.size(); ++i) {
@@ -167,7 +169,10 @@ SurfaceSamples sample_surface(const Mesh& mesh, int count, uint64_t seed) {
     const float w0 = 1 - r1, w1 = r1 * (1 - r2), w2 = r1 * r2;
     const Eigen::Vector3f &a = mesh.vertices[f[0]], &b = mesh.vertices[f[1]], &c = mesh.vertices[f[2]];
     s.points.push_back(w0 * a + w1 * b + w2 * c);
-    s.normals.push_back((b - a).cross(c - a).normalized());
+    Eigen::Vector3f normal = (b - a).cross(c - a).normalized();
+    // The winding of scanned meshes is not always consistent; the vertex normals say which side is out.
+    if (normal.dot(mesh.normals[f[0]] + mesh.normals[f[1]] + mesh.normals[f[2]]) < 0) normal = -normal;
+    s.normals.push_back(normal);
     s.colors.push_back(colour_at(mesh, f, w0, w1, w2));
     s.faces.push_back(static_cast<int>(i));
   }

@@ -28,7 +28,8 @@ BoundingSphere bounding_sphere(const std::vector<Eigen::Vector3f>& points);
 double diameter(const std::vector<Eigen::Vector3f>& points);
 
 // Points drawn uniformly by area on the mesh surface (deterministic for a seed), with the normal of
-// the face they lie on and the surface colour there (vertex colours or texture; white if neither).
+// the face they lie on (turned to the side of its vertex normals) and the surface colour there
+// (vertex colours or texture; white if neither).
 struct SurfaceSamples {
   std::vector<Eigen::Vector3f> points, normals, colors;
   std::vector<int> faces;  // the face each point lies on

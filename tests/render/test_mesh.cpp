@@ -270,7 +270,8 @@ TEST_CASE("the bounding sphere is minimal and the diameter is the exact pair max
 TEST_CASE("surface samples are area-weighted, on the surface and reproducible", "[mesh]") {
   Mesh mesh;  // two triangles in z = 0 with areas 0.5 and 1.5
   mesh.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {4, 0, 0}, {4, 1, 0}, {7, 0, 0}};
-  mesh.faces = {{0, 1, 2}, {3, 5, 4}};
+  mesh.faces = {{0, 1, 2}, {3, 4, 5}};  // the second is wound clockwise; its vertex normals still say +z
+  mesh.normals.assign(6, Eigen::Vector3f(0, 0, 1));
   mesh.colors = {{1, 0, 0}, {1, 0, 0}, {1, 0, 0}, {0, 0, 1}, {0, 0, 1}, {0, 0, 1}};
   const SurfaceSamples s = sample_surface(mesh, 20000, 3);
   const long first = std::count(s.faces.begin(), s.faces.end(), 0);
