@@ -1,99 +1,24 @@
 // rag6d render-gt: draws the ground-truth objects' visible contours over a real BOP image, the
 // direct check that models, poses, intrinsics and the renderer agree.
-//
-// scene_gt.json and scene_camera.json are read by a small private parser here until the shared BOP
-// reader (train/) is available to this command.
-#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
-#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <map>
+#include <ostream>
 
 #include "apps/commands.h"
+#include "core/atomic_file.h"
 #include "render/renderer.h"
+#include "train/bop_dataset.h"
+#include "train/bop_images.h"
+#include "train/bop_scene.h"
 
 namespace rag6d::cli {
 namespace {
-
-namespace fs = std::filesystem;
-
-struct GtObject {
-  int obj_id = 0;
-  Pose pose;
-};
-
-std::string padded(int n) {
-  char s[16];
-  std::snprintf(s, sizeof s, "%06d", n);
-  return s;
-}
-
-nlohmann::json read_json(const fs::path& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path.string() + ": cannot open");
-  try {
-    return nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    throw std::runtime_error(path.string() + ": not valid JSON (" + e.what() + ")");
-  }
-}
-
-// The entry of `image` in a per-image BOP file, e.g. scene_gt.json["3"].
-const nlohmann::json& image_entry(const nlohmann::json& file, int image, const fs::path& path) {
-  const auto it = file.find(std::to_string(image));
-  if (it == file.end()) throw std::runtime_error(path.string() + ": no entry for image " + std::to_string(image));
-  return *it;
-}
-
-std::vector<double> numbers(const nlohmann::json& entry, const char* key, size_t count, const fs::path& path) {
-  const auto it = entry.find(key);
-  if (it == entry.end() || !it->is_array() || it->size() != count)
-    throw std::runtime_error(path.string() + ": '" + key + "' must be a list of " + std::to_string(count) + " numbers");
-  std::vector<double> values;
-  for (const auto& v : *it) {
-    if (!v.is_number()) throw std::runtime_error(path.string() + ": '" + key + "' holds a non-number");
-    values.push_back(v.get<double>());
-  }
-  return values;
-}
-
-Intrinsics read_camera(const fs::path& path, int image, const cv::Size& size) {
-  const std::vector<double> k = numbers(image_entry(read_json(path), image, path), "cam_K", 9, path);
-  return Intrinsics{k[0], k[4], k[2], k[5], size.width, size.height};
-}
-
-std::vector<GtObject> read_gt(const fs::path& path, int image) {
-  std::vector<GtObject> objects;
-  const nlohmann::json file = read_json(path);  // kept alive: the loop iterates over a part of it
-  for (const nlohmann::json& entry : image_entry(file, image, path)) {
-    GtObject o;
-    if (!entry.contains("obj_id") || !entry["obj_id"].is_number_integer())
-      throw std::runtime_error(path.string() + ": an object of image " + std::to_string(image) + " has no integer 'obj_id'");
-    o.obj_id = entry["obj_id"].get<int>();
-    const std::vector<double> r = numbers(entry, "cam_R_m2c", 9, path), t = numbers(entry, "cam_t_m2c", 3, path);
-    for (int i = 0; i < 9; ++i) o.pose.R(i / 3, i % 3) = r[i];  // row-major in BOP files
-    o.pose.t = Eigen::Vector3d(t[0], t[1], t[2]);
-    objects.push_back(o);
-  }
-  return objects;
-}
-
-cv::Mat read_rgb(const fs::path& folder, int image) {
-  for (const char* ext : {".png", ".jpg"}) {
-    const fs::path path = folder / (padded(image) + ext);
-    if (fs::exists(path)) {
-      cv::Mat rgb = cv::imread(path.string(), cv::IMREAD_COLOR);
-      if (rgb.empty()) throw std::runtime_error(path.string() + ": cannot decode the image");
-      return rgb;
-    }
-  }
-  throw std::runtime_error((folder / padded(image)).string() + ".png (or .jpg): no such image");
-}
 
 // A bright colour per instance, hues spread by the golden ratio so neighbours in the list differ (BGR).
 cv::Scalar colour_of(size_t index) {
@@ -104,34 +29,44 @@ cv::Scalar colour_of(size_t index) {
   return cv::Scalar(c[0], c[1], c[2]);
 }
 
-void write_image_atomically(const fs::path& path, const cv::Mat& image) {
+template <typename Map>
+const typename Map::mapped_type& entry_of_image(const Map& scene, int image, const std::string& path) {
+  const auto it = scene.find(image);
+  if (it == scene.end()) throw std::runtime_error(path + ": no entry for image " + std::to_string(image));
+  return it->second;
+}
+
+void write_image(const std::string& path, const cv::Mat& image) {
   std::vector<unsigned char> bytes;
-  const std::string ext = path.extension().string();
-  if (!cv::imencode(ext.empty() ? ".png" : ext, image, bytes))
-    throw std::runtime_error(path.string() + ": cannot encode an image with this extension");
-  const fs::path temp = path.string() + ".tmp";
-  std::ofstream(temp, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()), bytes.size());
-  if (!fs::exists(temp) || fs::file_size(temp) != bytes.size()) throw std::runtime_error(path.string() + ": cannot write");
-  fs::rename(temp, path);
+  cv::imencode(std::filesystem::path(path).extension().string(), image, bytes);
+  write_file_atomically(path, [&](std::ostream& out) {
+    out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  });
 }
 
 int run(const Args& args) {
-  const fs::path dataset = args.get("dataset");
+  const std::string ext = std::filesystem::path(args.get("out")).extension().string();
+  if (ext != ".png" && ext != ".jpg" && ext != ".jpeg")
+    throw UsageError("--out must name a .png or .jpg file, got '" + args.get("out") + "'");
+  const bop::BopDataset dataset(args.get("dataset"));
+  const std::string split = args.get("split");
   const int scene = args.get_int("scene"), image = args.get_int("image");
-  const fs::path scene_dir = dataset / args.get("split") / padded(scene);
-  const cv::Mat rgb = read_rgb(scene_dir / "rgb", image);
-  const Intrinsics camera = read_camera(scene_dir / "scene_camera.json", image, rgb.size());
-  const std::vector<GtObject> objects = read_gt(scene_dir / "scene_gt.json", image);
+  const cv::Mat rgb = bop::read_rgb(dataset.rgb_path(split, scene, image));
+  const std::string camera_file = dataset.scene_file(split, scene, "scene_camera.json");
+  const std::string gt_file = dataset.scene_file(split, scene, "scene_gt.json");
+  const Intrinsics camera =
+      Intrinsics::from_K(entry_of_image(bop::read_scene_camera(camera_file), image, camera_file).K, rgb.cols, rgb.rows);
+  const std::vector<bop::GtPose> objects = entry_of_image(bop::read_scene_gt(gt_file), image, gt_file);
 
   Renderer renderer;
   std::map<int, MeshHandle> meshes;
   std::vector<RenderInstance> instances;
-  for (const GtObject& o : objects) {
+  for (const bop::GtPose& o : objects) {
     if (!meshes.count(o.obj_id))
-      meshes[o.obj_id] = renderer.upload(load_mesh((dataset / args.get("models") / ("obj_" + padded(o.obj_id) + ".ply")).string()));
+      meshes[o.obj_id] = renderer.upload(load_mesh(dataset.model_path(dataset.root() + "/" + args.get("models"), o.obj_id)));
     instances.push_back({meshes[o.obj_id], o.pose, o.obj_id});
   }
-  RenderOptions options;
+  RenderOptions options;  // only the labels: objects rendered together, so contours follow mutual occlusion
   options.rgb = false;
   options.depth = false;
   const RenderOutput out = renderer.render(camera, instances, options);
@@ -140,17 +75,18 @@ int run(const Args& args) {
   const int thickness = args.get_int("thickness");
   std::string listed;
   for (size_t i = 0; i < objects.size(); ++i) {
+    const cv::Mat mask = out.mask(static_cast<int>(i));
     std::vector<std::vector<cv::Point>> contours;
-    cv::findContours(out.mask(static_cast<int>(i)), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+    cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
     const cv::Scalar colour = colour_of(i);
     cv::drawContours(overlay, contours, -1, colour, thickness, cv::LINE_AA);
-    const Eigen::Vector2d centre = camera.project(objects[i].pose.t);
-    cv::putText(overlay, std::to_string(objects[i].obj_id), cv::Point(int(centre.x()) - 6, int(centre.y()) + 6),
+    const Eigen::Vector2d origin = camera.project(objects[i].pose.t);
+    cv::putText(overlay, std::to_string(objects[i].obj_id), cv::Point(int(origin.x()) - 6, int(origin.y()) + 6),
                 cv::FONT_HERSHEY_SIMPLEX, 0.6, colour, 2, cv::LINE_AA);
     listed += (listed.empty() ? "" : " ") + std::to_string(objects[i].obj_id) + "(" +
-              std::to_string(cv::countNonZero(out.mask(static_cast<int>(i)))) + " px)";
+              std::to_string(cv::countNonZero(mask)) + " px)";
   }
-  write_image_atomically(args.get("out"), overlay);
+  write_image(args.get("out"), overlay);
   if (!std::getenv("RAG6D_QUIET"))
     std::cout << "wrote " << args.get("out") << ": " << objects.size() << " objects, visible pixels: " << listed << "\n";
   return 0;
