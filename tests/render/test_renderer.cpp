@@ -203,7 +203,7 @@ TEST_CASE("LM-O ground-truth silhouettes match the BOP toolkit's px_count_all an
   Renderer& r = shared_renderer();
   std::map<int, MeshHandle> meshes;
   std::map<int, BoundingSphere> spheres;
-  int rendered = 0;
+  int rendered = 0, exact_boxes = 0;
   for (const char* image : {"3", "438"}) {
     const std::vector<double> k = cameras[image]["cam_K"];
     const Intrinsics camera{k[0], k[4], k[2], k[5], 640, 480};
@@ -225,11 +225,17 @@ TEST_CASE("LM-O ground-truth silhouettes match the BOP toolkit's px_count_all an
       const cv::Mat mask = out.mask(0);
       const int expected = info[image][i]["px_count_all"];
       CHECK(cv::countNonZero(mask) == Approx(expected).epsilon(0.01));
-      const cv::Rect box = cv::boundingRect(mask);
+      // The toolkit's renderer puts pixel corners, not centres, at integer coordinates: with the
+      // principal point moved by -0.5 px our silhouette is its silhouette, and its bbox_obj is
+      // [x_min, y_min, x_max - x_min, y_max - y_min].
+      Intrinsics bop_camera = camera;
+      bop_camera.cx -= 0.5;
+      bop_camera.cy -= 0.5;
+      const cv::Rect box = cv::boundingRect(r.render(bop_camera, meshes[id], pose).mask(0));
       const std::vector<int> bop_box = info[image][i]["bbox_obj"];
-      // Measured: our box starts 0-1 px right/below the toolkit's and is 0-2 px larger (its renderer
-      // rasterises with a different pixel convention); the areas agree within 0.3 %.
-      for (int c = 0; c < 4; ++c) CHECK(std::abs(std::vector<int>{box.x, box.y, box.width, box.height}[c] - bop_box[c]) <= 2);
+      const std::vector<int> ours = {box.x, box.y, box.width - 1, box.height - 1};
+      for (int c = 0; c < 4; ++c) CHECK(std::abs(ours[c] - bop_box[c]) <= 1);
+      exact_boxes += ours == bop_box;
       double lo, hi;
       cv::minMaxLoc(out.depth, &lo, &hi, nullptr, nullptr, mask);
       const double centre_z = pose.apply(spheres[id].center).z();
@@ -241,4 +247,5 @@ TEST_CASE("LM-O ground-truth silhouettes match the BOP toolkit's px_count_all an
   }
   CHECK(meshes.size() == 8);  // every LM-O model rendered
   CHECK(rendered == 16);
+  CHECK(exact_boxes >= 14);  // measured 16 of 16 (43 of 46 over six images); off by one pixel at most
 }
