@@ -13,8 +13,8 @@ GlContext::GlContext() : window_(4) {
   if (!context_)
     throw std::runtime_error(
         "OSMesa cannot create an OpenGL 3.3 core context (OSMesaCreateContextAttribs failed); rag6d needs "
-        "Mesa's libOSMesa with the llvmpipe driver (Debian: libosmesa6). Check that GALLIUM_DRIVER, if set, "
-        "names llvmpipe or softpipe");
+        "Mesa's libOSMesa with the llvmpipe driver (Debian: libosmesa6); if set, GALLIUM_DRIVER must name "
+        "llvmpipe or softpipe and MESA_GL_VERSION_OVERRIDE must be 3.3 or higher");
   make_current();
 #define RAG6D_GL_LOAD(name)                                                                    \
   gl_.name = reinterpret_cast<decltype(gl_.name)>(OSMesaGetProcAddress(#name));               \

@@ -32,3 +32,13 @@ TEST_CASE("render-gt names the missing image") {
   CHECK(r.output.find("000004.png") != std::string::npos);
   CHECK(r.output.find('\n') == r.output.size() - 1);  // one line
 }
+
+TEST_CASE("render-gt explains when OSMesa cannot give an OpenGL 3.3 core context") {
+  REQUIRE_SHARED_DATA();
+  setenv("MESA_GL_VERSION_OVERRIDE", "3.0", 1);  // inherited by the child: Mesa then refuses 3.3 core
+  const auto r = run_rag6d("render-gt --dataset " + rag6d::test::lmo_dir() + " --scene 2 --image 3 --out /tmp/never.png");
+  unsetenv("MESA_GL_VERSION_OVERRIDE");
+  CHECK(r.status == 1);
+  CHECK(r.output.find("OSMesa cannot create an OpenGL 3.3 core context") != std::string::npos);
+  CHECK(r.output.find("MESA_GL_VERSION_OVERRIDE") != std::string::npos);
+}
