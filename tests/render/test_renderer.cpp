@@ -1,8 +1,10 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <fstream>
 #include <map>
 
@@ -25,6 +27,25 @@ Pose pose_of(const Eigen::Vector3d& axis, double angle, const Eigen::Vector3d& t
 Renderer& shared_renderer() {
   static Renderer renderer;  // one context for all tests, as applications use it
   return renderer;
+}
+
+// The pose of one scene_gt.json entry (cam_R_m2c row-major, cam_t_m2c in mm).
+Pose gt_pose(const nlohmann::json& entry) {
+  Pose pose;
+  for (int j = 0; j < 9; ++j) pose.R(j / 3, j % 3) = entry["cam_R_m2c"][j];
+  for (int j = 0; j < 3; ++j) pose.t[j] = entry["cam_t_m2c"][j];
+  return pose;
+}
+
+std::string lmo_model(int obj_id) {
+  char name[32];
+  std::snprintf(name, sizeof name, "/models/obj_%06d.ply", obj_id);
+  return test::lmo_dir() + name;
+}
+
+nlohmann::json read_json(const std::string& path) {
+  std::ifstream in(path);
+  return nlohmann::json::parse(in);
 }
 
 Eigen::Vector3d back_project(const Intrinsics& k, int u, int v, double depth) {
@@ -197,9 +218,8 @@ TEST_CASE("unlit colours are the vertex colours; textures follow the v-up conven
 TEST_CASE("LM-O ground-truth silhouettes match the BOP toolkit's px_count_all and bbox_obj", "[renderer]") {
   REQUIRE_SHARED_DATA();
   const std::string scene = test::lmo_dir() + "/test/000002/";
-  std::ifstream gt_file(scene + "scene_gt.json"), info_file(scene + "scene_gt_info.json"), camera_file(scene + "scene_camera.json");
-  const nlohmann::json gt = nlohmann::json::parse(gt_file), info = nlohmann::json::parse(info_file),
-                       cameras = nlohmann::json::parse(camera_file);
+  const nlohmann::json gt = read_json(scene + "scene_gt.json"), info = read_json(scene + "scene_gt_info.json"),
+                       cameras = read_json(scene + "scene_camera.json");
   Renderer& r = shared_renderer();
   std::map<int, MeshHandle> meshes;
   std::map<int, BoundingSphere> spheres;
@@ -212,15 +232,11 @@ TEST_CASE("LM-O ground-truth silhouettes match the BOP toolkit's px_count_all an
       const int id = object["obj_id"];
       INFO("image " << image << ", object " << id);
       if (!meshes.count(id)) {
-        char name[32];
-        std::snprintf(name, sizeof name, "/models/obj_%06d.ply", id);
-        const Mesh mesh = load_mesh(test::lmo_dir() + name);
+        const Mesh mesh = load_mesh(lmo_model(id));
         meshes[id] = r.upload(mesh);
         spheres[id] = bounding_sphere(mesh.vertices);
       }
-      Pose pose;
-      for (int j = 0; j < 9; ++j) pose.R(j / 3, j % 3) = object["cam_R_m2c"][j];
-      for (int j = 0; j < 3; ++j) pose.t[j] = object["cam_t_m2c"][j];
+      const Pose pose = gt_pose(object);
       const RenderOutput out = r.render(camera, meshes[id], pose);
       const cv::Mat mask = out.mask(0);
       const int expected = info[image][i]["px_count_all"];
@@ -248,4 +264,31 @@ TEST_CASE("LM-O ground-truth silhouettes match the BOP toolkit's px_count_all an
   CHECK(meshes.size() == 8);  // every LM-O model rendered
   CHECK(rendered == 16);
   CHECK(exact_boxes >= 14);  // measured 16 of 16 (43 of 46 over six images); off by one pixel at most
+}
+
+TEST_CASE("rendered depth agrees with the real Kinect depth of LM-O image 3", "[renderer]") {
+  REQUIRE_SHARED_DATA();
+  const std::string scene = test::lmo_dir() + "/test/000002/";
+  const nlohmann::json gt = read_json(scene + "scene_gt.json")["3"], camera_json = read_json(scene + "scene_camera.json")["3"];
+  REQUIRE(camera_json["depth_scale"].get<double>() == 1.0);  // png values are mm
+  cv::Mat real;
+  cv::imread(scene + "depth/000003.png", cv::IMREAD_ANYDEPTH).convertTo(real, CV_32F);
+  REQUIRE(real.size() == cv::Size(640, 480));
+  const std::vector<double> k = camera_json["cam_K"];
+  Renderer& r = shared_renderer();
+  std::vector<RenderInstance> objects;
+  for (const nlohmann::json& object : gt) objects.push_back({r.upload(load_mesh(lmo_model(object["obj_id"]))), gt_pose(object), object["obj_id"]});
+  const RenderOutput out = r.render({k[0], k[4], k[2], k[5], 640, 480}, objects);
+  for (size_t i = 0; i < objects.size(); ++i) {
+    INFO("object " << objects[i].object_id);
+    std::vector<float> difference;  // sensor minus rendered, where both exist
+    const cv::Mat mask = out.mask(static_cast<int>(i));
+    for (int v = 0; v < 480; ++v)
+      for (int u = 0; u < 640; ++u)
+        if (mask.at<uchar>(v, u) && real.at<float>(v, u) > 0) difference.push_back(real.at<float>(v, u) - out.depth.at<float>(v, u));
+    REQUIRE(difference.size() > 200);
+    std::nth_element(difference.begin(), difference.begin() + difference.size() / 2, difference.end());
+    // Measured medians -13 .. +7 mm (Kinect noise, calibration, and occluders that are not annotated).
+    CHECK(std::abs(difference[difference.size() / 2]) < 20);
+  }
 }
