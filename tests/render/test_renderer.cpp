@@ -10,6 +10,7 @@
 
 #include "render/mesh_geometry.h"
 #include "render/renderer.h"
+#include "render/view_sampling.h"
 #include "shapes.h"
 #include "test_data.h"
 
@@ -290,5 +291,32 @@ TEST_CASE("rendered depth agrees with the real Kinect depth of LM-O image 3", "[
     std::nth_element(difference.begin(), difference.begin() + difference.size() / 2, difference.end());
     // Measured medians -13 .. +7 mm (Kinect noise, calibration, and occluders that are not annotated).
     CHECK(std::abs(difference[difference.size() / 2]) < 20);
+  }
+}
+
+TEST_CASE("icosphere views show the object centred and framed as distance_to_fit promises", "[renderer][views]") {
+  REQUIRE_SHARED_DATA();
+  const Mesh mesh = load_mesh(lmo_model(8));  // the drill: elongated, so a wrong view direction shows
+  const BoundingSphere sphere = bounding_sphere(mesh.vertices);
+  Renderer& r = shared_renderer();
+  const MeshHandle h = r.upload(mesh);
+  const Intrinsics small{150, 150, 79.5, 59.5, 160, 120};
+  const double distance = distance_to_fit(2 * sphere.radius, small, 0.9);
+  RenderOptions options;
+  options.rgb = false;
+  for (const Pose& pose : sample_view_poses(sphere.center, distance, 1)) {
+    const RenderOutput out = r.render(small, h, pose, options);
+    const cv::Mat mask = out.mask(0);
+    REQUIRE(cv::countNonZero(mask) > 500);
+    const cv::Rect box = cv::boundingRect(mask);
+    // The bounding sphere's silhouette is a disc of diameter 0.9 * 120 = 108 px around the centre.
+    REQUIRE(box.x >= 80 - 55);
+    REQUIRE(box.br().x <= 80 + 55);
+    REQUIRE(box.y >= 60 - 55);
+    REQUIRE(box.br().y <= 60 + 55);
+    double near_mm, far_mm;
+    cv::minMaxLoc(out.depth, &near_mm, &far_mm, nullptr, nullptr, mask);
+    REQUIRE(near_mm >= distance - sphere.radius - 1e-3);
+    REQUIRE(far_mm <= distance + sphere.radius + 1e-3);
   }
 }
