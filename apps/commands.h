@@ -6,6 +6,8 @@ namespace rag6d::cli {
 
 extern const Command cmd_eval;
 extern const Command cmd_objects;
+extern const Command cmd_synth;
+extern const Command cmd_gt_info;
 
 // The registry, in the order --help lists them.
 const std::vector<const Command*>& all_commands();
