@@ -2,6 +2,7 @@
 // every thread, including rendering, GT info and writing the files.
 //   bench_synth [MODELS_DIR] [IMAGES_PER_SCENE]     (default: the built-in objects, 20)
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -39,10 +40,13 @@ void run(const std::string& models, const fs::path& out, int threads, int images
   o.images_per_scene = images;
   o.threads = threads;
   const auto start = std::chrono::steady_clock::now();
+  const std::clock_t cpu_start = std::clock();
   const SynthReport r = generate_synthetic_dataset(o);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::printf("%d worker(s): %ld images in %.1f s = %.2f images/s (%.0f ms per image per worker)\n", threads,
-              r.images_rendered, seconds, r.images_rendered / seconds, 1000 * seconds * threads / r.images_rendered);
+  // CPU time too: on a shared machine the wall time depends on the other jobs (llvmpipe's threads included)
+  const double cpu = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
+  std::printf("%d worker(s): %ld images in %.1f s = %.2f images/s; %.0f ms CPU per image (all threads, with loading)\n",
+              threads, r.images_rendered, seconds, r.images_rendered / seconds, 1000 * cpu / r.images_rendered);
 }
 
 }  // namespace
@@ -50,7 +54,7 @@ void run(const std::string& models, const fs::path& out, int threads, int images
 int main(int argc, char** argv) {
   setenv("RAG6D_QUIET", "1", 1);
   const fs::path root = fs::temp_directory_path() / ("rag6d_bench_synth_" + std::to_string(getpid()));
-  const std::string models = argc > 1 ? argv[1] : write_builtin_models(root / "models");
+  const std::string models = argc > 1 && *argv[1] ? argv[1] : write_builtin_models(root / "models");
   const int images = argc > 2 ? std::atoi(argv[2]) : 20;
   std::printf("synth at 640x480, models %s, %d images per scene\n", models.c_str(), images);
   run(models, root / "one", 1, images);

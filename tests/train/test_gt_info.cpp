@@ -153,11 +153,12 @@ TEST_CASE("GT info of LM-O test image 3 matches the official scene_gt_info.json"
     const bop::GtInfo& official = infos.at(im_id)[g];
     INFO("gt " << g << " obj " << gt.obj_id << ": px_count_all " << ours.info.px_count_all << " vs "
                << official.px_count_all << ", visib " << ours.info.px_count_visib << " vs " << official.px_count_visib);
-    // Rasterisers differ at silhouette edges by a pixel; the counts agree to a few percent.
-    CHECK(std::abs(ours.info.px_count_all - official.px_count_all) <= 0.03 * official.px_count_all + 5);
-    CHECK(std::abs(ours.info.px_count_valid - official.px_count_valid) <= 0.03 * official.px_count_valid + 5);
+    // Rasterisers differ at silhouette edges by a pixel (measured: counts within 0.3%, the visible part
+    // within 4%, the official boxes often 1 px further left or up).
+    CHECK(std::abs(ours.info.px_count_all - official.px_count_all) <= 0.01 * official.px_count_all + 5);
+    CHECK(std::abs(ours.info.px_count_valid - official.px_count_valid) <= 0.01 * official.px_count_valid + 5);
     CHECK(std::abs(ours.info.px_count_visib - official.px_count_visib) <= 0.04 * official.px_count_visib + 10);
-    CHECK(std::abs(ours.info.visib_fract - official.visib_fract) < 0.03);
+    CHECK(std::abs(ours.info.visib_fract - official.visib_fract) < 0.015);
     for (int k = 0; k < 4; ++k) {
       CHECK(std::abs(ours.info.bbox_obj[k] - official.bbox_obj[k]) <= 2);
       CHECK(std::abs(ours.info.bbox_visib[k] - official.bbox_visib[k]) <= 3);
