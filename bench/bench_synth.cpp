@@ -10,27 +10,13 @@
 #include <unistd.h>
 
 #include "core/parallel.h"
-#include "render/ply_writer.h"
-#include "train/bop_dataset.h"
-#include "train/bop_models_info.h"
-#include "train/builtin_objects.h"
+#include "train/builtin_models_folder.h"
 #include "train/synth_dataset.h"
 
 namespace fs = std::filesystem;
 using namespace rag6d;
 
 namespace {
-
-std::string write_builtin_models(const fs::path& dir) {
-  fs::create_directories(dir);
-  bop::ModelsInfo info;
-  for (const BuiltinObject& obj : builtin_objects()) {
-    save_ply((dir / ("obj_" + bop::six_digits(obj.id) + ".ply")).string(), obj.mesh);
-    info[obj.id] = bop::compute_model_info(obj.mesh.vertices);
-  }
-  bop::write_models_info((dir / "models_info.json").string(), info);
-  return dir.string();
-}
 
 void run(const std::string& models, const fs::path& out, int threads, int images) {
   SynthOptions o;
@@ -54,7 +40,11 @@ void run(const std::string& models, const fs::path& out, int threads, int images
 int main(int argc, char** argv) {
   setenv("RAG6D_QUIET", "1", 1);
   const fs::path root = fs::temp_directory_path() / ("rag6d_bench_synth_" + std::to_string(getpid()));
-  const std::string models = argc > 1 && *argv[1] ? argv[1] : write_builtin_models(root / "models");
+  std::string models = argc > 1 && *argv[1] ? argv[1] : "";
+  if (models.empty()) {
+    models = (root / "models").string();
+    write_builtin_models(models);
+  }
   const int images = argc > 2 ? std::atoi(argv[2]) : 20;
   std::printf("synth at 640x480, models %s, %d images per scene\n", models.c_str(), images);
   run(models, root / "one", 1, images);

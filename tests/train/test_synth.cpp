@@ -4,16 +4,14 @@
 #include <fstream>
 #include <sstream>
 
-#include "render/ply_writer.h"
 #include "render/renderer.h"
 #include "test_data.h"
 #include "train/bop_camera.h"
 #include "train/bop_dataset.h"
 #include "train/bop_images.h"
-#include "train/bop_models_info.h"
 #include "train/bop_scene.h"
 #include "train/bop_targets.h"
-#include "train/builtin_objects.h"
+#include "train/builtin_models_folder.h"
 #include "train/split_gt_info.h"
 #include "train/synth_dataset.h"
 
@@ -24,15 +22,9 @@ namespace {
 
 // The built-in objects at a coarse resolution, written as a BOP models folder.
 std::string builtin_models(const fs::path& root) {
-  const fs::path models = root / "models";
-  fs::create_directories(models);
-  bop::ModelsInfo info;
-  for (const BuiltinObject& obj : builtin_objects(10)) {
-    save_ply((models / ("obj_" + bop::six_digits(obj.id) + ".ply")).string(), obj.mesh);
-    info[obj.id] = bop::compute_model_info(obj.mesh.vertices);
-  }
-  bop::write_models_info((models / "models_info.json").string(), info);
-  return models.string();
+  const std::string models = (root / "models").string();
+  write_builtin_models(models, 10);
+  return models;
 }
 
 SynthOptions tiny_options(const std::string& models, const fs::path& out, int threads) {

@@ -1,0 +1,24 @@
+#include "train/builtin_models_folder.h"
+
+#include <filesystem>
+
+#include "render/ply_writer.h"
+#include "train/bop_dataset.h"
+
+namespace rag6d {
+
+BuiltinModelsFolder write_builtin_models(const std::string& models_dir, int resolution) {
+  std::error_code ec;
+  std::filesystem::create_directories(models_dir, ec);
+  if (ec) throw std::runtime_error(models_dir + ": cannot create folder (" + ec.message() + ")");
+  BuiltinModelsFolder folder;
+  folder.objects = builtin_objects(resolution);
+  for (const BuiltinObject& obj : folder.objects) {
+    save_ply(models_dir + "/obj_" + bop::six_digits(obj.id) + ".ply", obj.mesh);
+    folder.info[obj.id] = bop::compute_model_info(obj.mesh.vertices);
+  }
+  bop::write_models_info(models_dir + "/models_info.json", folder.info);
+  return folder;
+}
+
+}  // namespace rag6d
