@@ -79,9 +79,10 @@ Mesh textured_sphere(float radius, const cv::Mat& texture, int segments) {
   for (int r = 0; r < rings; ++r)
     for (int s = 0; s < segments; ++s) {
       const int a = r * row + s, b = a + row;
-      // theta grows downwards from +z: (a, b, b+1) is counter-clockwise seen from outside
-      if (r > 0) mesh.faces.emplace_back(a, b, b + 1);
-      if (r < rings - 1) mesh.faces.emplace_back(a, b + 1, a + 1);
+      // theta grows downwards from +z: (a, b, b+1) is counter-clockwise seen from outside; at the poles
+      // one of the two triangles of a grid cell collapses to a line and is left out
+      if (r < rings - 1) mesh.faces.emplace_back(a, b, b + 1);
+      if (r > 0) mesh.faces.emplace_back(a, b + 1, a + 1);
     }
   return mesh;
 }

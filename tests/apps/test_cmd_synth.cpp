@@ -43,3 +43,15 @@ TEST_CASE("rag6d synth renders a small split from rag6d objects") {
   CHECK(std::filesystem::exists(dir / "train/000000/rgb/000001.jpg"));
   std::filesystem::remove_all(dir);
 }
+
+TEST_CASE("rag6d gt-info: bad arguments are one error line") {
+  auto r = run_rag6d("gt-info --dataset /tmp");
+  CHECK(r.status == 2);
+  CHECK(r.output == "rag6d gt-info: error: missing required option --split (see rag6d gt-info --help)\n");
+  r = run_rag6d("gt-info --dataset /nonexistent/data --split test");
+  CHECK(r.status == 1);
+  CHECK(r.output == "rag6d gt-info: error: /nonexistent/data: the dataset folder does not exist\n");
+  r = run_rag6d("gt-info --dataset /tmp --split test --delta -3");
+  CHECK(r.status == 2);
+  CHECK(r.output.find("--delta must be a non-negative number") != std::string::npos);
+}
