@@ -81,7 +81,7 @@ TEST_CASE("synth writes valid BOP scenes: masks, GT info and depth agree with th
   CHECK(fs::exists(data.models_dir() + "/models_info.json"));
   Renderer renderer;
   std::map<int, MeshHandle> meshes;
-  int instances = 0, fully_visible = 0, occluded = 0;
+  int instances = 0, inside_frame = 0, fully_visible = 0, occluded = 0;
   for (int scene : {0, 1}) {
     const auto cams = bop::read_scene_camera(data.scene_file("test", scene, "scene_camera.json"));
     const auto gts = bop::read_scene_gt(data.scene_file("test", scene, "scene_gt.json"));
@@ -107,6 +107,8 @@ TEST_CASE("synth writes valid BOP scenes: masks, GT info and depth agree with th
         CHECK(info.visib_fract <= 1);
         CHECK(info.px_count_visib <= info.px_count_all);
         ++instances;
+        const auto& b = info.bbox_obj;
+        inside_frame += b[0] >= 0 && b[1] >= 0 && b[0] + b[2] < 320 && b[1] + b[3] < 240 && info.px_count_visib > 0;
         fully_visible += info.visib_fract == 1.0;
         occluded += info.visib_fract > 0 && info.visib_fract < 0.95;
         // the GT pose rendered alone has the stored depth wherever the instance is visible
@@ -124,6 +126,7 @@ TEST_CASE("synth writes valid BOP scenes: masks, GT info and depth agree with th
     }
   }
   CHECK(instances >= 18);    // 6 images x 4 objects, a few may find no free spot
+  CHECK(inside_frame >= 0.6 * instances);  // most instances are entirely in the image
   CHECK(fully_visible >= 3);
   CHECK(occluded >= 2);
   const auto targets = bop::read_targets(data.targets_path());
