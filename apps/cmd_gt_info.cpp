@@ -23,9 +23,9 @@ int run_gt_info(const Args& args) {
 
 const Command cmd_gt_info{
     "gt-info",
-    "Recompute scene_gt_info.json (bbox_obj, bbox_visib, px_count_*, visib_fract) of every scene of a BOP\n"
-    "split from its depth images and GT poses, as the BOP toolkit's calc_gt_info.py; --masks also writes\n"
-    "mask/ and mask_visib/ (calc_gt_masks.py).",
+    "Recompute scene_gt_info.json (and the masks) of a BOP split from its depth images.\n"
+    "bbox_obj, bbox_visib, px_count_* and visib_fract of every GT instance, as the BOP toolkit's\n"
+    "calc_gt_info.py; --masks also writes mask/ and mask_visib/ (calc_gt_masks.py).",
     {{"dataset", "DIR", "BOP dataset folder (with models/)", "", true},
      {"split", "NAME", "split folder, e.g. test or train_pbr", "", true},
      {"delta", "MM", "visibility tolerance: 15 for sensor depth (BOP), 5 for synthetic depth", "15"},

@@ -25,8 +25,8 @@ int run_objects(const Args& args) {
 
 const Command cmd_objects{
     "objects",
-    "Write the built-in procedural CAD objects (asymmetric, vertex-coloured, 50-250 mm) in BOP layout:\n"
-    "OUT/models/obj_XXXXXX.ply and OUT/models/models_info.json.",
+    "Write the built-in procedural CAD objects in BOP layout.\n"
+    "Asymmetric, vertex-coloured, 50-250 mm: OUT/models/obj_XXXXXX.ply and OUT/models/models_info.json.",
     {{"out", "DIR", "output dataset folder", "", true},
      {"resolution", "N", "grid cells per cube face of each surface (vertices ~ 6 N^2)", "40"}},
     run_objects};

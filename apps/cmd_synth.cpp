@@ -56,10 +56,11 @@ int run_synth(const Args& args) {
 
 const Command cmd_synth{
     "synth",
-    "Render synthetic scenes in BOP layout from a models folder: several objects per image at random poses\n"
-    "(resting on a textured ground plane or floating), random lights, procedural backgrounds and distractor\n"
-    "shapes, with occlusions; writes rgb (jpg), depth, mask, mask_visib and the scene_*.json files, plus\n"
-    "test_targets_bop19.json for --split test. Deterministic for a seed; rerun the same command to resume.",
+    "Render synthetic training or test scenes in BOP layout from a models folder.\n"
+    "Several objects per image at random poses (resting on a textured ground plane or floating), random\n"
+    "lights, procedural backgrounds and distractor shapes, with occlusions; writes rgb (jpg), depth, mask,\n"
+    "mask_visib and the scene_*.json files, plus test_targets_bop19.json for --split test. Deterministic\n"
+    "for a seed; rerun the same command to resume an interrupted run.",
     {{"models", "DIR", "BOP models folder (obj_XXXXXX.ply, models_info.json)", "", true},
      {"out", "DIR", "output dataset folder", "", true},
      {"split", "NAME", "train or test", "train"},

@@ -29,7 +29,8 @@ void print_help() {
                "       rag6d <command> --help\n\ncommands:\n";
   for (const Command* c : rag6d::cli::all_commands()) {
     std::string name = "  " + c->name;
-    std::cout << name << std::string(name.size() < 16 ? 16 - name.size() : 1, ' ') << c->summary << "\n";
+    const std::string first_line = c->summary.substr(0, c->summary.find('\n'));  // the rest is in <command> --help
+    std::cout << name << std::string(name.size() < 16 ? 16 - name.size() : 1, ' ') << first_line << "\n";
   }
   std::cout << "\nglobal options:\n  --threads N     worker threads (default: RAG6D_THREADS, OMP_NUM_THREADS, or all cores)\n"
                "  --quiet         no progress output\n  --version       print the version\n";
