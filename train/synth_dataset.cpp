@@ -12,6 +12,7 @@
 #include "train/bop_camera.h"
 #include "train/bop_dataset.h"
 #include "train/bop_images.h"
+#include "train/bop_models_info.h"
 #include "train/bop_targets.h"
 #include "train/json_file.h"
 
@@ -77,6 +78,9 @@ void copy_models(const fs::path& models_dir, const fs::path& out_dir) {
   make_dirs(partial);
   for (const auto& entry : fs::directory_iterator(models_dir))
     if (entry.is_regular_file()) fs::copy_file(entry.path(), partial / entry.path().filename());
+  // a BOP dataset needs models_info.json (training reads the diameters): compute it if the source has none
+  if (!fs::exists(partial / "models_info.json"))
+    bop::write_models_info((partial / "models_info.json").string(), bop::compute_models_info(partial.string()));
   fs::rename(partial, target);
 }
 

@@ -35,7 +35,8 @@ struct SynthReport {
 // Writes, below OUT:
 //   SPLIT/{scene:06d}/rgb/*.jpg, depth/*.png, mask/, mask_visib/, scene_camera.json, scene_gt.json,
 //   scene_gt_info.json; SPLIT/synth_options.json (what the split was made with: a rerun with other
-//   options is refused); camera.json; models/ (a copy of the models, unless it is the models folder);
+//   options is refused); camera.json; models/ (a copy of the models with models_info.json, unless
+//   OUT/models exists);
 //   for split "test" also test_targets_bop19.json (instances with visib_fract >= 0.1).
 SynthReport generate_synthetic_dataset(const SynthOptions& options);
 
