@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "render/view_sampling.h"
 #include "train/sphere_projection.h"
@@ -59,52 +60,61 @@ Eigen::Matrix3d random_rotation(Generator& rng) {
   return q.toRotationMatrix();
 }
 
+namespace {
+
+struct OccupiedSphere {
+  Eigen::Vector3d centre;  // world
+  double radius;
+};
+
+// One attempt at placing a shape: a random pixel's viewing ray, a point on it (on the plane when
+// resting), a random rotation. Returns the model-to-world pose, or nothing when the spot is unusable.
+std::optional<Pose> try_placement(const Intrinsics& camera, const Layout& layout, const Placeable& shape, bool whole,
+                                  bool resting, const std::vector<OccupiedSphere>& occupied, Generator& rng,
+                                  const LayoutOptions& o) {
+  const Pose camera_to_world = layout.world_to_camera.inverse();
+  const Eigen::Vector3d eye = camera_to_world.t;
+  const double margin = 0.1;
+  const Eigen::Vector3d ray_camera((rng.uniform(margin, 1 - margin) * camera.width - camera.cx) / camera.fx,
+                                   (rng.uniform(margin, 1 - margin) * camera.height - camera.cy) / camera.fy, 1);
+  const Eigen::Vector3d ray = (camera_to_world.R * ray_camera).normalized();
+  const double plane_hit = ray.z() < -1e-6 ? -eye.z() / ray.z() : std::numeric_limits<double>::infinity();
+  // Distances stay near the camera distance, so that no object is tiny: a ray hitting the plane far
+  // away (near the horizon) takes a floating object, or none.
+  const double near = o.distance_min * layout.camera_distance, far = o.distance_max * layout.camera_distance;
+  if (resting && plane_hit > far) return std::nullopt;
+  const double along = resting ? plane_hit : rng.uniform(near, std::max(near, std::min(far, 0.95 * plane_hit)));
+  Pose model_to_world;
+  model_to_world.R = random_rotation(rng);
+  model_to_world.t = eye + along * ray - model_to_world.R * shape.sphere.center;
+  const double lowest = lowest_point(shape, model_to_world);
+  if (resting || lowest < 0) model_to_world.t.z() -= lowest;  // touch the plane / do not sink into it
+  const Eigen::Vector3d centre = model_to_world.apply(shape.sphere.center);
+  if (!in_frame(camera, layout.world_to_camera.apply(centre), shape.sphere.radius, whole)) return std::nullopt;
+  for (const OccupiedSphere& s : occupied)
+    if ((s.centre - centre).norm() < o.sphere_overlap * (s.radius + shape.sphere.radius)) return std::nullopt;
+  return model_to_world;
+}
+
+}  // namespace
+
 Layout sample_layout(const Intrinsics& camera, const std::vector<LayoutItem>& items, double typical_diameter,
                      Generator& rng, const LayoutOptions& o) {
   Layout layout;
   const double fill = rng.uniform(o.fill_min, o.fill_max);
   layout.camera_distance = camera.fy * typical_diameter / (fill * camera.height);
   layout.world_to_camera = sample_camera(layout.camera_distance, rng, o);
-  const Pose camera_to_world = layout.world_to_camera.inverse();
-  const Eigen::Vector3d eye = camera_to_world.t;
-
-  struct Sphere {
-    Eigen::Vector3d centre;  // world
-    double radius;
-  };
-  std::vector<Sphere> occupied;
+  std::vector<OccupiedSphere> occupied;
   for (const LayoutItem& item : items) {
     const Placeable& shape = *item.shape;
-    const double radius = shape.sphere.radius;
     const bool whole = item.annotated && rng.uniform() < o.inside_fraction;
     const bool resting = rng.uniform() < o.resting_fraction;
-    bool found = false;
-    Pose model_to_world;
-    for (int attempt = 0; attempt < o.attempts && !found; ++attempt) {
-      const double margin = 0.1;
-      const Eigen::Vector3d ray_camera(
-          (rng.uniform(margin, 1 - margin) * camera.width - camera.cx) / camera.fx,
-          (rng.uniform(margin, 1 - margin) * camera.height - camera.cy) / camera.fy, 1);
-      const Eigen::Vector3d ray = (camera_to_world.R * ray_camera).normalized();
-      const double plane_hit = ray.z() < -1e-6 ? -eye.z() / ray.z() : std::numeric_limits<double>::infinity();
-      // Distances stay near the camera distance, so that no object is tiny: a ray hitting the plane far
-      // away (near the horizon) takes a floating object, or none.
-      const double near = o.distance_min * layout.camera_distance, far = o.distance_max * layout.camera_distance;
-      if (resting && plane_hit > far) continue;
-      const double along = resting ? plane_hit : rng.uniform(near, std::max(near, std::min(far, 0.95 * plane_hit)));
-      model_to_world.R = random_rotation(rng);
-      model_to_world.t = eye + along * ray - model_to_world.R * shape.sphere.center;
-      const double lowest = lowest_point(shape, model_to_world);
-      if (resting || lowest < 0) model_to_world.t.z() -= lowest;  // touch the plane / do not sink into it
-      const Eigen::Vector3d centre = model_to_world.apply(shape.sphere.center);
-      if (!in_frame(camera, layout.world_to_camera.apply(centre), radius, whole)) continue;
-      found = true;
-      for (const Sphere& s : occupied)
-        if ((s.centre - centre).norm() < o.sphere_overlap * (s.radius + radius)) found = false;
-    }
-    layout.placed.push_back(found);
-    layout.poses.push_back(found ? layout.world_to_camera * model_to_world : Pose{});
-    if (found) occupied.push_back({model_to_world.apply(shape.sphere.center), radius});
+    std::optional<Pose> placed;
+    for (int attempt = 0; attempt < o.attempts && !placed; ++attempt)
+      placed = try_placement(camera, layout, shape, whole, resting, occupied, rng, o);
+    layout.placed.push_back(placed.has_value());
+    layout.poses.push_back(placed ? layout.world_to_camera * *placed : Pose{});
+    if (placed) occupied.push_back({placed->apply(shape.sphere.center), shape.sphere.radius});
   }
   return layout;
 }
