@@ -4,9 +4,11 @@
 
 namespace rag6d::cli {
 
-extern const Command cmd_eval;
 extern const Command cmd_objects;
+extern const Command cmd_synth;
+extern const Command cmd_gt_info;
 extern const Command cmd_kb;
+extern const Command cmd_eval;
 extern const Command cmd_render_gt;
 
 // The registry, in the order --help lists them.
