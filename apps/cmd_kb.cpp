@@ -36,9 +36,9 @@ int run_kb(const Args& args) {
 }  // namespace
 
 const Command cmd_kb{"kb",
-                     "Build the multi-modal CAD knowledge base of every object of a run config (rendered views, frozen\n"
-                     "ViT features, one safetensors file per object in the config's kb.out folder). Up-to-date\n"
-                     "knowledge bases (same encoder and point count) are kept.",
+                     "Build the CAD knowledge base of every object of a run config.\n"
+                     "Renders views, runs the frozen ViT and writes one safetensors file per object into the config's\n"
+                     "kb.out folder. Up-to-date knowledge bases (same encoder and point count) are kept.",
                      {{"config", "CFG", "run config (JSON)", "", true}, {"force", "", "rebuild even when up to date", ""}},
                      run_kb};
 

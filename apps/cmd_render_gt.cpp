@@ -96,7 +96,7 @@ int run(const Args& args) {
 
 extern const Command cmd_render_gt{
     "render-gt",
-    "draw the ground-truth objects' visible contours over a BOP image",
+    "Draw the ground-truth objects' visible contours over a BOP image",
     {{"dataset", "DIR", "BOP dataset folder (with models/ and the split folders)", "", true},
      {"split", "NAME", "split folder", "test"},
      {"scene", "N", "scene id", "", true},

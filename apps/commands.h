@@ -10,6 +10,7 @@ extern const Command cmd_gt_info;
 extern const Command cmd_kb;
 extern const Command cmd_eval;
 extern const Command cmd_render_gt;
+extern const Command cmd_model_info;
 
 // The registry, in the order --help lists them.
 const std::vector<const Command*>& all_commands();

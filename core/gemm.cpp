@@ -1,5 +1,7 @@
 #include "core/gemm.h"
 
+#include "core/flop_counter.h"
+
 // GCC 12 reports false -Wmaybe-uninitialized inside Eigen's AVX-512 packet code; this TU only.
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <Eigen/Core>
@@ -27,6 +29,7 @@ void with_operand(bool trans, int64_t rows, int64_t cols, const T* X, int64_t ld
 template <class T>
 void gemm(bool trans_a, bool trans_b, int64_t M, int64_t N, int64_t K, T alpha, const T* A, int64_t lda,
           const T* B, int64_t ldb, T beta, T* C, int64_t ldc) {
+  count_flops(2 * M * N * K);
   Map<T> c(C, M, N, Eigen::OuterStride<>(ldc));
   if (K == 0) {
     if (beta == T(0)) c.setZero();

@@ -3,6 +3,7 @@
 #include <stdexcept>
 
 #include "core/autograd.h"
+#include "core/flop_counter.h"
 #include "core/ops.h"
 #include "core/random.h"
 #include "models/dino_upsample.h"
@@ -87,29 +88,50 @@ NetworkOutput Rag6dModel::forward(const Tensor& images, const std::vector<int>& 
                                 std::to_string(B) + " images");
   for (int id : obj_ids) keys->object_index(id);  // validates the ids
 
-  const nn::ResNetFeatures t = trunk->forward(images);
+  nn::ResNetFeatures t;
+  {
+    FlopScope scope("trunk");
+    t = trunk->forward(images);
+  }
   const Tensor &stem = t.conv1, &layer1 = t.layers[0], &layer2 = t.layers[1];
   Tensor decoder_input = layer2;
   if (uses_knowledge_base()) {
-    Tensor patches;
+    Tensor patches, f_i, f_g, f_r;
     {
+      FlopScope scope("vit (frozen)");
       NoGradGuard frozen;
       patches = vit_->forward(images).patch_tokens.detach();  // (B, P*P, D)
     }
-    const int64_t P = config.crop / config.vit.patch, D = config.vit.embed_dim;
-    const Tensor grid = patches.transpose(1, 2).reshape({B, D, P, P});
-    const Tensor f_i = cat({layer2, vit_upsample->forward(grid)}, 1);
-    const Tensor f_g = global->forward(images).pool;
-    // F_sa depends only on the object: once per distinct object of the batch.
-    std::map<int, Tensor> f_sa_of;
-    for (int id : obj_ids)
-      if (!f_sa_of.count(id)) f_sa_of[id] = respc->self_attend(kb_rows_.at(id).unsqueeze(0));
-    std::vector<Tensor> per_image;
-    for (int id : obj_ids) per_image.push_back(f_sa_of[id]);
-    const Tensor f_r = respc->retrieve(cat(per_image, 0), f_g, f_i);
+    {
+      FlopScope scope("vit_upsample");
+      const int64_t P = config.crop / config.vit.patch, D = config.vit.embed_dim;
+      f_i = cat({layer2, vit_upsample->forward(patches.transpose(1, 2).reshape({B, D, P, P}))}, 1);
+    }
+    {
+      FlopScope scope("global");
+      f_g = global->forward(images).pool;
+    }
+    {
+      FlopScope scope("respc");
+      // F_sa depends only on the object: once per distinct object of the batch.
+      std::map<int, Tensor> f_sa_of;
+      for (int id : obj_ids)
+        if (!f_sa_of.count(id)) f_sa_of[id] = respc->self_attend(kb_rows_.at(id).unsqueeze(0));
+      std::vector<Tensor> per_image;
+      for (int id : obj_ids) per_image.push_back(f_sa_of[id]);
+      f_r = respc->retrieve(cat(per_image, 0), f_g, f_i);
+    }
     decoder_input = cat({f_r, f_i}, 1);
   }
-  NetworkOutput out{query_decoder->forward(decoder_input, layer1, stem), mask_decoder->forward(decoder_input)};
+  NetworkOutput out;
+  {
+    FlopScope scope("query_decoder");
+    out.queries = query_decoder->forward(decoder_input, layer1, stem);
+  }
+  {
+    FlopScope scope("mask_decoder");
+    out.mask_logits = mask_decoder->forward(decoder_input);
+  }
   if (!uses_knowledge_base()) {  // pick each image's object slice
     std::vector<Tensor> q, m;
     const int64_t E = config.emb_dim;
