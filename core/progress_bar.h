@@ -18,6 +18,8 @@ class ProgressBar {
   ProgressBar& operator=(const ProgressBar&) = delete;
 
   void advance(long count = 1);
+  // A short text shown after the counts (e.g. the current loss); redrawn with the next advance.
+  void set_status(std::string status);
   long done() const;
   // Items per second over this run so far.
   double rate() const;
@@ -25,7 +27,7 @@ class ProgressBar {
  private:
   void draw(bool final);
 
-  std::string label_, unit_;
+  std::string label_, unit_, status_;
   long total_ = 0, done_ = 0, done_at_start_ = 0;
   bool quiet_ = false;
   std::chrono::steady_clock::time_point start_, last_draw_;

@@ -28,8 +28,8 @@ Tensor normalize_imagenet(const Tensor& rgb) {
 }
 
 Rag6dModel::Rag6dModel(const ModelConfig& c, const KbConfig& kb, const std::map<int, KnowledgeBase>& knowledge,
-                       const std::string& base_dir)
-    : config(c), kb_config(kb) {
+                       const std::string& base_dir, std::shared_ptr<nn::VisionTransformer> vit)
+    : config(c), kb_config(kb), vit_(std::move(vit)) {
   if (knowledge.empty()) throw std::invalid_argument("Rag6dModel: no objects");
   const bool use_kb = c.variant == "rag6d";
   const int64_t n_objects = static_cast<int64_t>(knowledge.size());
@@ -39,7 +39,7 @@ Rag6dModel::Rag6dModel(const ModelConfig& c, const KbConfig& kb, const std::map<
   int64_t image_ch = layer2_ch, decoder_in = layer2_ch;
 
   if (use_kb) {
-    vit_ = make_vit(c.vit, base_dir);
+    if (!vit_) vit_ = make_vit(c.vit, base_dir);
     const int64_t D = c.vit.embed_dim;
     const DinoUpsampleGeometry g = dino_upsample_geometry(c.crop / c.vit.patch, c.crop / 8, "model");
     default_generator().seed(kHeadSeed);

@@ -32,9 +32,10 @@ struct NetworkOutput {
 class Rag6dModel : public nn::Module {
  public:
   // `knowledge` holds the KB of every object the model handles (only the ids for "surfemb").
-  // `base_dir` resolves the encoders' weights paths.
+  // `base_dir` resolves the encoders' weights paths. `vit`, when given, is the frozen ViT to use
+  // (the one the knowledge bases were checked against); otherwise it is built from the config.
   Rag6dModel(const ModelConfig& config, const KbConfig& kb, const std::map<int, KnowledgeBase>& knowledge,
-             const std::string& base_dir);
+             const std::string& base_dir, std::shared_ptr<nn::VisionTransformer> vit = nullptr);
 
   // images (B, 3, crop, crop), ImageNet-normalised RGB; obj_ids: the object of each crop.
   NetworkOutput forward(const Tensor& images, const std::vector<int>& obj_ids);
