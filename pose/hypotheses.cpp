@@ -1,0 +1,115 @@
+#include "pose/hypotheses.h"
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core/eigen.hpp>
+
+#include <algorithm>
+#include <limits>
+
+#include "pose/correspondence_sampling.h"
+
+namespace rag6d {
+namespace {
+
+enum class Outcome { valid, too_clustered, unsolved, depth_out_of_range, facing_away };
+
+struct Sample {
+  Eigen::Vector2d pixel[4];
+  Eigen::Vector3d point[4], normal[4];
+};
+
+double min_pairwise_distance(const Sample& s) {
+  return std::min({(s.pixel[0] - s.pixel[1]).norm(), (s.pixel[0] - s.pixel[2]).norm(), (s.pixel[1] - s.pixel[2]).norm()});
+}
+
+Pose to_pose(const cv::Mat& rvec, const cv::Mat& tvec) {
+  cv::Mat rotation;
+  cv::Rodrigues(rvec, rotation);
+  Pose pose;
+  cv::cv2eigen(rotation, pose.R);
+  cv::cv2eigen(tvec, pose.t);
+  return pose;
+}
+
+// The P3P solution that reprojects the 4th pair best, or false when P3P finds none.
+bool solve_p3p(const Sample& s, const cv::Matx33d& K, const Intrinsics& camera, Pose& best) {
+  std::vector<cv::Point3d> points;
+  std::vector<cv::Point2d> pixels;
+  for (int i = 0; i < 3; ++i) {
+    points.emplace_back(s.point[i].x(), s.point[i].y(), s.point[i].z());
+    pixels.emplace_back(s.pixel[i].x(), s.pixel[i].y());
+  }
+  std::vector<cv::Mat> rvecs, tvecs;
+  const int solutions = cv::solveP3P(points, pixels, K, cv::noArray(), rvecs, tvecs, cv::SOLVEPNP_AP3P);
+  double best_error = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < solutions; ++i) {
+    const Pose pose = to_pose(rvecs[i], tvecs[i]);
+    const Eigen::Vector3d x = pose.apply(s.point[3]);
+    if (!(x.z() > 0)) continue;
+    const double error = (camera.project(x) - s.pixel[3]).squaredNorm();
+    if (error < best_error) best_error = error, best = pose;
+  }
+  return std::isfinite(best_error);
+}
+
+bool faces_camera(const Sample& s, const Pose& pose) {
+  for (int i = 0; i < 4; ++i)
+    if ((pose.R * s.normal[i]).dot(pose.apply(s.point[i])) > 0) return false;
+  return true;
+}
+
+}  // namespace
+
+HypothesisSet generate_hypotheses(const CorrespondenceDistribution& distribution, const std::vector<int>& candidate_pixels,
+                                  const ObjectKeys& object, const Intrinsics& camera, const HypothesisConfig& config) {
+  const std::vector<Correspondence> drawn =
+      sample_correspondences(distribution, candidate_pixels, 4 * config.count, config.alpha, config.seed);
+  const double crop_size = std::max(camera.width, camera.height);
+  const double min_spread = config.min_spread * crop_size;
+  const Eigen::Vector3d centre = object.centre();
+  const double projected_diameter = camera.fx * object.diameter;  // divided by depth below
+  const cv::Matx33d K(camera.fx, 0, camera.cx, 0, camera.fy, camera.cy, 0, 0, 1);
+
+  std::vector<Pose> poses(config.count);
+  std::vector<Outcome> outcomes(config.count);
+#pragma omp parallel for schedule(dynamic, 64)
+  for (int h = 0; h < config.count; ++h) {
+    Sample s;
+    for (int i = 0; i < 4; ++i) {
+      const Correspondence& c = drawn[4 * h + i];
+      s.pixel[i] = {double(c.pixel % distribution.width()), double(c.pixel / distribution.width())};
+      s.point[i] = object.points.col(c.key).cast<double>();
+      s.normal[i] = object.normals.col(c.key).cast<double>();
+    }
+    Outcome& outcome = outcomes[h];
+    if (min_pairwise_distance(s) < min_spread) {
+      outcome = Outcome::too_clustered;
+    } else if (!solve_p3p(s, K, camera, poses[h])) {
+      outcome = Outcome::unsolved;
+    } else {
+      const double relative = projected_diameter / poses[h].apply(centre).z() / crop_size;
+      if (!(relative >= config.min_projected_diameter && relative <= config.max_projected_diameter))
+        outcome = Outcome::depth_out_of_range;
+      else
+        outcome = faces_camera(s, poses[h]) ? Outcome::valid : Outcome::facing_away;
+    }
+  }
+
+  HypothesisSet set;
+  set.counts.sampled = config.count;
+  for (int h = 0; h < config.count; ++h) {
+    switch (outcomes[h]) {
+      case Outcome::too_clustered: ++set.counts.too_clustered; break;
+      case Outcome::unsolved: ++set.counts.unsolved; break;
+      case Outcome::depth_out_of_range: ++set.counts.depth_out_of_range; break;
+      case Outcome::facing_away: ++set.counts.facing_away; break;
+      case Outcome::valid:
+        ++set.counts.valid;
+        if (int(set.poses.size()) < config.max_kept) set.poses.push_back(poses[h]);
+        break;
+    }
+  }
+  return set;
+}
+
+}  // namespace rag6d

@@ -1,0 +1,37 @@
+#pragma once
+// Pose hypotheses from sampled correspondences (SurfEmb): each hypothesis is 4 (pixel, point)
+// pairs drawn from the joint distribution; the first three are solved with OpenCV's P3P (AP3P),
+// the fourth picks among its up to four solutions. Implausible hypotheses are pruned.
+#include <cstdint>
+#include <vector>
+
+#include "pose/correspondence_distribution.h"
+
+namespace rag6d {
+
+struct HypothesisConfig {
+  int count = 10000;                    // 4-point sets drawn
+  int max_kept = 1000;                  // hypotheses kept (first in sample order) for scoring
+  double alpha = 1.5;                   // sharpening of (P(k|x) p_mask(x))
+  double min_spread = 0.1;              // min pairwise distance of the 3 solved pixels / crop size
+  double min_projected_diameter = 0.2;  // the diameter at the hypothesis' depth must project to at
+  double max_projected_diameter = 4.0;  // least / most this fraction of the crop size
+  uint64_t seed = 0;
+};
+
+// Why hypotheses were dropped, for diagnostics.
+struct HypothesisCounts {
+  int sampled = 0, too_clustered = 0, unsolved = 0, depth_out_of_range = 0, facing_away = 0, valid = 0;
+};
+
+struct HypothesisSet {
+  std::vector<Pose> poses;  // at most max_kept
+  HypothesisCounts counts;
+};
+
+// `camera` is at the distribution's resolution; candidate_pixels are usable pixels to sample from.
+// Solving runs in parallel (OpenMP); the result is deterministic for a seed.
+HypothesisSet generate_hypotheses(const CorrespondenceDistribution& distribution, const std::vector<int>& candidate_pixels,
+                                  const ObjectKeys& object, const Intrinsics& camera, const HypothesisConfig& config);
+
+}  // namespace rag6d

@@ -1,0 +1,48 @@
+#include "pose/hypothesis_scoring.h"
+
+#include <cmath>
+#include <limits>
+
+namespace rag6d {
+
+PoseScorer::PoseScorer(const CorrespondenceDistribution& distribution, const ObjectKeys& object,
+                       const Intrinsics& camera)
+    : distribution_(distribution), object_(object), camera_(camera), log_m_(std::log(double(object.size()))) {
+  const int n = distribution.width() * distribution.height();
+  inside_gain_.assign(n, 0.0f);
+  for (int p = 0; p < n; ++p) {
+    if (!distribution.usable(p)) continue;
+    const float outside = distribution.mask_log_prob(p, false);
+    outside_sum_ += outside;
+    inside_gain_[p] = distribution.mask_log_prob(p, true) - outside;
+    ++usable_count_;
+  }
+}
+
+double PoseScorer::score(const Pose& pose, PointZBuffer& scratch) const {
+  project_surface_points(object_, pose, camera_, scratch);
+  double mask_sum = outside_sum_, correspondence_sum = 0;
+  int covered = 0;
+  for (size_t p = 0; p < scratch.point.size(); ++p) {
+    const int j = scratch.point[p];
+    if (j < 0 || !distribution_.usable(int(p))) continue;
+    mask_sum += inside_gain_[p];
+    correspondence_sum += distribution_.log_prob(int(p), j);
+    ++covered;
+  }
+  if (covered == 0) return -std::numeric_limits<double>::infinity();
+  return mask_sum / (usable_count_ * std::log(2.0)) + correspondence_sum / (covered * log_m_);
+}
+
+std::vector<double> PoseScorer::score_all(const std::vector<Pose>& poses) const {
+  std::vector<double> scores(poses.size());
+#pragma omp parallel
+  {
+    PointZBuffer scratch;
+#pragma omp for schedule(dynamic, 16)
+    for (long i = 0; i < long(poses.size()); ++i) scores[i] = score(poses[i], scratch);
+  }
+  return scores;
+}
+
+}  // namespace rag6d

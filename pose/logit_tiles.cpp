@@ -1,0 +1,31 @@
+#include "pose/logit_tiles.h"
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace rag6d {
+
+void for_each_logit_tile(const RowMatrixXf& queries, const std::vector<int>& pixels, const RowMatrixXf& keys,
+                         float scale, int key_chunk, const std::function<void(const LogitTile&)>& visit) {
+  if (key_chunk < 1) throw std::invalid_argument("key chunk must be >= 1");
+  constexpr int kBlockRows = 128;
+  const int n = static_cast<int>(pixels.size());
+  const int m = static_cast<int>(keys.rows());
+  const int blocks = (n + kBlockRows - 1) / kBlockRows;
+#pragma omp parallel for schedule(dynamic)
+  for (int b = 0; b < blocks; ++b) {
+    const int first_row = b * kBlockRows;
+    const int rows = std::min(kBlockRows, n - first_row);
+    RowMatrixXf block(rows, queries.cols());
+    for (int i = 0; i < rows; ++i) block.row(i) = scale * queries.row(pixels[first_row + i]);
+    RowMatrixXf logits(rows, std::min(key_chunk, m));
+    for (int k0 = 0; k0 < m; k0 += key_chunk) {
+      const int cols = std::min(key_chunk, m - k0);
+      logits.resize(rows, cols);
+      logits.noalias() = block * keys.middleRows(k0, cols).transpose();
+      visit(LogitTile{first_row, k0, logits});
+    }
+  }
+}
+
+}  // namespace rag6d
