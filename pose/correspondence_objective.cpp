@@ -1,5 +1,6 @@
 #include "pose/correspondence_objective.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace rag6d {
@@ -9,38 +10,56 @@ CorrespondenceObjective::CorrespondenceObjective(const CorrespondenceDistributio
                                                  std::vector<int> points)
     : distribution_(distribution), object_(object), camera_(camera), points_(std::move(points)) {}
 
+namespace {
+
+// Catmull-Rom weights of the samples at -1, 0, 1, 2 for a position t in [0, 1), and their derivatives.
+void catmull_rom(double t, double w[4], double dw[4]) {
+  const double t2 = t * t, t3 = t2 * t;
+  w[0] = 0.5 * (-t3 + 2 * t2 - t);
+  w[1] = 0.5 * (3 * t3 - 5 * t2 + 2);
+  w[2] = 0.5 * (-3 * t3 + 4 * t2 + t);
+  w[3] = 0.5 * (t3 - t2);
+  dw[0] = 0.5 * (-3 * t2 + 4 * t - 1);
+  dw[1] = 0.5 * (9 * t2 - 10 * t);
+  dw[2] = 0.5 * (-9 * t2 + 8 * t + 1);
+  dw[3] = 0.5 * (3 * t2 - 2 * t);
+}
+
+}  // namespace
+
 double CorrespondenceObjective::evaluate(const Eigen::Matrix3Xd& camera_points, Eigen::Matrix3Xd* gradient) const {
-  const double uniform = -std::log(double(object_.size()));
+  const double floor = -std::log(double(object_.size()));
   const int width = distribution_.width(), height = distribution_.height();
   if (gradient) gradient->setZero(3, camera_points.cols());
-  if (points_.empty()) return uniform;
+  if (points_.empty()) return floor;
+  const auto pixel_value = [&](int u, int v, int key) -> double {
+    if (u < 0 || v < 0 || u >= width || v >= height) return floor;
+    const int p = v * width + u;
+    return distribution_.usable(p) ? std::max<double>(distribution_.log_prob(p, key), floor) : floor;
+  };
   double sum = 0;
   for (size_t j = 0; j < points_.size(); ++j) {
     const Eigen::Vector3d x = camera_points.col(j);
-    if (!(x.z() > 0)) {
-      sum += uniform;
-      continue;
-    }
     const double u = camera_.fx * x.x() / x.z() + camera_.cx, v = camera_.fy * x.y() / x.z() + camera_.cy;
+    // Entirely outside (or behind): every sample is the floor, so is the value, with no gradient.
+    if (!(x.z() > 0 && u > -2 && v > -2 && u < width + 1 && v < height + 1)) {
+      sum += floor;
+      continue;
+    }
     const double u0 = std::floor(u), v0 = std::floor(v);
-    if (!(u0 >= 0 && v0 >= 0 && u0 + 1 < width && v0 + 1 < height)) {
-      sum += uniform;
-      continue;
-    }
-    const int p00 = int(v0) * width + int(u0), p10 = p00 + 1, p01 = p00 + width, p11 = p01 + 1;
-    if (!(distribution_.usable(p00) && distribution_.usable(p10) && distribution_.usable(p01) &&
-          distribution_.usable(p11))) {
-      sum += uniform;
-      continue;
-    }
-    const int key = points_[j];
-    const double g00 = distribution_.log_prob(p00, key), g10 = distribution_.log_prob(p10, key);
-    const double g01 = distribution_.log_prob(p01, key), g11 = distribution_.log_prob(p11, key);
-    const double a = u - u0, b = v - v0;
-    sum += (1 - a) * (1 - b) * g00 + a * (1 - b) * g10 + (1 - a) * b * g01 + a * b * g11;
+    double wu[4], dwu[4], wv[4], dwv[4];
+    catmull_rom(u - u0, wu, dwu);
+    catmull_rom(v - v0, wv, dwv);
+    double value = 0, d_u = 0, d_v = 0;
+    for (int b = 0; b < 4; ++b)
+      for (int a = 0; a < 4; ++a) {
+        const double g = pixel_value(int(u0) + a - 1, int(v0) + b - 1, points_[j]);
+        value += wu[a] * wv[b] * g;
+        d_u += dwu[a] * wv[b] * g;
+        d_v += wu[a] * dwv[b] * g;
+      }
+    sum += value;
     if (!gradient) continue;
-    const double d_u = (1 - b) * (g10 - g00) + b * (g11 - g01);
-    const double d_v = (1 - a) * (g01 - g00) + a * (g11 - g10);
     const double iz = 1.0 / x.z();
     // Chain through the pinhole projection u = fx x / z + cx, v = fy y / z + cy.
     gradient->col(j) << d_u * camera_.fx * iz, d_v * camera_.fy * iz,

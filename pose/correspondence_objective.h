@@ -1,9 +1,11 @@
 #pragma once
 // The refinement objective: for a fixed set of surface points j, the mean of log P(k_j | x) read at
-// the sub-pixel projection x of each point, bilinearly interpolated between the four neighbouring
-// pixels (the interpolation of q_x . k_j - lse_x). Points whose neighbourhood leaves the image or
-// touches an unusable pixel count as the uniform distribution (-ln M) with zero gradient, so the
-// mean stays over a fixed set.
+// the sub-pixel projection x of each point. Pixel values are truncated below at -ln M (a uniform
+// guess): an outlier pixel, an unusable pixel or one outside the image then all count the same, so
+// wrong matches cannot pull the pose and leaving the image never pays. Values between pixel centres
+// are Catmull-Rom (bicubic) interpolated over the 4 x 4 neighbourhood: unlike bilinear
+// interpolation, whose maxima sit on pixel centres, it is C1 and peaks between pixels, which the
+// quasi-Newton optimiser and sub-pixel accuracy need.
 #include <vector>
 
 #include "pose/correspondence_distribution.h"

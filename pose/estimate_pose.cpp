@@ -65,13 +65,11 @@ PoseEstimate estimate_pose(const QueryImage& query, const ObjectKeys& object, co
     return result;
   }
   result.hypothesis = result.pose = hypotheses.poses[best];
-  result.hypothesis_score = result.score = scores[best];
+  result.score = scores[best];
 
   if (config.refine) {
     result.refinement = refine_pose(distribution, object, camera, result.hypothesis, config.refinement);
-    PointZBuffer scratch;
-    const double refined_score = scorer.score(result.refinement.pose, scratch);
-    if (refined_score >= result.score) result.pose = result.refinement.pose, result.score = refined_score;
+    result.pose = result.refinement.pose;
     result.timings.refinement_ms = watch.lap_ms();
   }
   result.found = true;

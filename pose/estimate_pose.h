@@ -27,10 +27,9 @@ struct PoseEstimationTimings {
 struct PoseEstimate {
   bool found = false;
   std::string reason;  // why not, when !found
-  Pose pose;           // the returned pose: the refined one unless refinement lowered the score
-  Pose hypothesis;     // the best-scoring hypothesis before refinement
-  double score = 0;    // score of `pose` (hypothesis_scoring.h): the BOP confidence
-  double hypothesis_score = 0;
+  Pose pose;           // the refined best hypothesis (the hypothesis itself when refinement is off)
+  Pose hypothesis;     // the best-scoring hypothesis
+  double score = 0;    // its score (hypothesis_scoring.h): the BOP confidence
   int candidate_pixels = 0;
   HypothesisCounts counts;
   RefinementResult refinement;

@@ -20,11 +20,13 @@ std::vector<int> visible_points(const ObjectKeys& object, const Pose& pose, cons
 struct PoseParameters {
   Pose start;
   Eigen::Vector3d centre;         // object centre in camera coordinates
-  double translation_scale = 1;   // pixels per mm at the object's depth
-  double rotation_scale = 1;      // pixels per radian
+  Eigen::Vector3d translation_scale = Eigen::Vector3d::Ones();  // pixels of image motion per mm
+  double rotation_scale = 1;                                     // pixels per radian
 
   Eigen::Matrix3d rotation(const Eigen::VectorXd& theta) const { return so3_exp(theta.head<3>() / rotation_scale); }
-  Eigen::Vector3d translation(const Eigen::VectorXd& theta) const { return theta.tail<3>() / translation_scale; }
+  Eigen::Vector3d translation(const Eigen::VectorXd& theta) const {
+    return theta.tail<3>().cwiseQuotient(translation_scale);
+  }
   Pose pose(const Eigen::VectorXd& theta) const {
     const Eigen::Matrix3d Rw = rotation(theta);
     return {Rw * start.R, Rw * (start.t - centre) + centre + translation(theta)};
@@ -48,7 +50,7 @@ RefinementResult refine_round(const CorrespondenceObjective& objective, const Ob
     g.resize(6);
     g.head<3>() = -so3_right_jacobian(theta.head<3>() / params.rotation_scale).transpose() * torque /
                   params.rotation_scale;
-    g.tail<3>() = -gradient.rowwise().sum() / params.translation_scale;
+    g.tail<3>() = -gradient.rowwise().sum().cwiseQuotient(params.translation_scale);
     return -value;
   };
   Eigen::VectorXd g;
@@ -68,8 +70,11 @@ RefinementResult refine_pose(const CorrespondenceDistribution& distribution, con
     PoseParameters params;
     params.start = result.pose;
     params.centre = result.pose.apply(object.centre());
-    params.translation_scale = camera.fx / std::max(params.centre.z(), 1e-3);
-    params.rotation_scale = params.translation_scale * object.diameter / 2;
+    // Sideways motion moves the image by fx / z per mm, depth only scales it: radius * fx / z^2.
+    const double depth = std::max(params.centre.z(), 1e-3), radius = object.diameter / 2;
+    const double sideways = camera.fx / depth;
+    params.translation_scale = {sideways, sideways, sideways * radius / depth};
+    params.rotation_scale = sideways * radius;
     const CorrespondenceObjective objective(distribution, object, camera, std::move(points));
     const RefinementResult r = refine_round(objective, object, params, config.optimiser);
     if (round == 0) result.objective_before = r.objective_before;

@@ -4,8 +4,9 @@
 // the start of each round (z-buffer); each round re-selects them at the refined pose.
 //
 // Parameters: x_cam = exp(w) (R0 p + t0 - c) + c + d, rotating about the object centre c in camera
-// coordinates so rotation and translation decouple. Both are scaled to pixels at the object's
-// depth (w by radius * fx / z, d by fx / z), which makes the problem well conditioned.
+// coordinates so rotation and translation decouple. All six are scaled to the image motion they
+// cause in pixels (w by radius * fx / z, sideways d by fx / z, depth by radius * fx / z^2), which
+// makes the problem well conditioned.
 #include <string>
 
 #include "pose/correspondence_distribution.h"
@@ -14,7 +15,7 @@
 namespace rag6d {
 
 struct RefinementConfig {
-  int rounds = 2;
+  int rounds = 4;  // re-selections of the visible points
   LbfgsConfig optimiser{50, 8, 1e-6, 1e-9, 1.0};  // first step: 1 pixel
 };
 

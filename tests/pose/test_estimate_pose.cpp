@@ -1,0 +1,106 @@
+#include <catch2/catch.hpp>
+
+#include "synthetic_scene.h"
+
+using namespace rag6d;
+using namespace rag6d::test;
+
+namespace {
+
+void require_close_to_truth(const PoseEstimate& estimate, const SyntheticScene& scene) {
+  INFO("reason: " << estimate.reason);
+  REQUIRE(estimate.found);
+  const double rotation = rotation_error_deg(estimate.pose, scene.truth);
+  const double translation = translation_error_mm(estimate.pose, scene.truth);
+  INFO("rotation error " << rotation << " deg, translation error " << translation << " mm, hypothesis errors "
+                         << rotation_error_deg(estimate.hypothesis, scene.truth) << " deg "
+                         << translation_error_mm(estimate.hypothesis, scene.truth) << " mm, valid hypotheses "
+                         << estimate.counts.valid << "; refinement " << estimate.refinement.objective_before
+                         << " -> " << estimate.refinement.objective_after << " in " << estimate.refinement.iterations
+                         << " iterations (" << estimate.refinement.stop_reason << "), refined errors "
+                         << rotation_error_deg(estimate.refinement.pose, scene.truth) << " deg "
+                         << translation_error_mm(estimate.refinement.pose, scene.truth) << " mm; score "
+                         << estimate.score << " dt " << (estimate.pose.t - scene.truth.t).transpose());
+  CHECK(rotation < 2.0);
+  CHECK(translation < 0.02 * scene.box.diameter());
+}
+
+}  // namespace
+
+TEST_CASE("estimate_pose recovers the pose with 0%, 50% and 80% outlier pixels", "[estimate_pose]") {
+  for (const double outliers : {0.0, 0.5, 0.8}) {
+    DYNAMIC_SECTION("outliers " << outliers) {
+      const SyntheticScene scene = make_scene(outliers);
+      require_close_to_truth(estimate_pose(scene.query, scene.object, scene.camera), scene);
+    }
+  }
+}
+
+TEST_CASE("estimate_pose works on a down-sampled image (factor 3, as SurfEmb)", "[estimate_pose]") {
+  // Three times the resolution, so that the working image is again 64 x 64.
+  const SyntheticScene scene = make_scene(0.5, Intrinsics{540, 540, 94.5, 96, 192, 192});
+  PoseEstimationConfig config;
+  config.down_sample = 3;
+  require_close_to_truth(estimate_pose(scene.query, scene.object, scene.camera, config), scene);
+}
+
+TEST_CASE("estimate_pose skips pixels with non-finite features", "[estimate_pose]") {
+  SyntheticScene scene = make_scene(0.0);
+  for (int p = 0; p < scene.query.pixel_count(); p += 3) scene.query.embeddings(p, p % 64) = NAN;
+  scene.query.mask_logits.at<float>(10, 10) = INFINITY;
+  require_close_to_truth(estimate_pose(scene.query, scene.object, scene.camera), scene);
+}
+
+TEST_CASE("estimate_pose reports no pose for an empty mask", "[estimate_pose]") {
+  SyntheticScene scene = make_scene(0.0);
+  scene.query.mask_logits.setTo(-8.0f);
+  const PoseEstimate estimate = estimate_pose(scene.query, scene.object, scene.camera);
+  CHECK_FALSE(estimate.found);
+  CHECK_THAT(estimate.reason, Catch::Contains("only 0 usable pixels"));
+}
+
+TEST_CASE("estimate_pose reports no pose with fewer than 4 usable pixels", "[estimate_pose]") {
+  SyntheticScene scene = make_scene(0.0);
+  scene.query.embeddings.setConstant(NAN);
+  for (int p : {100, 2000, 3000}) scene.query.embeddings.row(p).setZero();
+  const PoseEstimate estimate = estimate_pose(scene.query, scene.object, scene.camera);
+  CHECK_FALSE(estimate.found);
+  CHECK_THAT(estimate.reason, Catch::Contains("usable pixels") && Catch::Contains("need 4"));
+}
+
+TEST_CASE("estimate_pose reports no pose when every hypothesis is pruned", "[estimate_pose]") {
+  SyntheticScene scene = make_scene(0.0);
+  PoseEstimationConfig config;
+  config.hypotheses.count = 500;
+  config.hypotheses.min_spread = 2.0;  // no three pixels of a 64 x 64 crop are 128 pixels apart
+  const PoseEstimate estimate = estimate_pose(scene.query, scene.object, scene.camera, config);
+  CHECK_FALSE(estimate.found);
+  CHECK_THAT(estimate.reason, Catch::Contains("no plausible hypothesis") && Catch::Contains("500 too clustered"));
+}
+
+TEST_CASE("estimate_pose rejects inconsistent inputs with a clear error", "[estimate_pose]") {
+  SyntheticScene scene = make_scene(0.0);
+  SECTION("NaN in the object keys") {
+    scene.object.keys(5, 3) = NAN;
+    CHECK_THROWS_WITH(estimate_pose(scene.query, scene.object, scene.camera),
+                      Catch::Contains("object keys has a non-finite value at (5, 3)"));
+  }
+  SECTION("key width differs from the embedding width") {
+    scene.object.keys = RowMatrixXf::Zero(scene.object.size(), 32);
+    CHECK_THROWS_WITH(estimate_pose(scene.query, scene.object, scene.camera),
+                      Catch::Contains("object keys have width 32, query embeddings 64"));
+  }
+  SECTION("intrinsics for another image size") {
+    Intrinsics camera = scene.camera;
+    camera.width = 100;
+    CHECK_THROWS_WITH(estimate_pose(scene.query, scene.object, camera), Catch::Contains("intrinsics are for 100 x 64"));
+  }
+  SECTION("mask of the wrong size") {
+    scene.query.mask_logits = cv::Mat(10, 10, CV_32F, cv::Scalar(0));
+    CHECK_THROWS_WITH(estimate_pose(scene.query, scene.object, scene.camera), Catch::Contains("mask logits"));
+  }
+  SECTION("too few keys") {
+    scene.object.keys.conservativeResize(3, Eigen::NoChange);
+    CHECK_THROWS_WITH(estimate_pose(scene.query, scene.object, scene.camera), Catch::Contains("at least 4 object keys"));
+  }
+}
