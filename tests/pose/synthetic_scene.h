@@ -92,29 +92,35 @@ struct SyntheticScene {
   BoxObject box;
   Intrinsics camera;
   Pose truth;
-  FourierKeys features{64, 4.0, 7};
+  FourierKeys features;
   ObjectKeys object;
   QueryImage query;
-  cv::Mat silhouette;  // CV_8U, 1 where the box is seen
 };
 
-// The box at 400 mm, rotated so that three faces are visible. `sharpness` scales the queries
-// (the softmax temperature), `outlier_fraction` of the object's pixels see a random point.
-inline SyntheticScene make_scene(double outlier_fraction, const Intrinsics& camera = {180, 180, 31.5, 32.0, 64, 64},
-                                 int key_count = 6000, double sharpness = 30, uint64_t seed = 1) {
-  SyntheticScene s;
-  s.camera = camera;
+struct SceneOptions {
+  double outlier_fraction = 0;  // of the object's pixels, which see a random surface point
+  Intrinsics camera{180, 180, 31.5, 32.0, 64, 64};
+  int key_count = 6000;
+  int embedding_dim = 64;
+  double bandwidth_mm = 4;  // of the Fourier-feature kernel
+  double sharpness = 30;    // scale of the queries: the softmax temperature
+  uint64_t seed = 1;
+};
+
+// The box at 400 mm, rotated so that three faces are visible.
+inline SyntheticScene make_scene(const SceneOptions& options) {
+  SyntheticScene s{BoxObject{}, options.camera, Pose{}, FourierKeys(options.embedding_dim, options.bandwidth_mm, 7),
+                   ObjectKeys{}, QueryImage{}};
   s.truth.R = so3_exp(Eigen::Vector3d(0.5, 0.7, 0.2).normalized() * 0.8);
   s.truth.t = Eigen::Vector3d(4, -3, 400);
-  s.object = make_box_keys(s.box, s.features, key_count, seed);
+  s.object = make_box_keys(s.box, s.features, options.key_count, options.seed);
   s.query.height = s.camera.height;
   s.query.width = s.camera.width;
   s.query.embeddings = RowMatrixXf::Zero(s.query.pixel_count(), s.object.keys.cols());
   s.query.mask_logits = cv::Mat(s.camera.height, s.camera.width, CV_32F, cv::Scalar(-6.0f));
-  s.silhouette = cv::Mat(s.camera.height, s.camera.width, CV_8U, cv::Scalar(0));
-  std::mt19937_64 rng(seed + 1);
+  std::mt19937_64 rng(options.seed + 1);
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
-  std::uniform_int_distribution<int> any_point(0, key_count - 1);
+  std::uniform_int_distribution<int> any_point(0, options.key_count - 1);
   std::normal_distribution<float> noise(0.0f, 1.0f);
   for (int v = 0; v < s.camera.height; ++v)
     for (int u = 0; u < s.camera.width; ++u) {
@@ -124,14 +130,19 @@ inline SyntheticScene make_scene(double outlier_fraction, const Intrinsics& came
         for (Eigen::Index e = 0; e < s.query.embeddings.cols(); ++e) s.query.embeddings(pixel, e) = 0.1f * noise(rng);
         continue;
       }
-      s.silhouette.at<uint8_t>(v, u) = 1;
       s.query.mask_logits.at<float>(v, u) = 6.0f;
-      const bool outlier = uniform(rng) < outlier_fraction;
+      const bool outlier = uniform(rng) < options.outlier_fraction;
       const Eigen::Vector3d seen = outlier ? Eigen::Vector3d(s.object.points.col(any_point(rng)).cast<double>())
                                            : hit->first;
-      s.query.embeddings.row(pixel) = float(sharpness) * s.features(seen);
+      s.query.embeddings.row(pixel) = float(options.sharpness) * s.features(seen);
     }
   return s;
+}
+
+inline SyntheticScene make_scene(double outlier_fraction) {
+  SceneOptions options;
+  options.outlier_fraction = outlier_fraction;
+  return make_scene(options);
 }
 
 inline double rotation_error_deg(const Pose& a, const Pose& b) { return rotation_angle_deg(a.R, b.R); }

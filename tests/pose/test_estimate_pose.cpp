@@ -38,7 +38,10 @@ TEST_CASE("estimate_pose recovers the pose with 0%, 50% and 80% outlier pixels",
 
 TEST_CASE("estimate_pose works on a down-sampled image (factor 3, as SurfEmb)", "[estimate_pose]") {
   // Three times the resolution, so that the working image is again 64 x 64.
-  const SyntheticScene scene = make_scene(0.5, Intrinsics{540, 540, 94.5, 96, 192, 192});
+  SceneOptions options;
+  options.outlier_fraction = 0.5;
+  options.camera = {540, 540, 94.5, 96, 192, 192};
+  const SyntheticScene scene = make_scene(options);
   PoseEstimationConfig config;
   config.down_sample = 3;
   require_close_to_truth(estimate_pose(scene.query, scene.object, scene.camera, config), scene);

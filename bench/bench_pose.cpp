@@ -1,0 +1,68 @@
+// Pose estimation speed: ms per object for SurfEmb-style estimation (10000 hypotheses drawn, 1000
+// scored) on a 74 x 74 query image with M = 20000 keys, and OpenCV's PnP-RANSAC on the dense
+// arg-max correspondences of the same inputs. Inputs are the synthetic box scene of the tests
+// (50% outlier pixels). Usage: bench_pose [embedding_dim=64] [repeats=3]
+#include <omp.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+
+#include "pose/estimate_pose.h"
+#include "pose/pnp_ransac.h"
+#include "tests/pose/synthetic_scene.h"
+
+using namespace rag6d;
+
+namespace {
+
+double now_ms() {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int dim = argc > 1 ? std::atoi(argv[1]) : 64;
+  const int repeats = argc > 2 ? std::atoi(argv[2]) : 3;
+  test::SceneOptions options;
+  options.outlier_fraction = 0.5;
+  options.camera = {210, 210, 36.5, 37.0, 74, 74};
+  options.key_count = 20000;
+  options.embedding_dim = dim;
+  const test::SyntheticScene scene = test::make_scene(options);
+  const Intrinsics& camera = scene.camera;
+  std::printf("threads %d, image %d x %d, M = %d keys, E = %d, 10000 hypotheses, 1000 scored\n", omp_get_max_threads(),
+              camera.width, camera.height, scene.object.size(), dim);
+
+  for (int r = 0; r < repeats; ++r) {
+    const double start = now_ms();
+    const PoseEstimate e = estimate_pose(scene.query, scene.object, scene.camera);
+    const double total = now_ms() - start;
+    std::printf("estimate_pose: %.1f ms (distribution %.1f, hypotheses %.1f, scoring %.1f, refinement %.1f); "
+                "error %.2f deg %.2f mm, %d valid hypotheses\n",
+                total, e.timings.distribution_ms, e.timings.hypotheses_ms, e.timings.scoring_ms,
+                e.timings.refinement_ms, test::rotation_error_deg(e.pose, scene.truth),
+                test::translation_error_mm(e.pose, scene.truth), e.counts.valid);
+  }
+
+  for (int r = 0; r < repeats; ++r) {
+    const double start = now_ms();
+    const CorrespondenceDistribution distribution(scene.query, scene.object.keys);
+    const std::vector<Correspondence> matches = distribution.most_likely_keys(distribution.mask_pixels(0.5f));
+    std::vector<Eigen::Vector2d> pixels;
+    std::vector<Eigen::Vector3d> points;
+    for (const Correspondence& c : matches) {
+      pixels.emplace_back(c.pixel % camera.width, c.pixel / camera.width);
+      points.push_back(scene.object.points.col(c.key).cast<double>());
+    }
+    const double matched = now_ms();
+    const PnpRansacResult pnp = solve_pnp_ransac(pixels, points, camera);
+    const double solved = now_ms();
+    std::printf("arg-max correspondences + solvePnPRansac: %.1f ms (matching %.1f, RANSAC %.1f on %zu matches); "
+                "%s, error %.2f deg %.2f mm\n",
+                solved - start, matched - start, solved - matched, matches.size(), pnp.found ? "found" : "not found",
+                test::rotation_error_deg(pnp.pose, scene.truth), test::translation_error_mm(pnp.pose, scene.truth));
+  }
+  return 0;
+}
