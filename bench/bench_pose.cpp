@@ -5,6 +5,7 @@
 #include <omp.h>
 
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 
@@ -19,6 +20,9 @@ namespace {
 double now_ms() {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
+// Process CPU time over all threads: on a shared machine it shows the work even when wall time
+// includes waiting for a core.
+double cpu_ms() { return 1000.0 * double(std::clock()) / CLOCKS_PER_SEC; }
 
 }  // namespace
 
@@ -36,18 +40,18 @@ int main(int argc, char** argv) {
               camera.width, camera.height, scene.object.size(), dim);
 
   for (int r = 0; r < repeats; ++r) {
-    const double start = now_ms();
+    const double start = now_ms(), start_cpu = cpu_ms();
     const PoseEstimate e = estimate_pose(scene.query, scene.object, scene.camera);
-    const double total = now_ms() - start;
-    std::printf("estimate_pose: %.1f ms (distribution %.1f, hypotheses %.1f, scoring %.1f, refinement %.1f); "
+    const double total = now_ms() - start, cpu = cpu_ms() - start_cpu;
+    std::printf("estimate_pose: %.1f ms wall, %.1f ms CPU (distribution %.1f, hypotheses %.1f, scoring %.1f, refinement %.1f); "
                 "error %.2f deg %.2f mm, %d valid hypotheses\n",
-                total, e.timings.distribution_ms, e.timings.hypotheses_ms, e.timings.scoring_ms,
+                total, cpu, e.timings.distribution_ms, e.timings.hypotheses_ms, e.timings.scoring_ms,
                 e.timings.refinement_ms, test::rotation_error_deg(e.pose, scene.truth),
                 test::translation_error_mm(e.pose, scene.truth), e.counts.valid);
   }
 
   for (int r = 0; r < repeats; ++r) {
-    const double start = now_ms();
+    const double start = now_ms(), start_cpu = cpu_ms();
     const CorrespondenceDistribution distribution(scene.query, scene.object.keys);
     const std::vector<Correspondence> matches = distribution.most_likely_keys(distribution.mask_pixels(0.5f));
     std::vector<Eigen::Vector2d> pixels;
@@ -58,10 +62,10 @@ int main(int argc, char** argv) {
     }
     const double matched = now_ms();
     const PnpRansacResult pnp = solve_pnp_ransac(pixels, points, camera);
-    const double solved = now_ms();
-    std::printf("arg-max correspondences + solvePnPRansac: %.1f ms (matching %.1f, RANSAC %.1f on %zu matches); "
+    const double solved = now_ms(), cpu = cpu_ms() - start_cpu;
+    std::printf("arg-max correspondences + solvePnPRansac: %.1f ms wall, %.1f ms CPU (matching %.1f, RANSAC %.1f on %zu matches); "
                 "%s, error %.2f deg %.2f mm\n",
-                solved - start, matched - start, solved - matched, matches.size(), pnp.found ? "found" : "not found",
+                solved - start, cpu, matched - start, solved - matched, matches.size(), pnp.found ? "found" : "not found",
                 test::rotation_error_deg(pnp.pose, scene.truth), test::translation_error_mm(pnp.pose, scene.truth));
   }
   return 0;

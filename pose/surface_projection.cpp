@@ -13,18 +13,23 @@ void project_surface_points(const ObjectKeys& object, const Pose& pose, const In
   buffer.covered = 0;
   const Eigen::Matrix3f R = pose.R.cast<float>();
   const Eigen::Vector3f t = pose.t.cast<float>();
-  const auto fx = float(camera.fx), fy = float(camera.fy), cx = float(camera.cx), cy = float(camera.cy);
-  for (int j = 0; j < object.size(); ++j) {
-    const Eigen::Vector3f x = R * object.points.col(j) + t;
-    if (x.z() <= 0 || (R * object.normals.col(j)).dot(x) > 0) continue;  // behind or facing away
-    const float u = std::floor(fx * x.x() / x.z() + cx + 0.5f);
-    const float v = std::floor(fy * x.y() / x.z() + cy + 0.5f);
+  // Whole-array operations so they vectorise: camera coordinates, and n . (p + R^T t), whose sign is
+  // that of the camera-frame normal . view ray (positive = facing away).
+  const Eigen::Matrix3Xf x = (R * object.points).colwise() + t;
+  const Eigen::Vector3f origin_in_model = R.transpose() * t;
+  const Eigen::ArrayXf facing = (object.normals.array() * (object.points.colwise() + origin_in_model).array()).colwise().sum().transpose();
+  const Eigen::ArrayXf inverse_z = x.row(2).array().inverse().transpose();
+  const Eigen::ArrayXf us = (float(camera.fx) * x.row(0).transpose().array() * inverse_z + float(camera.cx) + 0.5f).floor();
+  const Eigen::ArrayXf vs = (float(camera.fy) * x.row(1).transpose().array() * inverse_z + float(camera.cy) + 0.5f).floor();
+  for (Eigen::Index j = 0; j < x.cols(); ++j) {
+    const float z = x(2, j), u = us[j], v = vs[j];
+    if (z <= 0 || facing[j] > 0) continue;  // behind or facing away
     if (!(u >= 0 && v >= 0 && u < camera.width && v < camera.height)) continue;
     const size_t pixel = size_t(v) * camera.width + size_t(u);
-    if (x.z() >= buffer.depth[pixel]) continue;
+    if (z >= buffer.depth[pixel]) continue;
     if (buffer.point[pixel] < 0) ++buffer.covered;
-    buffer.depth[pixel] = x.z();
-    buffer.point[pixel] = j;
+    buffer.depth[pixel] = z;
+    buffer.point[pixel] = int(j);
   }
 }
 
