@@ -122,3 +122,20 @@ TEST_CASE("sampled correspondences follow (P(k|x) p_mask(x))^alpha", "[distribut
   CHECK(std::equal(again.begin(), again.end(), drawn.begin(),
                    [](const Correspondence& a, const Correspondence& b) { return a.pixel == b.pixel && a.key == b.key; }));
 }
+
+TEST_CASE("down-sampling keeps every n-th pixel and divides the intrinsics to match", "[distribution]") {
+  QueryImage q = random_query(7, 8, 4, 1.0f, 9);
+  q.mask_logits.at<float>(6, 3) = -5.0f;
+  const QueryImage small = down_sample(q, 3);
+  REQUIRE(small.width == 3);
+  REQUIRE(small.height == 3);
+  CHECK(small.embeddings.row(2 * 3 + 1) == q.embeddings.row(6 * 8 + 3));
+  CHECK(small.mask_logits.at<float>(2, 1) == -5.0f);
+  const Intrinsics full{100, 120, 3.5, 4.0, 8, 7};
+  const Intrinsics reduced = down_sample(full, 3);
+  CHECK(reduced.width == 3);
+  CHECK(reduced.height == 3);
+  const Eigen::Vector3d point(12, -7, 300);
+  CHECK((reduced.project(point) - full.project(point) / 3.0).norm() < 1e-12);
+  CHECK_THROWS_WITH(down_sample(q, 0), Catch::Contains("factor must be >= 1"));
+}
