@@ -20,7 +20,9 @@ Eigen::VectorXf log_sum_exp_over_keys(const QueryImage& query, const std::vector
     auto sum = run_sum.segment(tile.first_row, rows);
     const Eigen::ArrayXf new_max = max.max(tile.logits.rowwise().maxCoeff().array());
     const Eigen::ArrayXf rescale = (max - new_max).exp();  // exp(-inf) = 0 on the first chunk
-    const Eigen::ArrayXf chunk_sum = (tile.logits.colwise() - new_max.matrix()).array().exp().rowwise().sum();
+    Eigen::ArrayXf chunk_sum(rows);
+    for (Eigen::Index i = 0; i < rows; ++i)  // row by row: contiguous, so exp vectorises
+      chunk_sum[i] = (tile.logits.row(i).array() - new_max[i]).exp().sum();
     sum = sum * rescale.cast<double>() + chunk_sum.cast<double>();
     max = new_max;
   });

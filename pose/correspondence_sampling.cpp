@@ -79,8 +79,9 @@ std::vector<Correspondence> sample_correspondences(const CorrespondenceDistribut
     const auto rows = tile.logits.rows();
     Eigen::ArrayXf normalisers(rows);
     for (Eigen::Index i = 0; i < rows; ++i) normalisers[i] = sharpened_normaliser[sampled_rows[tile.first_row + i]];
-    // exp vectorised over the tile; only the running sum is scalar.
-    const RowMatrixXf weights = (tile.logits.array().colwise() - normalisers).exp().matrix();
+    // exp row by row (contiguous, so it vectorises); only the running sum is scalar.
+    RowMatrixXf weights(rows, tile.logits.cols());
+    for (Eigen::Index i = 0; i < rows; ++i) weights.row(i) = (tile.logits.row(i).array() - normalisers[i]).exp().matrix();
     for (Eigen::Index i = 0; i < rows; ++i) {
       const size_t s = tile.first_row + i;
       const auto& pending = draws[sampled_rows[s]];

@@ -1,4 +1,5 @@
 #include <catch2/catch.hpp>
+#include <omp.h>
 
 #include "synthetic_scene.h"
 
@@ -106,4 +107,22 @@ TEST_CASE("estimate_pose rejects inconsistent inputs with a clear error", "[esti
     scene.object.keys.conservativeResize(3, Eigen::NoChange);
     CHECK_THROWS_WITH(estimate_pose(scene.query, scene.object, scene.camera), Catch::Contains("at least 4 object keys"));
   }
+}
+
+TEST_CASE("estimate_pose gives the same result for any number of threads", "[estimate_pose]") {
+  const SyntheticScene scene = make_scene(0.5);
+  PoseEstimationConfig config;
+  config.hypotheses.count = 2000;
+  config.hypotheses.max_kept = 300;
+  const int threads = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const PoseEstimate one = estimate_pose(scene.query, scene.object, scene.camera, config);
+  omp_set_num_threads(2);
+  const PoseEstimate two = estimate_pose(scene.query, scene.object, scene.camera, config);
+  omp_set_num_threads(threads);
+  REQUIRE(one.found);
+  REQUIRE(two.found);
+  CHECK(one.score == two.score);
+  CHECK(one.hypothesis.R == two.hypothesis.R);
+  CHECK(one.pose.t == two.pose.t);
 }
