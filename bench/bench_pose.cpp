@@ -5,9 +5,9 @@
 #include <omp.h>
 
 #include <chrono>
-#include <ctime>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 
 #include "pose/estimate_pose.h"
 #include "pose/pnp_ransac.h"
@@ -43,11 +43,11 @@ int main(int argc, char** argv) {
     const double start = now_ms(), start_cpu = cpu_ms();
     const PoseEstimate e = estimate_pose(scene.query, scene.object, scene.camera);
     const double total = now_ms() - start, cpu = cpu_ms() - start_cpu;
-    std::printf("estimate_pose: %.1f ms wall, %.1f ms CPU (distribution %.1f, hypotheses %.1f, scoring %.1f, refinement %.1f); "
-                "error %.2f deg %.2f mm, %d valid hypotheses\n",
-                total, cpu, e.timings.distribution_ms, e.timings.hypotheses_ms, e.timings.scoring_ms,
-                e.timings.refinement_ms, test::rotation_error_deg(e.pose, scene.truth),
-                test::translation_error_mm(e.pose, scene.truth), e.counts.valid);
+    std::printf(
+        "estimate_pose: %.1f ms wall, %.1f ms CPU (distribution %.1f, hypotheses %.1f, scoring %.1f, refinement %.1f); "
+        "error %.2f deg %.2f mm, %d valid hypotheses\n",
+        total, cpu, e.timings.distribution_ms, e.timings.hypotheses_ms, e.timings.scoring_ms, e.timings.refinement_ms,
+        test::rotation_error_deg(e.pose, scene.truth), test::translation_error_mm(e.pose, scene.truth), e.counts.valid);
   }
 
   for (int r = 0; r < repeats; ++r) {
@@ -63,10 +63,12 @@ int main(int argc, char** argv) {
     const double matched = now_ms();
     const PnpRansacResult pnp = solve_pnp_ransac(pixels, points, camera);
     const double solved = now_ms(), cpu = cpu_ms() - start_cpu;
-    std::printf("arg-max correspondences + solvePnPRansac: %.1f ms wall, %.1f ms CPU (matching %.1f, RANSAC %.1f on %zu matches); "
-                "%s, error %.2f deg %.2f mm\n",
-                solved - start, cpu, matched - start, solved - matched, matches.size(), pnp.found ? "found" : "not found",
-                test::rotation_error_deg(pnp.pose, scene.truth), test::translation_error_mm(pnp.pose, scene.truth));
+    std::printf(
+        "arg-max correspondences + solvePnPRansac: %.1f ms wall, %.1f ms CPU (matching %.1f, RANSAC %.1f on %zu "
+        "matches); "
+        "%s, error %.2f deg %.2f mm\n",
+        solved - start, cpu, matched - start, solved - matched, matches.size(), pnp.found ? "found" : "not found",
+        test::rotation_error_deg(pnp.pose, scene.truth), test::translation_error_mm(pnp.pose, scene.truth));
   }
   return 0;
 }

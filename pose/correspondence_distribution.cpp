@@ -36,8 +36,8 @@ CorrespondenceDistribution::CorrespondenceDistribution(const QueryImage& query, 
   log_normaliser_ = log_sum_exp_over_keys(query, all, keys, 1.0f, key_chunk);
   usable_.resize(all.size());
   for (int p : all)
-    usable_[p] = std::isfinite(log_normaliser_[p]) && std::isfinite(mask_logit(p)) &&
-                 query.embeddings.row(p).allFinite();
+    usable_[p] =
+        std::isfinite(log_normaliser_[p]) && std::isfinite(mask_logit(p)) && query.embeddings.row(p).allFinite();
 }
 
 float CorrespondenceDistribution::mask_log_prob(int pixel, bool inside) const {

@@ -43,13 +43,13 @@ std::vector<Correspondence> sample_correspondences(const CorrespondenceDistribut
   const int n = static_cast<int>(candidate_pixels.size());
 
   // Pixel marginal: p_mask^a * sum_k P(k|x)^a = exp(a log p_mask + lse(a l) - a lse(l)).
-  const Eigen::VectorXf sharpened_normaliser = log_sum_exp_over_keys(
-      distribution.query(), candidate_pixels, distribution.keys(), a, distribution.key_chunk());
+  const Eigen::VectorXf sharpened_normaliser =
+      log_sum_exp_over_keys(distribution.query(), candidate_pixels, distribution.keys(), a, distribution.key_chunk());
   Eigen::VectorXf log_marginal(n);
   for (int i = 0; i < n; ++i) {
     const int p = candidate_pixels[i];
-    log_marginal[i] = a * distribution.mask_log_prob(p, true) + sharpened_normaliser[i] -
-                      a * distribution.log_normaliser(p);
+    log_marginal[i] =
+        a * distribution.mask_log_prob(p, true) + sharpened_normaliser[i] - a * distribution.log_normaliser(p);
   }
   const DiscreteSampler pick_pixel(log_marginal);
 
@@ -74,14 +74,14 @@ std::vector<Correspondence> sample_correspondences(const CorrespondenceDistribut
 
   std::vector<double> cumulative(sampled_rows.size(), 0.0);
   std::vector<size_t> resolved(sampled_rows.size(), 0);
-  for_each_logit_tile(distribution.query().embeddings, sampled_pixels, distribution.keys(), a,
-                      distribution.key_chunk(), [&](const LogitTile& tile) {
+  const auto resolve_draws = [&](const LogitTile& tile) {
     const auto rows = tile.logits.rows();
-    Eigen::ArrayXf normalisers(rows);
-    for (Eigen::Index i = 0; i < rows; ++i) normalisers[i] = sharpened_normaliser[sampled_rows[tile.first_row + i]];
     // exp row by row (contiguous, so it vectorises); only the running sum is scalar.
     RowMatrixXf weights(rows, tile.logits.cols());
-    for (Eigen::Index i = 0; i < rows; ++i) weights.row(i) = (tile.logits.row(i).array() - normalisers[i]).exp().matrix();
+    for (Eigen::Index i = 0; i < rows; ++i) {
+      const float normaliser = sharpened_normaliser[sampled_rows[tile.first_row + i]];
+      weights.row(i) = (tile.logits.row(i).array() - normaliser).exp().matrix();
+    }
     for (Eigen::Index i = 0; i < rows; ++i) {
       const size_t s = tile.first_row + i;
       const auto& pending = draws[sampled_rows[s]];
@@ -92,7 +92,9 @@ std::vector<Correspondence> sample_correspondences(const CorrespondenceDistribut
           out[pending[resolved[s]++].slot].key = tile.first_key + int(j);
       }
     }
-  });
+  };
+  for_each_logit_tile(distribution.query().embeddings, sampled_pixels, distribution.keys(), a, distribution.key_chunk(),
+                      resolve_draws);
   // Rounding can leave the CDF a hair below 1: such draws take the last key.
   for (size_t s = 0; s < sampled_rows.size(); ++s)
     for (auto& pending = draws[sampled_rows[s]]; resolved[s] < pending.size(); ++resolved[s])

@@ -45,16 +45,16 @@ DepthRefinementResult refine_with_depth(const Pose& pose, const cv::Mat& sensor_
   const std::optional<double> offset =
       median_depth_offset(sensor_depth, rendered, mask_probability, config.min_mask_probability, config.min_pixels);
   if (!offset) {
-    result.reason = "fewer than " + std::to_string(config.min_pixels) +
-                    " mask pixels have both sensor and rendered depth";
+    result.reason =
+        "fewer than " + std::to_string(config.min_pixels) + " mask pixels have both sensor and rendered depth";
     return result;
   }
   result.depth_offset_mm = *offset;
   result.after_depth_step = result.after = move_along_viewing_ray(pose, *offset);
   result.refined = true;
   if (config.icp) {
-    result.icp = point_to_plane_icp(result.after_depth_step, sensor_depth, mask_probability, camera, render,
-                                    config.icp_config);
+    result.icp =
+        point_to_plane_icp(result.after_depth_step, sensor_depth, mask_probability, camera, render, config.icp_config);
     result.after = result.icp.pose;
   }
   return result;

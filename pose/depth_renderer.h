@@ -3,9 +3,8 @@
 // 0 where the object is absent) at the sensor's size and intrinsics. Any renderer fits (the OSMesa
 // renderer in render/, a ray caster in tests), so pose/ does not depend on one.
 #include <functional>
-#include <string>
-
 #include <opencv2/core.hpp>
+#include <string>
 
 #include "render/camera.h"
 

@@ -12,10 +12,10 @@
 namespace rag6d {
 
 struct PoseEstimationConfig {
-  HypothesisConfig hypotheses;         // 10000 drawn, 1000 scored, alpha 1.5, spread 0.1, depth range, seed
-  int down_sample = 1;                 // keep every n-th pixel before everything else (SurfEmb: 3)
-  float min_mask_probability = 0.5f;   // pixels that correspondences are sampled from
-  int key_chunk = 2048;                // keys per logit tile: bounds memory to 128 x key_chunk floats per thread
+  HypothesisConfig hypotheses;        // 10000 drawn, 1000 scored, alpha 1.5, spread 0.1, depth range, seed
+  int down_sample = 1;                // keep every n-th pixel before everything else (SurfEmb: 3)
+  float min_mask_probability = 0.5f;  // pixels that correspondences are sampled from
+  int key_chunk = 2048;               // keys per logit tile: bounds memory to 128 x key_chunk floats per thread
   bool refine = true;
   RefinementConfig refinement;
 };

@@ -1,10 +1,9 @@
 #include "pose/hypotheses.h"
 
-#include <opencv2/calib3d.hpp>
-#include <opencv2/core/eigen.hpp>
-
 #include <algorithm>
 #include <limits>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core/eigen.hpp>
 
 #include "pose/correspondence_sampling.h"
 
@@ -19,7 +18,8 @@ struct Sample {
 };
 
 double min_pairwise_distance(const Sample& s) {
-  return std::min({(s.pixel[0] - s.pixel[1]).norm(), (s.pixel[0] - s.pixel[2]).norm(), (s.pixel[1] - s.pixel[2]).norm()});
+  return std::min(
+      {(s.pixel[0] - s.pixel[1]).norm(), (s.pixel[0] - s.pixel[2]).norm(), (s.pixel[1] - s.pixel[2]).norm()});
 }
 
 Pose to_pose(const cv::Mat& rvec, const cv::Mat& tvec) {
@@ -60,8 +60,9 @@ bool faces_camera(const Sample& s, const Pose& pose) {
 
 }  // namespace
 
-HypothesisSet generate_hypotheses(const CorrespondenceDistribution& distribution, const std::vector<int>& candidate_pixels,
-                                  const ObjectKeys& object, const Intrinsics& camera, const HypothesisConfig& config) {
+HypothesisSet generate_hypotheses(const CorrespondenceDistribution& distribution,
+                                  const std::vector<int>& candidate_pixels, const ObjectKeys& object,
+                                  const Intrinsics& camera, const HypothesisConfig& config) {
   const std::vector<Correspondence> drawn =
       sample_correspondences(distribution, candidate_pixels, 4 * config.count, config.alpha, config.seed);
   const double crop_size = std::max(camera.width, camera.height);
@@ -99,10 +100,18 @@ HypothesisSet generate_hypotheses(const CorrespondenceDistribution& distribution
   set.counts.sampled = config.count;
   for (int h = 0; h < config.count; ++h) {
     switch (outcomes[h]) {
-      case Outcome::too_clustered: ++set.counts.too_clustered; break;
-      case Outcome::unsolved: ++set.counts.unsolved; break;
-      case Outcome::depth_out_of_range: ++set.counts.depth_out_of_range; break;
-      case Outcome::facing_away: ++set.counts.facing_away; break;
+      case Outcome::too_clustered:
+        ++set.counts.too_clustered;
+        break;
+      case Outcome::unsolved:
+        ++set.counts.unsolved;
+        break;
+      case Outcome::depth_out_of_range:
+        ++set.counts.depth_out_of_range;
+        break;
+      case Outcome::facing_away:
+        ++set.counts.facing_away;
+        break;
       case Outcome::valid:
         ++set.counts.valid;
         if (int(set.poses.size()) < config.max_kept) set.poses.push_back(poses[h]);

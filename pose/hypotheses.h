@@ -31,7 +31,8 @@ struct HypothesisSet {
 
 // `camera` is at the distribution's resolution; candidate_pixels are usable pixels to sample from.
 // Solving runs in parallel (OpenMP); the result is deterministic for a seed.
-HypothesisSet generate_hypotheses(const CorrespondenceDistribution& distribution, const std::vector<int>& candidate_pixels,
-                                  const ObjectKeys& object, const Intrinsics& camera, const HypothesisConfig& config);
+HypothesisSet generate_hypotheses(const CorrespondenceDistribution& distribution,
+                                  const std::vector<int>& candidate_pixels, const ObjectKeys& object,
+                                  const Intrinsics& camera, const HypothesisConfig& config);
 
 }  // namespace rag6d

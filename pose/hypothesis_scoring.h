@@ -28,8 +28,8 @@ class PoseScorer {
   const ObjectKeys& object_;
   Intrinsics camera_;
   double log_m_;
-  double outside_sum_ = 0;              // sum over usable pixels of log p(outside)
-  std::vector<float> inside_gain_;      // log p(inside) - log p(outside) per pixel, 0 if unusable
+  double outside_sum_ = 0;          // sum over usable pixels of log p(outside)
+  std::vector<float> inside_gain_;  // log p(inside) - log p(outside) per pixel, 0 if unusable
   int usable_count_ = 0;
 };
 

@@ -41,8 +41,8 @@ LbfgsResult minimise_lbfgs(const SmoothObjective& f, const Eigen::VectorXd& x0, 
       r.stop_reason = "gradient";
       return r;
     }
-    Eigen::VectorXd d = history.empty() ? Eigen::VectorXd(-g * (config.first_step / g.norm()))
-                                        : descent_direction(g, history);
+    Eigen::VectorXd d =
+        history.empty() ? Eigen::VectorXd(-g * (config.first_step / g.norm())) : descent_direction(g, history);
     if (g.dot(d) >= 0) {  // not a descent direction: forget the curvature model
       history.clear();
       d = -g * (config.first_step / g.norm());

@@ -1,10 +1,9 @@
 #pragma once
 // Limited-memory BFGS minimisation with a backtracking (Armijo) line search, for the small smooth
 // problems of pose refinement (6 parameters). The objective returns f(x) and fills its gradient.
+#include <Eigen/Core>
 #include <functional>
 #include <string>
-
-#include <Eigen/Core>
 
 namespace rag6d {
 

@@ -2,7 +2,6 @@
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
-
 #include <stdexcept>
 
 namespace rag6d {
@@ -30,12 +29,12 @@ PnpRansacResult solve_pnp_ransac(const std::vector<Eigen::Vector2d>& pixels, con
   const cv::Matx33d K(camera.fx, 0, camera.cx, 0, camera.fy, camera.cy, 0, 0, 1);
   cv::Mat rvec, tvec;
   std::vector<int> inliers;
-  const bool ok = cv::solvePnPRansac(object_points, image_points, K, cv::noArray(), rvec, tvec, false,
-                                     config.iterations, float(config.max_reprojection_error_px), config.confidence,
-                                     inliers, cv::SOLVEPNP_AP3P);
+  const bool ok =
+      cv::solvePnPRansac(object_points, image_points, K, cv::noArray(), rvec, tvec, false, config.iterations,
+                         float(config.max_reprojection_error_px), config.confidence, inliers, cv::SOLVEPNP_AP3P);
   if (!ok || int(inliers.size()) < config.min_inliers) {
-    result.reason = "RANSAC found " + std::to_string(inliers.size()) + " inliers, fewer than " +
-                    std::to_string(config.min_inliers);
+    result.reason =
+        "RANSAC found " + std::to_string(inliers.size()) + " inliers, fewer than " + std::to_string(config.min_inliers);
     return result;
   }
   if (config.refine) {

@@ -1,7 +1,7 @@
 #include "pose/point_to_plane_icp.h"
 
 #include <Eigen/Cholesky>
-
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -83,9 +83,10 @@ IcpResult point_to_plane_icp(const Pose& start, const cv::Mat& sensor_depth, con
     const Eigen::Matrix3d Rw = so3_exp(xi.head<3>());
     result.pose = {Rw * result.pose.R, Rw * (result.pose.t - centroid) + centroid + xi.tail<3>()};
 
-    double max_motion = xi.tail<3>().norm();  // largest displacement of a paired point by the update
-    for (const PlanePair& p : pairs) max_motion = std::max(max_motion, (Rw * (p.rendered - centroid) + centroid + xi.tail<3>() - p.rendered).norm());
-    if (max_motion < config.min_update_mm) {
+    double radius = 0;
+    for (const PlanePair& p : pairs) radius = std::max(radius, (p.rendered - centroid).norm());
+    // Bounds how far the update moved any paired point.
+    if (xi.tail<3>().norm() + xi.head<3>().norm() * radius < config.min_update_mm) {
       ++result.iterations;
       result.converged = true;
       break;

@@ -10,8 +10,8 @@ namespace rag6d {
 
 struct IcpConfig {
   int max_iterations = 30;
-  double max_distance_mm = 20;   // pairs farther apart are outliers (occluders, background)
-  double min_update_mm = 0.01;   // converged when the update moves points by less than this
+  double max_distance_mm = 20;  // pairs farther apart are outliers (occluders, background)
+  double min_update_mm = 0.01;  // converged when the update moves points by less than this
   float min_mask_probability = 0.5f;
   int min_correspondences = 10;
 };

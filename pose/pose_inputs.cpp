@@ -7,9 +7,7 @@
 namespace rag6d {
 namespace {
 
-std::string shape(Eigen::Index rows, Eigen::Index cols) {
-  return std::to_string(rows) + " x " + std::to_string(cols);
-}
+std::string shape(Eigen::Index rows, Eigen::Index cols) { return std::to_string(rows) + " x " + std::to_string(cols); }
 
 void require(bool ok, const std::string& message) {
   if (!ok) throw std::invalid_argument("pose estimation input: " + message);
@@ -19,8 +17,8 @@ template <typename Matrix>
 void require_finite(const Matrix& m, const std::string& name) {
   for (Eigen::Index c = 0; c < m.cols(); ++c)
     for (Eigen::Index r = 0; r < m.rows(); ++r)
-      require(std::isfinite(m(r, c)), name + " has a non-finite value at (" + std::to_string(r) + ", " +
-                                          std::to_string(c) + ")");
+      require(std::isfinite(m(r, c)),
+              name + " has a non-finite value at (" + std::to_string(r) + ", " + std::to_string(c) + ")");
 }
 
 }  // namespace
@@ -77,7 +75,11 @@ QueryImage down_sample(const QueryImage& query, int factor) {
 Intrinsics down_sample(const Intrinsics& crop, int factor) {
   if (factor < 1) throw std::invalid_argument("down-sampling factor must be >= 1, got " + std::to_string(factor));
   const double s = 1.0 / factor;
-  return {crop.fx * s, crop.fy * s, crop.cx * s, crop.cy * s, (crop.width + factor - 1) / factor,
+  return {crop.fx * s,
+          crop.fy * s,
+          crop.cx * s,
+          crop.cy * s,
+          (crop.width + factor - 1) / factor,
           (crop.height + factor - 1) / factor};
 }
 

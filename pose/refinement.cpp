@@ -19,9 +19,9 @@ std::vector<int> visible_points(const ObjectKeys& object, const Pose& pose, cons
 // The pose parametrisation around a start pose (see refinement.h).
 struct PoseParameters {
   Pose start;
-  Eigen::Vector3d centre;         // object centre in camera coordinates
+  Eigen::Vector3d centre;                                       // object centre in camera coordinates
   Eigen::Vector3d translation_scale = Eigen::Vector3d::Ones();  // pixels of image motion per mm
-  double rotation_scale = 1;                                     // pixels per radian
+  double rotation_scale = 1;                                    // pixels per radian
 
   Eigen::Matrix3d rotation(const Eigen::VectorXd& theta) const { return so3_exp(theta.head<3>() / rotation_scale); }
   Eigen::Vector3d translation(const Eigen::VectorXd& theta) const {
@@ -48,8 +48,8 @@ RefinementResult refine_round(const CorrespondenceObjective& objective, const Ob
     Eigen::Vector3d torque = Eigen::Vector3d::Zero();
     for (Eigen::Index j = 0; j < offsets.cols(); ++j) torque += offsets.col(j).cross(rotated_gradient.col(j));
     g.resize(6);
-    g.head<3>() = -so3_right_jacobian(theta.head<3>() / params.rotation_scale).transpose() * torque /
-                  params.rotation_scale;
+    g.head<3>() =
+        -so3_right_jacobian(theta.head<3>() / params.rotation_scale).transpose() * torque / params.rotation_scale;
     g.tail<3>() = -gradient.rowwise().sum().cwiseQuotient(params.translation_scale);
     return -value;
   };

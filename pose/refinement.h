@@ -15,7 +15,7 @@
 namespace rag6d {
 
 struct RefinementConfig {
-  int rounds = 4;  // re-selections of the visible points
+  int rounds = 4;                                 // re-selections of the visible points
   LbfgsConfig optimiser{50, 8, 1e-6, 1e-9, 1.0};  // first step: 1 pixel
 };
 

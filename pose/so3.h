@@ -2,7 +2,6 @@
 // Rotations as axis-angle vectors w (angle = |w|): the exponential map and its right Jacobian,
 // d/dw exp(w + dw) = exp(w) exp([J_r(w) dw]x) to first order.
 #include <Eigen/Geometry>
-
 #include <algorithm>
 #include <cmath>
 
@@ -30,7 +29,8 @@ inline Eigen::Matrix3d so3_right_jacobian(const Eigen::Vector3d& w) {
   const Eigen::Matrix3d W = skew(w);
   if (angle < 1e-6) return Eigen::Matrix3d::Identity() - 0.5 * W + W * W / 6.0;
   const double a2 = angle * angle;
-  return Eigen::Matrix3d::Identity() - (1 - std::cos(angle)) / a2 * W + (angle - std::sin(angle)) / (a2 * angle) * W * W;
+  return Eigen::Matrix3d::Identity() - (1 - std::cos(angle)) / a2 * W +
+         (angle - std::sin(angle)) / (a2 * angle) * W * W;
 }
 
 // Angle (degrees) of the rotation taking `a` to `b`.

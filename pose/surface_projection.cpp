@@ -5,7 +5,8 @@
 
 namespace rag6d {
 
-void project_surface_points(const ObjectKeys& object, const Pose& pose, const Intrinsics& camera, PointZBuffer& buffer) {
+void project_surface_points(const ObjectKeys& object, const Pose& pose, const Intrinsics& camera,
+                            PointZBuffer& buffer) {
   buffer.width = camera.width;
   buffer.height = camera.height;
   buffer.point.assign(size_t(camera.width) * camera.height, -1);
@@ -17,10 +18,13 @@ void project_surface_points(const ObjectKeys& object, const Pose& pose, const In
   // that of the camera-frame normal . view ray (positive = facing away).
   const Eigen::Matrix3Xf x = (R * object.points).colwise() + t;
   const Eigen::Vector3f origin_in_model = R.transpose() * t;
-  const Eigen::ArrayXf facing = (object.normals.array() * (object.points.colwise() + origin_in_model).array()).colwise().sum().transpose();
+  const Eigen::ArrayXf facing =
+      (object.normals.array() * (object.points.colwise() + origin_in_model).array()).colwise().sum().transpose();
   const Eigen::ArrayXf inverse_z = x.row(2).array().inverse().transpose();
-  const Eigen::ArrayXf us = (float(camera.fx) * x.row(0).transpose().array() * inverse_z + float(camera.cx) + 0.5f).floor();
-  const Eigen::ArrayXf vs = (float(camera.fy) * x.row(1).transpose().array() * inverse_z + float(camera.cy) + 0.5f).floor();
+  const Eigen::ArrayXf us =
+      (float(camera.fx) * x.row(0).transpose().array() * inverse_z + float(camera.cx) + 0.5f).floor();
+  const Eigen::ArrayXf vs =
+      (float(camera.fy) * x.row(1).transpose().array() * inverse_z + float(camera.cy) + 0.5f).floor();
   for (Eigen::Index j = 0; j < x.cols(); ++j) {
     const float z = x(2, j), u = us[j], v = vs[j];
     if (z <= 0 || facing[j] > 0) continue;  // behind or facing away

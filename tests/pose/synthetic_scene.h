@@ -4,7 +4,6 @@
 // 3D distance), and a query image whose pixels carry the key of the surface point the pixel sees,
 // found by ray casting the box. Outlier pixels carry the key of a random surface point instead.
 #include <Eigen/Geometry>
-
 #include <cmath>
 #include <optional>
 #include <random>
@@ -109,7 +108,7 @@ struct SceneOptions {
 
 // The box at 400 mm, rotated so that three faces are visible.
 inline SyntheticScene make_scene(const SceneOptions& options) {
-  SyntheticScene s{BoxObject{}, options.camera, Pose{}, FourierKeys(options.embedding_dim, options.bandwidth_mm, 7),
+  SyntheticScene s{BoxObject{},  options.camera, Pose{}, FourierKeys(options.embedding_dim, options.bandwidth_mm, 7),
                    ObjectKeys{}, QueryImage{}};
   s.truth.R = so3_exp(Eigen::Vector3d(0.5, 0.7, 0.2).normalized() * 0.8);
   s.truth.t = Eigen::Vector3d(4, -3, 400);
@@ -132,8 +131,8 @@ inline SyntheticScene make_scene(const SceneOptions& options) {
       }
       s.query.mask_logits.at<float>(v, u) = 6.0f;
       const bool outlier = uniform(rng) < options.outlier_fraction;
-      const Eigen::Vector3d seen = outlier ? Eigen::Vector3d(s.object.points.col(any_point(rng)).cast<double>())
-                                           : hit->first;
+      const Eigen::Vector3d seen =
+          outlier ? Eigen::Vector3d(s.object.points.col(any_point(rng)).cast<double>()) : hit->first;
       s.query.embeddings.row(pixel) = float(options.sharpness) * s.features(seen);
     }
   return s;

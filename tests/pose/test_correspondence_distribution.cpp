@@ -1,5 +1,4 @@
 #include <catch2/catch.hpp>
-
 #include <random>
 
 #include "pose/correspondence_distribution.h"
@@ -109,7 +108,8 @@ TEST_CASE("sampled correspondences follow (P(k|x) p_mask(x))^alpha", "[distribut
   Eigen::Matrix<double, 2, 3> expected;
   for (int p = 0; p < 2; ++p)
     for (int k = 0; k < 3; ++k)
-      expected(p, k) = std::pow(std::exp(distribution.log_prob(p, k)) * std::exp(distribution.mask_log_prob(p, true)), alpha);
+      expected(p, k) =
+          std::pow(std::exp(distribution.log_prob(p, k)) * std::exp(distribution.mask_log_prob(p, true)), alpha);
   expected /= expected.sum();
   const int n = 200000;
   const std::vector<Correspondence> drawn = sample_correspondences(distribution, {0, 1}, n, alpha, 11);
@@ -119,8 +119,9 @@ TEST_CASE("sampled correspondences follow (P(k|x) p_mask(x))^alpha", "[distribut
   CHECK((frequency - expected).cwiseAbs().maxCoeff() < 0.005);
   // Deterministic for a seed.
   const std::vector<Correspondence> again = sample_correspondences(distribution, {0, 1}, 1000, alpha, 11);
-  CHECK(std::equal(again.begin(), again.end(), drawn.begin(),
-                   [](const Correspondence& a, const Correspondence& b) { return a.pixel == b.pixel && a.key == b.key; }));
+  CHECK(std::equal(again.begin(), again.end(), drawn.begin(), [](const Correspondence& a, const Correspondence& b) {
+    return a.pixel == b.pixel && a.key == b.key;
+  }));
 }
 
 TEST_CASE("down-sampling keeps every n-th pixel and divides the intrinsics to match", "[distribution]") {

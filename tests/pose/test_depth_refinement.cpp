@@ -36,7 +36,8 @@ TEST_CASE("the depth step recovers an offset along the viewing ray despite occlu
   const Pose start = move_along_viewing_ray(scene.truth, -10.0);
   DepthRefinementConfig config;
   config.icp = false;
-  const DepthRefinementResult r = refine_with_depth(start, scene.sensor, scene.mask, scene.camera, scene.render, config);
+  const DepthRefinementResult r =
+      refine_with_depth(start, scene.sensor, scene.mask, scene.camera, scene.render, config);
   REQUIRE(r.refined);
   // Translating along the central ray changes depth at a fixed pixel by exactly 10 mm only where the
   // surface faces the camera, so the median is close to, not exactly, 10 mm.
@@ -50,8 +51,8 @@ TEST_CASE("depth step and point-to-plane ICP recover a 10 mm / 3 degree offset",
   const Pose start = perturb(scene.truth, 3.0, 10.0);
   const DepthRefinementResult r = refine_with_depth(start, scene.sensor, scene.mask, scene.camera, scene.render);
   REQUIRE(r.refined);
-  INFO("depth step " << r.depth_offset_mm << " mm; ICP " << r.icp.iterations << " iterations, "
-                     << r.icp.correspondences << " pairs, rms " << r.icp.rms_mm << " mm");
+  INFO("depth step " << r.depth_offset_mm << " mm; ICP " << r.icp.iterations << " iterations, " << r.icp.correspondences
+                     << " pairs, rms " << r.icp.rms_mm << " mm");
   CHECK(rotation_error_deg(r.before, scene.truth) == Approx(3.0));
   CHECK(translation_error_mm(r.before, scene.truth) == Approx(10.0));
   CHECK(translation_error_mm(r.after_depth_step, scene.truth) < translation_error_mm(r.before, scene.truth));
@@ -63,8 +64,8 @@ TEST_CASE("depth step and point-to-plane ICP recover a 10 mm / 3 degree offset",
 TEST_CASE("depth refinement without overlap or with bad images says so", "[depth]") {
   DepthScene scene;
   SECTION("no mask pixel") {
-    const DepthRefinementResult r = refine_with_depth(scene.truth, scene.sensor, cv::Mat::zeros(120, 160, CV_32F),
-                                                      scene.camera, scene.render);
+    const DepthRefinementResult r =
+        refine_with_depth(scene.truth, scene.sensor, cv::Mat::zeros(120, 160, CV_32F), scene.camera, scene.render);
     CHECK_FALSE(r.refined);
     CHECK_THAT(r.reason, Catch::Contains("have both sensor and rendered depth"));
   }

@@ -1,10 +1,9 @@
 // The depth stages on real data: LM-O test image 3 (Kinect depth), object 5 rendered by the OSMesa
 // renderer through the DepthRenderer callback.
 #include <catch2/catch.hpp>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
-
-#include <fstream>
 
 #include "pose/depth_refinement.h"
 #include "render/renderer.h"
@@ -19,7 +18,7 @@ namespace {
 struct LmoDepthCrop {
   Intrinsics crop;  // a 200 x 200 window around the object, in the image's pixel grid
   Pose truth;
-  cv::Mat sensor;   // CV_32F mm, 0 = no reading
+  cv::Mat sensor;  // CV_32F mm, 0 = no reading
 };
 
 // Object `obj_id` in LM-O scene 2, image 3.
@@ -82,8 +81,9 @@ TEST_CASE("depth step and ICP align a perturbed pose to the real LM-O Kinect dep
   const double gap_start = median_depth_gap(c.sensor, render(start), mask);
   const double gap_after = median_depth_gap(c.sensor, render(r.after), mask);
   INFO("median |sensor - rendered|: truth " << gap_truth << " mm, start " << gap_start << " mm, after " << gap_after
-       << " mm; ICP " << r.icp.iterations << " iterations, rms " << r.icp.rms_mm << " mm; after vs truth "
-       << rotation_error_deg(r.after, c.truth) << " deg " << translation_error_mm(r.after, c.truth) << " mm");
+                                            << " mm; ICP " << r.icp.iterations << " iterations, rms " << r.icp.rms_mm
+                                            << " mm; after vs truth " << rotation_error_deg(r.after, c.truth) << " deg "
+                                            << translation_error_mm(r.after, c.truth) << " mm");
   CHECK(r.icp.converged);
   CHECK(gap_after < gap_start);
   CHECK(gap_after <= gap_truth + 0.5);  // at least as consistent with the sensor as the annotation

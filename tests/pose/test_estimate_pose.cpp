@@ -1,5 +1,6 @@
-#include <catch2/catch.hpp>
 #include <omp.h>
+
+#include <catch2/catch.hpp>
 
 #include "synthetic_scene.h"
 
@@ -16,8 +17,8 @@ void require_close_to_truth(const PoseEstimate& estimate, const SyntheticScene& 
   INFO("rotation error " << rotation << " deg, translation error " << translation << " mm, hypothesis errors "
                          << rotation_error_deg(estimate.hypothesis, scene.truth) << " deg "
                          << translation_error_mm(estimate.hypothesis, scene.truth) << " mm, valid hypotheses "
-                         << estimate.counts.valid << "; refinement " << estimate.refinement.objective_before
-                         << " -> " << estimate.refinement.objective_after << " in " << estimate.refinement.iterations
+                         << estimate.counts.valid << "; refinement " << estimate.refinement.objective_before << " -> "
+                         << estimate.refinement.objective_after << " in " << estimate.refinement.iterations
                          << " iterations (" << estimate.refinement.stop_reason << "), refined errors "
                          << rotation_error_deg(estimate.refinement.pose, scene.truth) << " deg "
                          << translation_error_mm(estimate.refinement.pose, scene.truth) << " mm; score "
@@ -105,7 +106,8 @@ TEST_CASE("estimate_pose rejects inconsistent inputs with a clear error", "[esti
   }
   SECTION("too few keys") {
     scene.object.keys.conservativeResize(3, Eigen::NoChange);
-    CHECK_THROWS_WITH(estimate_pose(scene.query, scene.object, scene.camera), Catch::Contains("at least 4 object keys"));
+    CHECK_THROWS_WITH(estimate_pose(scene.query, scene.object, scene.camera),
+                      Catch::Contains("at least 4 object keys"));
   }
 }
 

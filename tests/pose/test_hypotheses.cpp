@@ -49,8 +49,8 @@ TEST_CASE("hypotheses from clean correspondences include poses near the truth", 
   const CorrespondenceDistribution distribution(scene.query, scene.object.keys);
   HypothesisConfig config;
   config.count = 2000;
-  const HypothesisSet set = generate_hypotheses(distribution, distribution.mask_pixels(0.5f), scene.object,
-                                                scene.camera, config);
+  const HypothesisSet set =
+      generate_hypotheses(distribution, distribution.mask_pixels(0.5f), scene.object, scene.camera, config);
   const HypothesisCounts& c = set.counts;
   CHECK(c.sampled == 2000);
   CHECK(c.too_clustered + c.unsolved + c.depth_out_of_range + c.facing_away + c.valid == c.sampled);
@@ -70,7 +70,8 @@ TEST_CASE("hypotheses are pruned by depth range and spread", "[hypotheses]") {
   HypothesisConfig config;
   config.count = 300;
   config.max_projected_diameter = 0.1;  // the box projects to about 0.9 of the crop
-  HypothesisSet set = generate_hypotheses(distribution, distribution.mask_pixels(0.5f), scene.object, scene.camera, config);
+  HypothesisSet set =
+      generate_hypotheses(distribution, distribution.mask_pixels(0.5f), scene.object, scene.camera, config);
   CHECK(set.counts.depth_out_of_range > 200);
   CHECK(set.counts.valid == 0);
   config = {};

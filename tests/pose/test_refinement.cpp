@@ -16,10 +16,11 @@ TEST_CASE("refine_pose reduces the error of a perturbed pose", "[refinement]") {
     DYNAMIC_SECTION("perturbed by " << angle << " deg and " << shift << " mm") {
       const Pose start = perturb(scene.truth, angle, shift);
       const RefinementResult r = refine_pose(distribution, scene.object, scene.camera, start);
-      const double rotation = rotation_error_deg(r.pose, scene.truth), translation = translation_error_mm(r.pose, scene.truth);
-      INFO("after " << r.iterations << " iterations (" << r.stop_reason << "): " << rotation << " deg, "
-                    << translation << " mm, dt " << (r.pose.t - scene.truth.t).transpose() << ", objective "
-                    << r.objective_before << " -> " << r.objective_after);
+      const double rotation = rotation_error_deg(r.pose, scene.truth),
+                   translation = translation_error_mm(r.pose, scene.truth);
+      INFO("after " << r.iterations << " iterations (" << r.stop_reason << "): " << rotation << " deg, " << translation
+                    << " mm, dt " << (r.pose.t - scene.truth.t).transpose() << ", objective " << r.objective_before
+                    << " -> " << r.objective_after);
       CHECK(rotation < 0.5);
       CHECK(translation < 1.0);
     }
