@@ -35,7 +35,8 @@ PoseEstimate estimate_pose(const QueryImage& query, const ObjectKeys& object, co
   validate_inputs(query, object, crop);
   PoseEstimate result;
   Stopwatch watch;
-  const QueryImage working = down_sample(query, config.down_sample);
+  const QueryImage reduced = config.down_sample > 1 ? down_sample(query, config.down_sample) : QueryImage{};
+  const QueryImage& working = config.down_sample > 1 ? reduced : query;  // no copy at full resolution
   const Intrinsics camera = down_sample(crop, config.down_sample);
   const CorrespondenceDistribution distribution(working, object.keys, config.key_chunk);
   const std::vector<int> candidates = distribution.mask_pixels(config.min_mask_probability);
