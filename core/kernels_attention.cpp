@@ -13,6 +13,7 @@
 #include <limits>
 #include <vector>
 
+#include "core/fast_exp.h"
 #include "core/gemm.h"
 
 namespace rag6d {
@@ -25,11 +26,14 @@ template <class T>
 void online_softmax_step(T* S, int64_t rows, int64_t cols, int64_t lds, T* m, T* l, T* acc, int64_t D) {
   for (int64_t r = 0; r < rows; ++r) {
     T* s = S + r * lds;
-    const T m_new = std::max(m[r], *std::max_element(s, s + cols));
-    const T correction = std::exp(m[r] - m_new);  // 0 on the first tile (m = -inf)
+    T m_new = m[r];
+#pragma omp simd reduction(max : m_new)
+    for (int64_t c = 0; c < cols; ++c) m_new = s[c] > m_new ? s[c] : m_new;
+    const T correction = fast_exp(m[r] - m_new);  // 0 on the first tile (m = -inf)
     T sum = 0;
+#pragma omp simd reduction(+ : sum)
     for (int64_t c = 0; c < cols; ++c) {
-      s[c] = std::exp(s[c] - m_new);
+      s[c] = fast_exp(s[c] - m_new);
       sum += s[c];
     }
     l[r] = l[r] * correction + sum;
@@ -108,12 +112,20 @@ void attention_backward(T* dq, T* dk, T* dv, HeadsView<const T> dout, const T* o
           const int64_t rows = std::min(Tq, s.Lq - i0);
           const T *Qi = Q + i0 * q.ld, *dOi = dO + i0 * dout.ld;
           gemm<T>(false, true, rows, cols, D, scale, Qi, q.ld, Kj, k.ld, T(0), P.data(), Tk);
-          for (int64_t r = 0; r < rows; ++r)
-            for (int64_t c = 0; c < cols; ++c) P[r * Tk + c] = std::exp(P[r * Tk + c] - L[i0 + r]);
+          for (int64_t r = 0; r < rows; ++r) {
+            T* p = P.data() + r * Tk;
+            const T lse_r = L[i0 + r];
+#pragma omp simd
+            for (int64_t c = 0; c < cols; ++c) p[c] = fast_exp(p[c] - lse_r);
+          }
           gemm<T>(true, false, cols, D, rows, T(1), P.data(), Tk, dOi, dout.ld, T(1), dV + j0 * D, D);
           gemm<T>(false, true, rows, cols, D, T(1), dOi, dout.ld, Vj, v.ld, T(0), dS.data(), Tk);
-          for (int64_t r = 0; r < rows; ++r)
-            for (int64_t c = 0; c < cols; ++c) dS[r * Tk + c] = P[r * Tk + c] * (dS[r * Tk + c] - delta[i0 + r]);
+          for (int64_t r = 0; r < rows; ++r) {
+            const T *p = P.data() + r * Tk, delta_r = delta[i0 + r];
+            T* ds = dS.data() + r * Tk;
+#pragma omp simd
+            for (int64_t c = 0; c < cols; ++c) ds[c] = p[c] * (ds[c] - delta_r);
+          }
           gemm<T>(false, false, rows, D, cols, scale, dS.data(), Tk, Kj, k.ld, T(1), dQ + i0 * D, D);
           gemm<T>(true, false, cols, D, rows, scale, dS.data(), Tk, Qi, q.ld, T(1), dK + j0 * D, D);
         }

@@ -6,6 +6,7 @@
 
 #include "core/autograd.h"
 #include "core/elementwise_map.h"
+#include "core/fast_exp.h"
 #include "core/ops.h"
 #include "core/random.h"
 
@@ -23,9 +24,11 @@ double cross_entropy_forward(T* lse, const T* logits, const std::vector<int64_t>
   for (int64_t i = 0; i < N; ++i) {
     const T* x = logits + i * C;
     T m = x[0];
-    for (int64_t j = 1; j < C; ++j) m = std::max(m, x[j]);
+#pragma omp simd reduction(max : m)
+    for (int64_t j = 1; j < C; ++j) m = x[j] > m ? x[j] : m;
     T sum = 0;
-    for (int64_t j = 0; j < C; ++j) sum += std::exp(x[j] - m);
+#pragma omp simd reduction(+ : sum)
+    for (int64_t j = 0; j < C; ++j) sum += fast_exp(x[j] - m);
     lse[i] = m + std::log(sum);
     total += lse[i] - x[target[i]];
   }
@@ -40,7 +43,9 @@ void cross_entropy_backward(T* dlogits, const T* logits, const T* lse, const std
   for (int64_t i = 0; i < N; ++i) {
     const T* x = logits + i * C;
     T* d = dlogits + i * C;
-    for (int64_t j = 0; j < C; ++j) d[j] = std::exp(x[j] - lse[i]) * scale;
+    const T lse_i = lse[i];
+#pragma omp simd
+    for (int64_t j = 0; j < C; ++j) d[j] = fast_exp(x[j] - lse_i) * scale;
     d[target[i]] -= scale;
   }
 }
