@@ -22,7 +22,7 @@ struct AttentionShape {
 
 // Query rows and key rows per tile; the score tile is q x k values per thread.
 struct AttentionTiles {
-  int64_t q = 128, k = 256;  // measured best among 32..256 x 64..512 for D = 64 (bench_ops_nn)
+  int64_t q = 128, k = 256;  // among the fastest of 32..256 x 64..512 at D = 64, single thread
 };
 
 // out (B, H, Lq, D) and lse (B, H, Lq) are contiguous outputs.

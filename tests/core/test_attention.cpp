@@ -33,8 +33,9 @@ HeadsView<const double> view_of(const Tensor& t) {
 }  // namespace
 
 TEST_CASE("attention matches softmax(q k^T) v over several tiles, Lq != Lk") {
-  // 70 queries and 300 keys span 2 query tiles and 2 key tiles (ragged) at the default tile sizes.
-  const Tensor q = constant({2, 3, 70, 8}, 1), k = constant({2, 3, 300, 8}, 2), v = constant({2, 3, 300, 8}, 3);
+  // 150 queries and 300 keys span 2 query tiles and 2 key tiles (ragged) at the default tile sizes.
+  static_assert(AttentionTiles{}.q < 150 && AttentionTiles{}.k < 300);
+  const Tensor q = constant({2, 3, 150, 8}, 1), k = constant({2, 3, 300, 8}, 2), v = constant({2, 3, 300, 8}, 3);
   const double scale = 1 / std::sqrt(8.0);
   CHECK(max_diff(scaled_dot_product_attention(q, k, v), naive_attention(q, k, v, scale)) < 1e-12);
   CHECK(max_diff(scaled_dot_product_attention(q, k, v, 0.7), naive_attention(q, k, v, 0.7)) < 1e-12);
@@ -76,9 +77,15 @@ TEST_CASE("gradcheck: scaled_dot_product_attention") {
     CHECK_GRADS([](const Inputs& in) { return scaled_dot_product_attention(in[0], in[1], in[2]); },
                 {leaf({1, 2, 5, 3}, 1), leaf({1, 2, 7, 3}, 2), leaf({1, 2, 7, 3}, 3)});
   }
-  SECTION("several query and key tiles, explicit scale") {
+  // At the default tile sizes: 150 queries make 2 query tiles, 300 keys 2 key tiles. The other
+  // length stays small to keep the number of function evaluations low.
+  SECTION("several query tiles, explicit scale") {
     CHECK_GRADS([](const Inputs& in) { return scaled_dot_product_attention(in[0], in[1], in[2], 0.3); },
-                {leaf({1, 1, 70, 2}, 4), leaf({1, 1, 260, 2}, 5), leaf({1, 1, 260, 2}, 6)});
+                {leaf({1, 1, 150, 2}, 4), leaf({1, 1, 5, 2}, 5), leaf({1, 1, 5, 2}, 6)});
+  }
+  SECTION("several key tiles") {
+    CHECK_GRADS([](const Inputs& in) { return scaled_dot_product_attention(in[0], in[1], in[2]); },
+                {leaf({1, 1, 4, 2}, 4), leaf({1, 1, 300, 2}, 5), leaf({1, 1, 300, 2}, 6)});
   }
   SECTION("non-contiguous inputs: q from (B, L, H, D), k transposed, v sliced") {
     CHECK_GRADS(
