@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <fstream>
 #include <functional>
 #include <nlohmann/json.hpp>
@@ -26,24 +27,37 @@ namespace {
 constexpr int kRepeats = 5;
 
 struct Timing {
-  double median = 0, min = 0;  // seconds; on a shared machine the minimum shows the unloaded speed
+  double median = 0, min = 0;  // wall seconds; on a shared machine the minimum shows the unloaded speed
+  double cpu = 0;              // median CPU seconds of all threads: the work done, whatever the load
 };
+
+double cpu_seconds() {
+  timespec t;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return t.tv_sec + 1e-9 * t.tv_nsec;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
 
 Timing time_runs(const std::function<void()>& run) {
   run();  // warm-up: first-touch page faults, thread pool start
-  std::vector<double> times;
+  std::vector<double> wall, cpu;
   for (int i = 0; i < kRepeats; ++i) {
+    const double cpu_start = cpu_seconds();
     const auto start = std::chrono::steady_clock::now();
     run();
-    times.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    wall.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    cpu.push_back(cpu_seconds() - cpu_start);
   }
-  std::sort(times.begin(), times.end());
-  return {times[kRepeats / 2], times[0]};
+  return {median(wall), *std::min_element(wall.begin(), wall.end()), median(cpu)};
 }
 
 void print_timing(const char* what, Timing t, double flops) {
-  std::printf("   %s %8.2f ms (min %8.2f)", what, t.median * 1e3, t.min * 1e3);
-  if (flops > 0) std::printf(" %6.1f GFLOP/s", flops / t.median * 1e-9);
+  std::printf("  %s %8.2f ms (min %8.2f, cpu %8.2f)", what, t.median * 1e3, t.min * 1e3, t.cpu * 1e3);
+  if (flops > 0) std::printf(" %5.1f GFLOP/s", flops / t.median * 1e-9);
 }
 
 Shape shape_of(const nlohmann::json& j) { return j.get<Shape>(); }
@@ -75,7 +89,7 @@ void report(const std::string& name, const std::function<Tensor()>& forward, dou
   });
   std::printf("%-14s", name.c_str());
   print_timing("forward", fwd, forward_flops);
-  print_timing("forward+backward", both, forward_flops + backward_flops);
+  print_timing("fwd+bwd", both, forward_flops + backward_flops);
   std::printf("\n");
 }
 
@@ -124,7 +138,8 @@ int main(int argc, char** argv) {
   }
   const nlohmann::json cases = nlohmann::json::parse(in);
   const std::set<std::string> wanted(argv + std::min(argc, 2), argv + argc);
-  std::printf("bench_ops_nn: %d threads, float32, median (and min) of %d runs, GFLOP/s from the median\n", num_threads(),
+  std::printf("bench_ops_nn: %d threads, float32, %d runs: median wall (min wall, median CPU of all threads);"
+              " GFLOP/s from the median wall\n", num_threads(),
               kRepeats);
   for (const auto& c : cases) {
     const std::string name = c["name"], op = c["op"];
