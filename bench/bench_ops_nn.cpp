@@ -116,8 +116,11 @@ void bench_infonce(const nlohmann::json& c) {
   std::vector<int64_t> target;
   for (int64_t b = 0; b < qs[0]; ++b)
     for (int64_t i = 0; i < qs[1]; ++i) target.push_back(i);
-  report(c["name"], [&] { return cross_entropy(matmul(q, k.transpose(1, 2)).reshape({-1, ks[1]}), target); }, 0, 0,
-         {q, k});
+  report(c["name"],
+         [&] {
+           return cross_entropy(matmul(q, k.transpose(1, 2)).reshape({-1, ks[1]}), target);
+         },
+         0, 0, {q, k});
   Tensor logits;
   {
     NoGradGuard no_grad;
@@ -138,15 +141,19 @@ int main(int argc, char** argv) {
   }
   const nlohmann::json cases = nlohmann::json::parse(in);
   const std::set<std::string> wanted(argv + std::min(argc, 2), argv + argc);
-  std::printf("bench_ops_nn: %d threads, float32, %d runs: median wall (min wall, median CPU of all threads);"
-              " GFLOP/s from the median wall\n", num_threads(),
-              kRepeats);
+  std::printf(
+      "bench_ops_nn: %d threads, float32, %d runs: median wall (min wall, median CPU of all threads);"
+      " GFLOP/s from the median wall\n",
+      num_threads(), kRepeats);
   for (const auto& c : cases) {
     const std::string name = c["name"], op = c["op"];
     if (!wanted.empty() && !wanted.count(name)) continue;
-    if (op == "attention") bench_attention(c);
-    else if (op == "layernorm") bench_layernorm(c);
-    else if (op == "infonce") bench_infonce(c);
+    if (op == "attention")
+      bench_attention(c);
+    else if (op == "layernorm")
+      bench_layernorm(c);
+    else if (op == "infonce")
+      bench_infonce(c);
   }
   return 0;
 }

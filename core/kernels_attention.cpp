@@ -83,9 +83,8 @@ void attention_forward(T* out, T* lse, HeadsView<const T> q, HeadsView<const T> 
 // Heads are independent, so they are processed in parallel and each accumulates its own dQ, dK
 // and dV without synchronisation.
 template <class T>
-void attention_backward(T* dq, T* dk, T* dv, HeadsView<const T> dout, const T* out, const T* lse,
-                        HeadsView<const T> q, HeadsView<const T> k, HeadsView<const T> v, AttentionShape s, T scale,
-                        AttentionTiles tiles) {
+void attention_backward(T* dq, T* dk, T* dv, HeadsView<const T> dout, const T* out, const T* lse, HeadsView<const T> q,
+                        HeadsView<const T> k, HeadsView<const T> v, AttentionShape s, T scale, AttentionTiles tiles) {
   const int64_t D = s.D, Tq = tiles.q, Tk = tiles.k, heads = s.B * s.H;
   std::fill(dq, dq + heads * s.Lq * D, T(0));
   std::fill(dk, dk + heads * s.Lk * D, T(0));
@@ -134,10 +133,10 @@ void attention_backward(T* dq, T* dk, T* dv, HeadsView<const T> dout, const T* o
   }
 }
 
-#define RAG6D_ATTENTION_KERNELS(T)                                                                               \
-  template void attention_forward<T>(T*, T*, HeadsView<const T>, HeadsView<const T>, HeadsView<const T>,         \
-                                     AttentionShape, T, AttentionTiles);                                         \
-  template void attention_backward<T>(T*, T*, T*, HeadsView<const T>, const T*, const T*, HeadsView<const T>,     \
+#define RAG6D_ATTENTION_KERNELS(T)                                                                            \
+  template void attention_forward<T>(T*, T*, HeadsView<const T>, HeadsView<const T>, HeadsView<const T>,      \
+                                     AttentionShape, T, AttentionTiles);                                      \
+  template void attention_backward<T>(T*, T*, T*, HeadsView<const T>, const T*, const T*, HeadsView<const T>, \
                                       HeadsView<const T>, HeadsView<const T>, AttentionShape, T, AttentionTiles);
 RAG6D_ATTENTION_KERNELS(float)
 RAG6D_ATTENTION_KERNELS(double)

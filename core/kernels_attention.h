@@ -32,8 +32,8 @@ void attention_forward(T* out, T* lse, HeadsView<const T> q, HeadsView<const T> 
 
 // dq, dk, dv are contiguous outputs shaped like q, k, v; out and lse are the forward's results.
 template <class T>
-void attention_backward(T* dq, T* dk, T* dv, HeadsView<const T> dout, const T* out, const T* lse,
-                        HeadsView<const T> q, HeadsView<const T> k, HeadsView<const T> v, AttentionShape s, T scale,
+void attention_backward(T* dq, T* dk, T* dv, HeadsView<const T> dout, const T* out, const T* lse, HeadsView<const T> q,
+                        HeadsView<const T> k, HeadsView<const T> v, AttentionShape s, T scale,
                         AttentionTiles tiles = {});
 
 }  // namespace rag6d

@@ -117,8 +117,7 @@ void batch_norm_stats(T* mean, T* var, const T* x, NormLayout l) {
 }
 
 template <class T>
-void batch_norm_forward(T* y, const T* x, const T* mean, const T* rstd, const T* weight, const T* bias,
-                        NormLayout l) {
+void batch_norm_forward(T* y, const T* x, const T* mean, const T* rstd, const T* weight, const T* bias, NormLayout l) {
 #pragma omp parallel for if (l.A * l.C * l.S > kParallelWork)
   for (int64_t ac = 0; ac < l.A * l.C; ++ac) {
     const int64_t c = ac % l.C;
@@ -159,14 +158,13 @@ void batch_norm_backward(T* dx, T* dweight, T* dbias, const T* dy, const T* x, c
   }
 }
 
-#define RAG6D_NORM_KERNELS(T)                                                                                   \
-  template void group_norm_forward<T>(T*, T*, T*, const T*, const T*, const T*, NormLayout, int64_t, T);       \
+#define RAG6D_NORM_KERNELS(T)                                                                                    \
+  template void group_norm_forward<T>(T*, T*, T*, const T*, const T*, const T*, NormLayout, int64_t, T);         \
   template void group_norm_backward<T>(T*, T*, T*, const T*, const T*, const T*, const T*, const T*, NormLayout, \
-                                       int64_t);                                                               \
-  template void batch_norm_stats<T>(T*, T*, const T*, NormLayout);                                              \
-  template void batch_norm_forward<T>(T*, const T*, const T*, const T*, const T*, const T*, NormLayout);        \
-  template void batch_norm_backward<T>(T*, T*, T*, const T*, const T*, const T*, const T*, const T*, NormLayout, \
-                                       bool);
+                                       int64_t);                                                                 \
+  template void batch_norm_stats<T>(T*, T*, const T*, NormLayout);                                               \
+  template void batch_norm_forward<T>(T*, const T*, const T*, const T*, const T*, const T*, NormLayout);         \
+  template void batch_norm_backward<T>(T*, T*, T*, const T*, const T*, const T*, const T*, const T*, NormLayout, bool);
 RAG6D_NORM_KERNELS(float)
 RAG6D_NORM_KERNELS(double)
 #undef RAG6D_NORM_KERNELS

@@ -26,8 +26,7 @@ template <class T>
 void batch_norm_stats(T* mean, T* var, const T* x, NormLayout l);
 // y = (x - mean[c]) * rstd[c] * weight[c] + bias[c]
 template <class T>
-void batch_norm_forward(T* y, const T* x, const T* mean, const T* rstd, const T* weight, const T* bias,
-                        NormLayout l);
+void batch_norm_forward(T* y, const T* x, const T* mean, const T* rstd, const T* weight, const T* bias, NormLayout l);
 // With batch_stats the statistics depend on x (training mode), adding the two mean terms of dx.
 template <class T>
 void batch_norm_backward(T* dx, T* dweight, T* dbias, const T* dy, const T* x, const T* weight, const T* mean,

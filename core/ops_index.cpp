@@ -129,7 +129,8 @@ Tensor scatter_add_rows(const Tensor& src, const std::vector<int64_t>& index, in
 
 Tensor gather(const Tensor& x, int64_t dim, const std::vector<int64_t>& index, const Shape& index_shape) {
   dim = wrap_dim(dim, x.dim(), "gather");
-  if (static_cast<int64_t>(index_shape.size()) != x.dim() || shape_numel(index_shape) != static_cast<int64_t>(index.size()))
+  if (static_cast<int64_t>(index_shape.size()) != x.dim() ||
+      shape_numel(index_shape) != static_cast<int64_t>(index.size()))
     throw std::invalid_argument("gather: index of shape " + shape_str(index_shape) + " with " +
                                 std::to_string(index.size()) + " values does not fit input " + shape_str(x.shape()) +
                                 " (same rank, one value per element)");

@@ -106,9 +106,8 @@ Tensor bce_with_logits(const Tensor& logits, const Tensor& target) {
     const bool gt = target.requires_grad();
     per_element = record("bce_with_logits", per_element, {logits, target}, [=](const Tensor& g) {
       const Tensor &x = sx.get("bce_with_logits"), &t = st.get("bce_with_logits");
-      Tensor dx = mul(g, map_binary(x, t, "bce_with_logits", [](auto xv, auto tv) {
-                        return 1 / (1 + std::exp(-xv)) - tv;
-                      }));
+      Tensor dx =
+          mul(g, map_binary(x, t, "bce_with_logits", [](auto xv, auto tv) { return 1 / (1 + std::exp(-xv)) - tv; }));
       return Grads{dx, gt ? neg(mul(g, x)) : Tensor()};
     });
   }

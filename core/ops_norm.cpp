@@ -31,8 +31,9 @@ const T* ptr(const Tensor& t) {
   return t.defined() ? t.data<T>() : nullptr;
 }
 
+// Allocates t when the gradient is wanted and returns its data; null (not computed) otherwise.
 template <class T>
-T* ptr_if(bool wanted, Tensor& t, const Shape& shape, DType dtype) {
+T* gradient_buffer(bool wanted, Tensor& t, const Shape& shape, DType dtype) {
   if (!wanted) return nullptr;
   t = Tensor::empty(shape, dtype);
   return t.data<T>();
@@ -45,8 +46,8 @@ Tensor normalize_groups(const char* op, const Tensor& x, const Tensor& weight, c
   Tensor mean = Tensor::empty({l.A * groups}, x.dtype()), rstd = Tensor::empty({l.A * groups}, x.dtype());
   dispatch(x.dtype(), [&](auto zero) {
     using T = decltype(zero);
-    group_norm_forward<T>(y.data<T>(), mean.data<T>(), rstd.data<T>(), xc.data<T>(), ptr<T>(wc), ptr<T>(bc), l,
-                          groups, static_cast<T>(eps));
+    group_norm_forward<T>(y.data<T>(), mean.data<T>(), rstd.data<T>(), xc.data<T>(), ptr<T>(wc), ptr<T>(bc), l, groups,
+                          static_cast<T>(eps));
   });
   if (!needs_grad({&x, &weight, &bias})) return y;
   SavedTensor sx(xc), sw(wc), smean(mean), srstd(rstd);
@@ -58,8 +59,9 @@ Tensor normalize_groups(const char* op, const Tensor& x, const Tensor& weight, c
     Tensor dx, dw, db;
     dispatch(dy.dtype(), [&](auto zero) {
       using T = decltype(zero);
-      group_norm_backward<T>(ptr_if<T>(gx, dx, x_shape, dy.dtype()), ptr_if<T>(gw, dw, {l.C}, dy.dtype()),
-                             ptr_if<T>(gb, db, {l.C}, dy.dtype()), dy.data<T>(), sx.get(op).data<T>(),
+      group_norm_backward<T>(gradient_buffer<T>(gx, dx, x_shape, dy.dtype()),
+                             gradient_buffer<T>(gw, dw, {l.C}, dy.dtype()),
+                             gradient_buffer<T>(gb, db, {l.C}, dy.dtype()), dy.data<T>(), sx.get(op).data<T>(),
                              ptr<T>(sw.get(op)), smean.get(op).data<T>(), srstd.get(op).data<T>(), l, groups);
     });
     return Grads{dx, dw, db};
@@ -154,8 +156,9 @@ Tensor batch_norm(const Tensor& x, Tensor running_mean, Tensor running_var, cons
     Tensor dx, dw, db;
     dispatch(dy.dtype(), [&](auto zero) {
       using T = decltype(zero);
-      batch_norm_backward<T>(ptr_if<T>(gx, dx, x_shape, dy.dtype()), ptr_if<T>(gw, dw, {l.C}, dy.dtype()),
-                             ptr_if<T>(gb, db, {l.C}, dy.dtype()), dy.data<T>(), sx.get(op).data<T>(),
+      batch_norm_backward<T>(gradient_buffer<T>(gx, dx, x_shape, dy.dtype()),
+                             gradient_buffer<T>(gw, dw, {l.C}, dy.dtype()),
+                             gradient_buffer<T>(gb, db, {l.C}, dy.dtype()), dy.data<T>(), sx.get(op).data<T>(),
                              ptr<T>(sw.get(op)), smean.get(op).data<T>(), srstd.get(op).data<T>(), l, training);
     });
     return Grads{dx, dw, db};

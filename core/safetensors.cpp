@@ -39,9 +39,12 @@ struct Entry {
 
 size_t file_dtype_size(FileDType d) {
   switch (d) {
-    case FileDType::F64: return 8;
-    case FileDType::F32: return 4;
-    default: return 2;
+    case FileDType::F64:
+      return 8;
+    case FileDType::F32:
+      return 4;
+    default:
+      return 2;
   }
 }
 
@@ -63,7 +66,8 @@ Shape parse_shape(const std::string& path, const std::string& name, const json& 
   for (const json& d : value) {
     if (!d.is_number_unsigned()) fail(path, "tensor '" + name + "': shape " + value.dump() + " has a non-natural size");
     const uint64_t s = d.get<uint64_t>();
-    if (s != 0 && numel > (uint64_t(1) << 62) / s) fail(path, "tensor '" + name + "': shape " + value.dump() + " is too large");
+    if (s != 0 && numel > (uint64_t(1) << 62) / s)
+      fail(path, "tensor '" + name + "': shape " + value.dump() + " is too large");
     numel *= s;
     shape.push_back(static_cast<int64_t>(s));
   }
@@ -125,15 +129,14 @@ SafetensorsMetadata parse_metadata(const std::string& path, const json& value) {
 // The tensors must tile the data buffer exactly: sorted by offset, each begins where the previous
 // ends and the last ends at the end of the file (as the reference implementation requires).
 void check_layout(const std::string& path, std::vector<Entry>& entries, uint64_t buffer_bytes) {
-  std::sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) {
-    return a.begin != b.begin ? a.begin < b.begin : a.end < b.end;
-  });
+  std::sort(entries.begin(), entries.end(),
+            [](const Entry& a, const Entry& b) { return a.begin != b.begin ? a.begin < b.begin : a.end < b.end; });
   uint64_t cursor = 0;
   const Entry* previous = nullptr;
   for (const Entry& e : entries) {
     if (e.begin < cursor)
-      fail(path, "tensor '" + e.name + "' [" + std::to_string(e.begin) + ", " + std::to_string(e.end) +
-                     ") overlaps '" + previous->name + "' ending at " + std::to_string(cursor));
+      fail(path, "tensor '" + e.name + "' [" + std::to_string(e.begin) + ", " + std::to_string(e.end) + ") overlaps '" +
+                     previous->name + "' ending at " + std::to_string(cursor));
     if (e.begin > cursor)
       fail(path, "tensor '" + e.name + "' begins at " + std::to_string(e.begin) + " leaving a gap after byte " +
                      std::to_string(cursor) + " of the data buffer");
@@ -144,8 +147,8 @@ void check_layout(const std::string& path, std::vector<Entry>& entries, uint64_t
     previous = &e;
   }
   if (cursor != buffer_bytes)
-    fail(path, "data buffer has " + std::to_string(buffer_bytes) + " bytes but the tensors cover " +
-                   std::to_string(cursor));
+    fail(path,
+         "data buffer has " + std::to_string(buffer_bytes) + " bytes but the tensors cover " + std::to_string(cursor));
 }
 
 float half_to_float(uint16_t h) {
@@ -204,7 +207,8 @@ std::map<std::string, Tensor> load_safetensors(const std::string& path, Safetens
   std::error_code ec;
   const uint64_t file_bytes = std::filesystem::file_size(path, ec);
   if (ec) fail(path, "cannot read the file size: " + ec.message());
-  if (file_bytes < 8) fail(path, "file of " + std::to_string(file_bytes) + " bytes is shorter than the 8-byte header length");
+  if (file_bytes < 8)
+    fail(path, "file of " + std::to_string(file_bytes) + " bytes is shorter than the 8-byte header length");
   uint64_t header_bytes = 0;
   read_exact(in, path, 0, &header_bytes, 8, "the header length");
   if (header_bytes > kMaxHeaderBytes)
@@ -220,8 +224,10 @@ std::map<std::string, Tensor> load_safetensors(const std::string& path, Safetens
   std::vector<Entry> entries;
   for (const auto& [name, info] : header.items()) {
     if (name == "__metadata__") {
-      if (metadata) *metadata = parse_metadata(path, info);
-      else parse_metadata(path, info);
+      if (metadata)
+        *metadata = parse_metadata(path, info);
+      else
+        parse_metadata(path, info);
       continue;
     }
     entries.push_back(parse_entry(path, name, info));

@@ -90,8 +90,7 @@ TEST_CASE("gradcheck: scaled_dot_product_attention") {
   SECTION("non-contiguous inputs: q from (B, L, H, D), k transposed, v sliced") {
     CHECK_GRADS(
         [](const Inputs& in) {
-          return scaled_dot_product_attention(in[0].permute({0, 2, 1, 3}), in[1].transpose(2, 3),
-                                              in[2].slice(3, 1, 4));
+          return scaled_dot_product_attention(in[0].permute({0, 2, 1, 3}), in[1].transpose(2, 3), in[2].slice(3, 1, 4));
         },
         {leaf({2, 4, 3, 3}, 7), leaf({2, 3, 3, 6}, 8), leaf({2, 3, 6, 5}, 9)});
   }

@@ -51,7 +51,9 @@ void check_float32_matches_float64(const std::function<Tensor(const Inputs&)>& f
 TEST_CASE("float32 attention forward and backward agree with float64") {
   // Several tiles at the default sizes; q from a (B, L, H, D) layout.
   check_float32_matches_float64(
-      [](const Inputs& in) { return scaled_dot_product_attention(in[0].permute({0, 2, 1, 3}), in[1], in[2]); },
+      [](const Inputs& in) {
+        return scaled_dot_product_attention(in[0].permute({0, 2, 1, 3}), in[1], in[2]);
+      },
       {test::constant({2, 150, 2, 16}, 1), test::constant({2, 2, 300, 16}, 2), test::constant({2, 2, 300, 16}, 3)});
 }
 

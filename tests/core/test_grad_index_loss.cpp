@@ -14,8 +14,11 @@ TEST_CASE("gradcheck: index_select, gather, scatter_add_rows with repeated indic
   CHECK_GRADS([](const Inputs& in) { return index_select(in[0], 1, {2, 0, 2, 3}); }, {leaf({2, 4, 3}, 1)});
   CHECK_GRADS([](const Inputs& in) { return index_select(in[0].transpose(0, 1), 0, {1, 1}); }, {leaf({3, 2}, 2)});
   CHECK_GRADS([](const Inputs& in) { return gather(in[0], 1, {0, 2, 2, 1, 0, 0}, {2, 3}); }, {leaf({2, 4}, 3)});
-  CHECK_GRADS([](const Inputs& in) { return gather(in[0].permute({1, 0}), 0, {1, 0, 1, 1}, {2, 2}); },
-              {leaf({3, 2}, 4)});
+  CHECK_GRADS(
+      [](const Inputs& in) {
+        return gather(in[0].permute({1, 0}), 0, {1, 0, 1, 1}, {2, 2});
+      },
+      {leaf({3, 2}, 4)});
   CHECK_GRADS([](const Inputs& in) { return scatter_add_rows(in[0], {3, 0, 3}, 5); }, {leaf({3, 2, 2}, 5)});
 }
 
@@ -106,7 +109,8 @@ TEST_CASE("dropout: seeded mask, scaling, eval identity, bad p") {
 
 TEST_CASE("losses reject bad arguments naming the shapes") {
   REQUIRE_THROWS_WITH(cross_entropy(zeros({2, 3}), {0}), Contains("cross_entropy") && Contains("[2, 3] and 1 targets"));
-  REQUIRE_THROWS_WITH(cross_entropy(zeros({2, 3}), {0, 3}), Contains("target 3 of row 1 is not a class of logits [2, 3]"));
+  REQUIRE_THROWS_WITH(cross_entropy(zeros({2, 3}), {0, 3}),
+                      Contains("target 3 of row 1 is not a class of logits [2, 3]"));
   REQUIRE_THROWS_WITH(l1_loss(zeros({2}), zeros({3})), Contains("l1_loss") && Contains("[2]") && Contains("[3]"));
   REQUIRE_THROWS_WITH(bce_with_logits(zeros({2, 1}), zeros({2})), Contains("bce_with_logits"));
 }

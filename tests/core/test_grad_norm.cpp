@@ -34,8 +34,11 @@ TEST_CASE("gradcheck: layer_norm with and without affine, non-contiguous input")
   CHECK_GRADS([](const Inputs& in) { return layer_norm(in[0], in[1], in[2]); },
               {leaf({3, 5}, 1), leaf({5}, 2), leaf({5}, 3)});
   CHECK_GRADS([](const Inputs& in) { return layer_norm(in[0], Tensor(), Tensor()); }, {leaf({2, 3, 4}, 4)});
-  CHECK_GRADS([](const Inputs& in) { return layer_norm(in[0].permute({1, 0, 2}), in[1], Tensor(), 1e-3); },
-              {leaf({3, 2, 4}, 5), leaf({4}, 6)});
+  CHECK_GRADS(
+      [](const Inputs& in) {
+        return layer_norm(in[0].permute({1, 0, 2}), in[1], Tensor(), 1e-3);
+      },
+      {leaf({3, 2, 4}, 5), leaf({4}, 6)});
 }
 
 TEST_CASE("gradcheck: group_norm over groups, spatial sizes and affine options") {
@@ -55,8 +58,9 @@ TEST_CASE("gradcheck: batch_norm in training and eval mode") {
     Tensor rm = constant({3}, 7), rv = (constant({3}, 8) * constant({3}, 8) + 0.5).detach();
     CHECK_GRADS([&](const Inputs& in) { return batch_norm(in[0], rm, rv, in[1], in[2], training); },
                 {leaf({4, 3, 2}, 1), leaf({3}, 2), leaf({3}, 3)});
-    CHECK_GRADS([&](const Inputs& in) { return batch_norm(in[0].transpose(0, 2), rm, rv, Tensor(), Tensor(), training); },
-                {leaf({2, 3, 5}, 4)});
+    CHECK_GRADS(
+        [&](const Inputs& in) { return batch_norm(in[0].transpose(0, 2), rm, rv, Tensor(), Tensor(), training); },
+        {leaf({2, 3, 5}, 4)});
   }
   // Training without running buffers (track_running_stats = false), 2-D input.
   CHECK_GRADS([](const Inputs& in) { return batch_norm(in[0], Tensor(), Tensor(), in[1], Tensor(), true); },
@@ -67,8 +71,8 @@ TEST_CASE("layer_norm and group_norm values match the composite reference") {
   const Tensor x = constant({4, 7}, 1) * 3 + 2, w = constant({7}, 2), b = constant({7}, 3);
   CHECK(max_diff(layer_norm(x, w, b), naive_layer_norm(x, w, b, 1e-5)) < 1e-12);
   // float32 agrees with float64.
-  CHECK(max_diff(layer_norm(x.to(DType::F32), w.to(DType::F32), b.to(DType::F32)).to(DType::F64),
-                 layer_norm(x, w, b)) < 1e-5);
+  CHECK(max_diff(layer_norm(x.to(DType::F32), w.to(DType::F32), b.to(DType::F32)).to(DType::F64), layer_norm(x, w, b)) <
+        1e-5);
   // Group norm without affine is layer norm over each group's values.
   const Tensor g = constant({2, 6, 3}, 4);
   CHECK(max_diff(group_norm(g, 3, Tensor(), Tensor()),
@@ -102,7 +106,8 @@ TEST_CASE("batch_norm statistics and running-buffer update follow PyTorch") {
 
 TEST_CASE("normalisation ops reject bad arguments naming the shapes") {
   const Tensor x = zeros({2, 6, 3});
-  REQUIRE_THROWS_WITH(layer_norm(x, zeros({6}), Tensor()), Contains("layer_norm") && Contains("[6]") && Contains("[2, 6, 3]"));
+  REQUIRE_THROWS_WITH(layer_norm(x, zeros({6}), Tensor()),
+                      Contains("layer_norm") && Contains("[6]") && Contains("[2, 6, 3]"));
   REQUIRE_THROWS_WITH(group_norm(x, 4, Tensor(), Tensor()), Contains("not divisible into 4 groups"));
   REQUIRE_THROWS_WITH(group_norm(zeros({6}), 1, Tensor(), Tensor()), Contains("expected input (N, C, ...)"));
   REQUIRE_THROWS_WITH(batch_norm(x, Tensor(), Tensor(), Tensor(), Tensor(), false), Contains("eval mode needs"));

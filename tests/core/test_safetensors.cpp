@@ -7,6 +7,7 @@
 
 // test_data.h first: its unqualified rand() would otherwise find rag6d::rand.
 #include "test_data.h"
+
 #include "core/random.h"
 #include "core/safetensors.h"
 
@@ -113,9 +114,7 @@ TEST_CASE("safetensors rejects corrupt files naming the file and the fault") {
   auto expect_error = [&](const std::string& what) {
     REQUIRE_THROWS_WITH(load_safetensors(path), Contains(path) && Contains(what));
   };
-  SECTION("missing file") {
-    REQUIRE_THROWS_WITH(load_safetensors(path), Contains(path) && Contains("cannot open"));
-  }
+  SECTION("missing file") { REQUIRE_THROWS_WITH(load_safetensors(path), Contains(path) && Contains("cannot open")); }
   SECTION("shorter than the header length field") {
     write_raw(path, 3, "", "");
     std::filesystem::resize_file(path, 5);
