@@ -5,11 +5,9 @@
 #include <fstream>
 #include <limits>
 
-// test_data.h first: its unqualified rand() would otherwise find rag6d::rand.
-#include "test_data.h"
-
 #include "core/random.h"
 #include "core/safetensors.h"
+#include "test_data.h"
 
 using namespace rag6d;
 using Catch::Contains;
