@@ -45,11 +45,17 @@ void online_softmax_step(T* S, int64_t rows, int64_t cols, int64_t lds, T* m, T*
 
 int64_t tile_count(int64_t n, int64_t tile) { return (n + tile - 1) / tile; }
 
+// Tiles no larger than the problem, so that short sequences do not allocate full-size buffers.
+AttentionTiles fitted(AttentionTiles tiles, const AttentionShape& s) {
+  return {std::max<int64_t>(1, std::min(tiles.q, s.Lq)), std::max<int64_t>(1, std::min(tiles.k, s.Lk))};
+}
+
 }  // namespace
 
 template <class T>
 void attention_forward(T* out, T* lse, HeadsView<const T> q, HeadsView<const T> k, HeadsView<const T> v,
                        AttentionShape s, T scale, AttentionTiles tiles) {
+  tiles = fitted(tiles, s);
   const int64_t D = s.D, Tq = tiles.q, Tk = tiles.k, q_tiles = tile_count(s.Lq, Tq);
   const int64_t items = s.B * s.H * q_tiles;
 #pragma omp parallel if (items > 1 && s.Lq * s.Lk * D * s.B * s.H > (1 << 16))
@@ -85,6 +91,7 @@ void attention_forward(T* out, T* lse, HeadsView<const T> q, HeadsView<const T> 
 template <class T>
 void attention_backward(T* dq, T* dk, T* dv, HeadsView<const T> dout, const T* out, const T* lse, HeadsView<const T> q,
                         HeadsView<const T> k, HeadsView<const T> v, AttentionShape s, T scale, AttentionTiles tiles) {
+  tiles = fitted(tiles, s);
   const int64_t D = s.D, Tq = tiles.q, Tk = tiles.k, heads = s.B * s.H;
   std::fill(dq, dq + heads * s.Lq * D, T(0));
   std::fill(dk, dk + heads * s.Lk * D, T(0));
