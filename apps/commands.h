@@ -5,6 +5,7 @@
 namespace rag6d::cli {
 
 extern const Command cmd_eval;
+extern const Command cmd_forward;
 
 // The registry, in the order --help lists them.
 const std::vector<const Command*>& all_commands();

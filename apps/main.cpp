@@ -12,7 +12,7 @@
 namespace rag6d::cli {
 
 const std::vector<const Command*>& all_commands() {
-  static const std::vector<const Command*> commands = {&cmd_eval};
+  static const std::vector<const Command*> commands = {&cmd_eval, &cmd_forward};
   return commands;
 }
 

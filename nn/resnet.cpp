@@ -128,4 +128,11 @@ ResNetFeatures ResNet::forward(const Tensor& x) {
   return f;
 }
 
+std::map<std::string, Tensor> ResNet::named_features(const Tensor& x) {
+  ResNetFeatures f = forward(x);
+  std::map<std::string, Tensor> out{{"conv1", f.conv1}, {"pool", f.pool}};
+  for (size_t i = 0; i < f.layers.size(); ++i) out["layer" + std::to_string(i + 1)] = f.layers[i];
+  return out;
+}
+
 }  // namespace rag6d::nn

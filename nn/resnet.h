@@ -11,6 +11,7 @@
 
 #include "nn/containers.h"
 #include "nn/conv.h"
+#include "nn/feature_extractor.h"
 #include "nn/norm.h"
 
 namespace rag6d::nn {
@@ -54,10 +55,12 @@ struct ResNetFeatures {
   Tensor pool;                  // (N, C_last) global average of the last stage
 };
 
-class ResNet : public Module {
+class ResNet : public FeatureExtractor {
  public:
   explicit ResNet(const ResNetOptions& options);
   ResNetFeatures forward(const Tensor& x);
+  // "conv1", "layer1".."layer<stages>", "pool".
+  std::map<std::string, Tensor> named_features(const Tensor& x) override;
   // Output channels of layer<stage> (1-based).
   int64_t stage_channels(int stage) const;
   // Checkpoint keys this backbone does not have (`fc.`, stages not built): pass to LoadOptions.

@@ -138,4 +138,11 @@ VitFeatures VisionTransformer::forward(const Tensor& x) {
   return f;
 }
 
+std::map<std::string, Tensor> VisionTransformer::named_features(const Tensor& x) {
+  VitFeatures f = forward(x);
+  std::map<std::string, Tensor> out{{"x_norm_clstoken", f.cls_token}, {"x_norm_patchtokens", f.patch_tokens}};
+  if (f.register_tokens.defined()) out["x_norm_regtokens"] = f.register_tokens;
+  return out;
+}
+
 }  // namespace rag6d::nn

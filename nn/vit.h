@@ -9,6 +9,7 @@
 
 #include "nn/containers.h"
 #include "nn/conv.h"
+#include "nn/feature_extractor.h"
 #include "nn/linear.h"
 #include "nn/norm.h"
 
@@ -75,10 +76,13 @@ struct VitFeatures {
   Tensor register_tokens; // x_norm_regtokens (N, R, D); undefined without registers
 };
 
-class VisionTransformer : public Module {
+class VisionTransformer : public FeatureExtractor {
  public:
   explicit VisionTransformer(const VitOptions& options);
   VitFeatures forward(const Tensor& x);
+  // "x_norm_clstoken", "x_norm_patchtokens" (and "x_norm_regtokens" with registers), as DINOv2's
+  // forward_features.
+  std::map<std::string, Tensor> named_features(const Tensor& x) override;
   // The position embeddings for an input of h x w pixels ((1, 1 + h/p * w/p, D)).
   Tensor position_embeddings(int64_t h, int64_t w) const;
 
