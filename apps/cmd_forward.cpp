@@ -3,34 +3,23 @@
 // PyTorch weights reproduce PyTorch's numbers (docs/weights.md).
 #include <chrono>
 #include <cstdio>
-#include <fstream>
 #include <iostream>
-
-#include <nlohmann/json.hpp>
 
 #include "apps/commands.h"
 #include "core/autograd.h"
 #include "core/safetensors.h"
 #include "nn/encoder_config.h"
+#include "train/json_file.h"
 
 namespace rag6d::cli {
 
 namespace {
 
-nlohmann::json read_json(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open the module JSON");
-  try {
-    return nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw std::runtime_error(path + ": invalid JSON: " + e.what());
-  }
-}
-
 Tensor read_input(const std::string& path) {
   const auto tensors = load_safetensors(path);
   const auto it = tensors.find("x");
-  if (it == tensors.end()) throw std::runtime_error(path + ": no tensor named \"x\" (expected the input batch (N, 3, H, W))");
+  if (it == tensors.end())
+    throw std::runtime_error(path + ": no tensor named \"x\" (expected the input batch (N, 3, H, W))");
   if (it->second.dim() != 4 || it->second.size(1) != 3)
     throw std::runtime_error(path + ": \"x\" has shape " + shape_str(it->second.shape()) + ", expected (N, 3, H, W)");
   return it->second.to(DType::F32);
@@ -38,7 +27,7 @@ Tensor read_input(const std::string& path) {
 
 int run_forward(const Args& args) {
   const std::string module_path = args.get("module");
-  const nn::EncoderConfig config = nn::parse_encoder_config(read_json(module_path), module_path);
+  const nn::EncoderConfig config = nn::parse_encoder_config(bop::read_json_file(module_path), module_path);
   const Tensor x = read_input(args.get("input"));
   auto encoder = nn::build_encoder(config, &std::cerr);
   encoder->eval();
@@ -52,8 +41,8 @@ int run_forward(const Args& args) {
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   save_safetensors(args.get("output"), features, {{"module", module_path}, {"arch", config.arch}});
   for (const auto& [name, t] : features) std::printf("%-20s %s\n", name.c_str(), shape_str(t.shape()).c_str());
-  std::printf("wrote %s (%s encoder, %lld parameters, forward %.2f s)\n", args.get("output").c_str(), config.arch.c_str(),
-              static_cast<long long>(encoder->num_parameters()), seconds);
+  std::printf("wrote %s (%s encoder, %lld parameters, forward %.2f s)\n", args.get("output").c_str(),
+              config.arch.c_str(), static_cast<long long>(encoder->num_parameters()), seconds);
   return 0;
 }
 

@@ -63,7 +63,12 @@ Tensor MultiheadAttention::forward(const Tensor& query, const Tensor& key, const
                                 shape_str(key.shape()) + " and value " + shape_str(value.shape()) +
                                 " disagree in batch or key length");
   const int64_t E = options.embed_dim;
-  auto weight = [&](int i) { return fused() ? in_proj_weight.narrow(0, i * E, E) : (i == 0 ? q_proj_weight : i == 1 ? k_proj_weight : v_proj_weight); };
+  auto weight = [&](int i) {
+    return fused() ? in_proj_weight.narrow(0, i * E, E)
+                   : (i == 0   ? q_proj_weight
+                      : i == 1 ? k_proj_weight
+                               : v_proj_weight);
+  };
   auto bias = [&](int i) { return in_proj_bias.defined() ? in_proj_bias.narrow(0, i * E, E) : Tensor(); };
   const Tensor q = split_heads(linear(query, weight(0), bias(0)), options.num_heads);
   const Tensor k = split_heads(linear(key, weight(1), bias(1)), options.num_heads);

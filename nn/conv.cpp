@@ -10,8 +10,8 @@ namespace rag6d::nn {
 
 namespace {
 void check(const ConvOptions& o, const char* layer) {
-  if (o.in_channels <= 0 || o.out_channels <= 0 || o.kernel <= 0 || o.groups <= 0 ||
-      o.in_channels % o.groups || o.out_channels % o.groups)
+  if (o.in_channels <= 0 || o.out_channels <= 0 || o.kernel <= 0 || o.groups <= 0 || o.in_channels % o.groups ||
+      o.out_channels % o.groups)
     throw std::invalid_argument(std::string(layer) + ": channels " + std::to_string(o.in_channels) + " -> " +
                                 std::to_string(o.out_channels) + " with kernel " + std::to_string(o.kernel) +
                                 " and groups " + std::to_string(o.groups) +
@@ -45,7 +45,8 @@ Conv2d::Conv2d(const ConvOptions& o) : options(o) {
 }
 
 Tensor Conv2d::forward(const Tensor& x) {
-  return conv2d(x, weight, bias, Conv2dOptions::square(options.stride, options.padding, options.dilation, options.groups));
+  return conv2d(x, weight, bias,
+                Conv2dOptions::square(options.stride, options.padding, options.dilation, options.groups));
 }
 
 ConvTranspose2d::ConvTranspose2d(const ConvOptions& o) : options(o) {

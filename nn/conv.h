@@ -11,6 +11,19 @@ struct ConvOptions {
   int kernel = 1, stride = 1, padding = 0, dilation = 1, groups = 1;
   bool bias = true;
   int output_padding = 0;  // ConvTranspose2d only
+
+  static ConvOptions of(int64_t in, int64_t out, int kernel, int stride = 1, int padding = 0, int groups = 1,
+                        bool bias = true) {
+    ConvOptions o;
+    o.in_channels = in;
+    o.out_channels = out;
+    o.kernel = kernel;
+    o.stride = stride;
+    o.padding = padding;
+    o.groups = groups;
+    o.bias = bias;
+    return o;
+  }
 };
 
 class Conv1d : public Layer {

@@ -42,7 +42,8 @@ void reject_unknown_keys(const json& block, const std::set<std::string>& known, 
 std::string resolve_weights(const json& block, const std::string& source) {
   if (!block.contains("weights") || block.at("weights").is_null()) return "";
   const json& v = block.at("weights");
-  if (!v.is_string() || v.get<std::string>().empty()) fail(source, "weights", "expected a path or null, got " + v.dump());
+  if (!v.is_string() || v.get<std::string>().empty())
+    fail(source, "weights", "expected a path or null, got " + v.dump());
   const std::filesystem::path p(v.get<std::string>());
   return p.is_absolute() ? p.string() : (std::filesystem::path(source).parent_path() / p).string();
 }
@@ -60,8 +61,9 @@ EncoderConfig parse_encoder_config(const json& block, const std::string& source)
   EncoderConfig c;
   c.arch = block.at("arch").get<std::string>();
   if (c.arch == "dinov2") {
-    reject_unknown_keys(block, {"arch", "embed_dim", "depth", "heads", "patch", "mlp_ratio", "registers", "img_size", "weights"},
-                        source);
+    reject_unknown_keys(
+        block, {"arch", "embed_dim", "depth", "heads", "patch", "mlp_ratio", "registers", "img_size", "weights"},
+        source);
     const int64_t registers = get_int(block, "registers", 0, source);
     if (registers < 0) fail(source, "registers", "must be >= 0");
     c.vit = VitOptions::dinov2(to_int(get_int(block, "embed_dim", 384, source), source, "embed_dim"),

@@ -21,10 +21,10 @@
 namespace rag6d::nn {
 
 struct EncoderConfig {
-  std::string arch;     // "dinov2" or "resnet"
-  VitOptions vit;       // when arch == "dinov2"
-  ResNetOptions resnet; // when arch == "resnet"
-  std::string weights;  // resolved path; empty = random initialisation
+  std::string arch;      // "dinov2" or "resnet"
+  VitOptions vit;        // when arch == "dinov2"
+  ResNetOptions resnet;  // when arch == "resnet"
+  std::string weights;   // resolved path; empty = random initialisation
 };
 
 // `source` is the JSON file the block came from: it names errors and anchors `weights`.

@@ -1,11 +1,10 @@
-#include "nn/optim.h"
-
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
 #include "core/autograd.h"
 #include "core/strided.h"
+#include "nn/optim.h"
 
 namespace rag6d::nn {
 

@@ -9,16 +9,9 @@
 namespace rag6d::nn {
 
 namespace {
+// torchvision's convolutions: "same" padding, no bias (a BatchNorm follows).
 ConvOptions conv(int64_t in, int64_t out, int kernel, int stride = 1, int groups = 1) {
-  ConvOptions o;
-  o.in_channels = in;
-  o.out_channels = out;
-  o.kernel = kernel;
-  o.stride = stride;
-  o.padding = kernel / 2;
-  o.groups = groups;
-  o.bias = false;
-  return o;
+  return ConvOptions::of(in, out, kernel, stride, kernel / 2, groups, false);
 }
 
 std::shared_ptr<Conv2d> make_conv(const ConvOptions& o) {
@@ -31,11 +24,16 @@ bool is_bottleneck(int depth) { return depth >= 50; }
 
 std::vector<int> blocks_per_stage(int depth) {
   switch (depth) {
-    case 18: return {2, 2, 2, 2};
-    case 34: return {3, 4, 6, 3};
-    case 50: return {3, 4, 6, 3};
-    case 101: return {3, 4, 23, 3};
-    case 152: return {3, 8, 36, 3};
+    case 18:
+      return {2, 2, 2, 2};
+    case 34:
+      return {3, 4, 6, 3};
+    case 50:
+      return {3, 4, 6, 3};
+    case 101:
+      return {3, 4, 23, 3};
+    case 152:
+      return {3, 8, 36, 3};
     default:
       throw std::invalid_argument("ResNet: depth " + std::to_string(depth) + " is not one of 18, 34, 50, 101, 152");
   }

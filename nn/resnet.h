@@ -17,9 +17,9 @@
 namespace rag6d::nn {
 
 struct ResNetOptions {
-  int depth = 18;  // 18, 34 (BasicBlock), 50, 101, 152 (Bottleneck)
+  int depth = 18;                        // 18, 34 (BasicBlock), 50, 101, 152 (Bottleneck)
   int groups = 1, width_per_group = 64;  // ResNeXt-101 32x8d: depth 101, groups 32, width 8
-  int stages = 4;  // build layer1..layer<stages> only (a trunk "up to stride 8" is stages = 2)
+  int stages = 4;                        // build layer1..layer<stages> only (a trunk "up to stride 8" is stages = 2)
 };
 
 // conv 3x3 / 1x1 + BatchNorm2d pair shared by both block kinds.
@@ -50,9 +50,9 @@ class Bottleneck : public ResidualBlock {
 };
 
 struct ResNetFeatures {
-  Tensor conv1;                 // (N, 64, H/2, W/2) after bn1 + relu
-  std::vector<Tensor> layers;   // layer1.. (strides 4, 8, 16, 32)
-  Tensor pool;                  // (N, C_last) global average of the last stage
+  Tensor conv1;                // (N, 64, H/2, W/2) after bn1 + relu
+  std::vector<Tensor> layers;  // layer1.. (strides 4, 8, 16, 32)
+  Tensor pool;                 // (N, C_last) global average of the last stage
 };
 
 class ResNet : public FeatureExtractor {

@@ -8,23 +8,12 @@
 
 namespace rag6d::nn {
 
-namespace {
-std::shared_ptr<Conv2d> conv3x3(int64_t in, int64_t out) {
-  ConvOptions o;
-  o.in_channels = in;
-  o.out_channels = out;
-  o.kernel = 3;
-  o.padding = 1;
-  return std::make_shared<Conv2d>(o);
-}
-}  // namespace
-
 DoubleConv::DoubleConv(int64_t in_channels, int64_t mid_channels, int64_t out_channels)
     : net(std::make_shared<Sequential>()) {
   register_module("net", net);
-  net->push_back(conv3x3(in_channels, mid_channels));
+  net->push_back(std::make_shared<Conv2d>(ConvOptions::of(in_channels, mid_channels, 3, 1, 1)));
   net->push_back(std::make_shared<ReLU>());
-  net->push_back(conv3x3(mid_channels, out_channels));
+  net->push_back(std::make_shared<Conv2d>(ConvOptions::of(mid_channels, out_channels, 3, 1, 1)));
   net->push_back(std::make_shared<ReLU>());
 }
 

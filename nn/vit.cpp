@@ -33,11 +33,8 @@ VitOptions VitOptions::dinov2(int64_t embed_dim, int64_t depth, int64_t heads, i
 }
 
 PatchEmbed::PatchEmbed(int64_t patch, int64_t embed_dim) {
-  ConvOptions o;
-  o.in_channels = 3;
-  o.out_channels = embed_dim;
-  o.kernel = o.stride = static_cast<int>(patch);
-  proj = register_module("proj", std::make_shared<Conv2d>(o));
+  const int p = static_cast<int>(patch);
+  proj = register_module("proj", std::make_shared<Conv2d>(ConvOptions::of(3, embed_dim, p, p)));
 }
 
 Tensor PatchEmbed::forward(const Tensor& x) { return proj->forward(x).flatten(2).transpose(1, 2); }
@@ -115,8 +112,7 @@ Tensor VisionTransformer::position_embeddings(int64_t h, int64_t w) const {
   if (gh == M && gw == M) return pos_embed;
   const Tensor cls = pos_embed.narrow(1, 0, 1);
   const Tensor grid = pos_embed.narrow(1, 1, M * M).reshape({M, M, options.embed_dim});
-  const Tensor resized =
-      resize_pos_embed_grid(grid, gh, gw, options.interpolate_offset, options.interpolate_antialias);
+  const Tensor resized = resize_pos_embed_grid(grid, gh, gw, options.interpolate_offset, options.interpolate_antialias);
   return cat({cls, resized.reshape({1, gh * gw, options.embed_dim})}, 1);
 }
 
@@ -128,7 +124,9 @@ VitFeatures VisionTransformer::forward(const Tensor& x) {
   Tensor tokens = cat({cls_token.expand({N, 1, D}), patch_embed->forward(x)}, 1);
   tokens = add(tokens, position_embeddings(x.size(2), x.size(3)));
   const int64_t R = options.registers;
-  if (R > 0) tokens = cat({tokens.narrow(1, 0, 1), register_tokens.expand({N, R, D}), tokens.narrow(1, 1, tokens.size(1) - 1)}, 1);
+  if (R > 0)
+    tokens =
+        cat({tokens.narrow(1, 0, 1), register_tokens.expand({N, R, D}), tokens.narrow(1, 1, tokens.size(1) - 1)}, 1);
   for (const auto& block : *blocks) tokens = block->forward(tokens);
   const Tensor normed = norm->forward(tokens);
   VitFeatures f;

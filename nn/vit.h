@@ -71,9 +71,9 @@ class VitBlock : public Layer {
 };
 
 struct VitFeatures {
-  Tensor cls_token;       // x_norm_clstoken (N, D)
-  Tensor patch_tokens;    // x_norm_patchtokens (N, H/p * W/p, D)
-  Tensor register_tokens; // x_norm_regtokens (N, R, D); undefined without registers
+  Tensor cls_token;        // x_norm_clstoken (N, D)
+  Tensor patch_tokens;     // x_norm_patchtokens (N, H/p * W/p, D)
+  Tensor register_tokens;  // x_norm_regtokens (N, R, D); undefined without registers
 };
 
 class VisionTransformer : public FeatureExtractor {

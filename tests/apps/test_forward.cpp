@@ -1,7 +1,6 @@
 // rag6d forward: random-init warning, weights relative to the module JSON, output names, errors.
-#include <catch2/catch.hpp>
-
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -43,7 +42,8 @@ TEST_CASE("rag6d forward: resnet with converted weights reproduces the in-proces
   nn::ResNet resnet({18, 1, 64, 2});
   std::filesystem::create_directories(dir / "weights");
   nn::save_state_dict(resnet, (dir / "weights" / "r18.safetensors").string());
-  write_text(dir / "module.json", R"({"arch": "resnet", "depth": 18, "stages": 2, "weights": "weights/r18.safetensors"})");
+  write_text(dir / "module.json",
+             R"({"arch": "resnet", "depth": 18, "stages": 2, "weights": "weights/r18.safetensors"})");
   const auto r = run_rag6d("forward --module " + (dir / "module.json").string() + " --input " +
                            (dir / "in.safetensors").string() + " --output " + (dir / "out.safetensors").string());
   INFO(r.output);
@@ -64,8 +64,9 @@ TEST_CASE("rag6d forward: null weights warn about random initialisation; dinov2 
   const auto dir = test::temp_dir("forward_random");
   Generator gen(6);
   save_safetensors((dir / "in.safetensors").string(), {{"x", randn({2, 3, 28, 42}, gen)}});
-  write_text(dir / "vit.json",
-             R"({"arch": "dinov2", "embed_dim": 32, "depth": 1, "heads": 2, "patch": 14, "img_size": 56, "weights": null})");
+  write_text(
+      dir / "vit.json",
+      R"({"arch": "dinov2", "embed_dim": 32, "depth": 1, "heads": 2, "patch": 14, "img_size": 56, "weights": null})");
   const auto r = run_rag6d("forward --module " + (dir / "vit.json").string() + " --input " +
                            (dir / "in.safetensors").string() + " --output " + (dir / "out.safetensors").string());
   INFO(r.output);
@@ -82,7 +83,7 @@ TEST_CASE("rag6d forward: an unknown key, a missing weights file or a missing in
   Generator gen(7);
   save_safetensors((dir / "in.safetensors").string(), {{"y", randn({1, 3, 14, 14}, gen)}});
   const std::string module = (dir / "m.json").string(), args = " --input " + (dir / "in.safetensors").string() +
-                                                                 " --output " + (dir / "out.safetensors").string();
+                                                               " --output " + (dir / "out.safetensors").string();
   write_text(module, R"({"arch": "resnet", "depht": 18})");
   auto r = run_rag6d("forward --module " + module + args);
   CHECK(r.status == 1);

@@ -3,7 +3,6 @@
 // The module is converted to float64 and its parameter slots are pointed at gradcheck's copies,
 // so the numeric differences see every parameter.
 #include <catch2/catch.hpp>
-
 #include <functional>
 #include <vector>
 
@@ -34,9 +33,9 @@ inline GradcheckResult module_gradcheck(nn::Module& module, const std::vector<Te
 
 }  // namespace rag6d::test
 
-#define CHECK_MODULE_GRADS(module, inputs, forward)                               \
-  do {                                                                            \
-    const auto result_ = rag6d::test::module_gradcheck(module, inputs, forward);  \
-    INFO(result_.message);                                                        \
-    CHECK(result_.ok);                                                            \
+#define CHECK_MODULE_GRADS(module, inputs, forward)                              \
+  do {                                                                           \
+    const auto result_ = rag6d::test::module_gradcheck(module, inputs, forward); \
+    INFO(result_.message);                                                       \
+    CHECK(result_.ok);                                                           \
   } while (0)

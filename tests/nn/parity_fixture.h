@@ -1,9 +1,8 @@
 #pragma once
 // Loading a PyTorch parity fixture (written by tools/make_parity_fixtures.py) and comparing our
 // outputs and gradients with it. The loss is sum over outputs of sum(output * proj.<output>).
-#include <catch2/catch.hpp>
-
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <map>
 #include <string>

@@ -1,6 +1,5 @@
 // BatchNorm semantics: batch statistics and running-stat updates in training, running stats in eval.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 
 #include "core/ops.h"

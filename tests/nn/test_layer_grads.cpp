@@ -2,7 +2,9 @@
 #include <catch2/catch.hpp>
 
 #include "core/ops.h"
+// grad_helpers.h uses core/ops.h without including it.
 #include "../core/grad_helpers.h"
+
 #include "module_gradcheck.h"
 #include "nn/attention.h"
 #include "nn/conv.h"
@@ -26,28 +28,18 @@ ModuleForward unary(Layer& layer) {
   return [&layer](const std::vector<Tensor>& in) { return layer.forward(in[0]); };
 }
 
-ConvOptions conv(int64_t in, int64_t out, int k, int stride = 1, int pad = 0, int groups = 1) {
-  ConvOptions o;
-  o.in_channels = in;
-  o.out_channels = out;
-  o.kernel = k;
-  o.stride = stride;
-  o.padding = pad;
-  o.groups = groups;
-  return o;
-}
 }  // namespace
 
 TEST_CASE("layer gradcheck: Linear, Conv1d, Conv2d (groups, dilation), ConvTranspose2d") {
   Linear linear(4, 3);
   CHECK_MODULE_GRADS(linear, {leaf({2, 4}, 1)}, unary(linear));
-  Conv1d conv1(conv(4, 2, 3, 2, 1, 2));
+  Conv1d conv1(ConvOptions::of(4, 2, 3, 2, 1, 2));
   CHECK_MODULE_GRADS(conv1, {leaf({2, 4, 5}, 2)}, unary(conv1));
-  ConvOptions dilated = conv(4, 4, 3, 1, 2, 2);
+  ConvOptions dilated = ConvOptions::of(4, 4, 3, 1, 2, 2);
   dilated.dilation = 2;
   Conv2d conv2(dilated);
   CHECK_MODULE_GRADS(conv2, {leaf({1, 4, 5, 4}, 3)}, unary(conv2));
-  ConvOptions t = conv(2, 4, 3, 2, 1, 2);
+  ConvOptions t = ConvOptions::of(2, 4, 3, 2, 1, 2);
   t.output_padding = 1;
   ConvTranspose2d transposed(t);
   CHECK_MODULE_GRADS(transposed, {leaf({1, 2, 3, 2}, 4)}, unary(transposed));
@@ -68,7 +60,8 @@ TEST_CASE("layer gradcheck: BatchNorm1d/2d (both modes), LayerNorm, GroupNorm") 
 
 TEST_CASE("layer gradcheck: MultiheadAttention self and cross, fused and separate projections") {
   MultiheadAttention fused({6, 2});
-  CHECK_MODULE_GRADS(fused, {leaf({2, 3, 6}, 10)}, [&](const std::vector<Tensor>& in) { return fused.self_attention(in[0]); });
+  CHECK_MODULE_GRADS(fused, {leaf({2, 3, 6}, 10)},
+                     [&](const std::vector<Tensor>& in) { return fused.self_attention(in[0]); });
   MultiheadAttentionOptions o;
   o.embed_dim = 4;
   o.num_heads = 2;

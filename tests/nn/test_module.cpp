@@ -1,6 +1,5 @@
 // Module registry: dotted names, modes, freezing, counts, dtype conversion, state-dict loading.
 #include <catch2/catch.hpp>
-
 #include <filesystem>
 
 // First: its unqualified rand() must not see rag6d::rand (core/random.h).
@@ -8,10 +7,10 @@
 
 #include "core/ops.h"
 #include "core/safetensors.h"
+#include "nn/activation.h"
 #include "nn/containers.h"
 #include "nn/linear.h"
 #include "nn/norm.h"
-#include "nn/activation.h"
 #include "nn/state_dict.h"
 
 using namespace rag6d;

@@ -1,6 +1,5 @@
 // Optimizer steps against hand-computed PyTorch update rules; schedule; clipping; state round trip.
 #include <catch2/catch.hpp>
-
 #include <cmath>
 
 #include "core/ops.h"

@@ -1,7 +1,6 @@
 // PyTorch parity: our layers against fixtures written by tools/make_parity_fixtures.py with
 // torch 1.13 / torchvision 0.14 (outputs, input gradients and parameter gradients to 1e-4).
 #include <catch2/catch.hpp>
-
 #include <cmath>
 
 #include "core/autograd.h"
@@ -26,25 +25,16 @@ void check_unary(const std::string& name, L& layer) {
   f.check(layer, {{"y", layer.forward(x)}}, {{"x", x}});
 }
 
-ConvOptions conv_options(int64_t in, int64_t out, int k, int stride, int pad, int dilation, int groups) {
-  ConvOptions o;
-  o.in_channels = in;
-  o.out_channels = out;
-  o.kernel = k;
-  o.stride = stride;
-  o.padding = pad;
-  o.dilation = dilation;
-  o.groups = groups;
-  return o;
-}
 }  // namespace
 
 TEST_CASE("parity: Linear, Conv2d with groups and dilation, ConvTranspose2d, LayerNorm") {
   Linear linear(5, 7);
   check_unary("linear", linear);
-  Conv2d conv(conv_options(4, 6, 3, 2, 2, 2, 2));
+  ConvOptions dilated = ConvOptions::of(4, 6, 3, 2, 2, 2);
+  dilated.dilation = 2;
+  Conv2d conv(dilated);
   check_unary("conv2d_groups", conv);
-  ConvOptions t = conv_options(4, 6, 3, 2, 1, 1, 2);
+  ConvOptions t = ConvOptions::of(4, 6, 3, 2, 1, 2);
   t.output_padding = 1;
   ConvTranspose2d transposed(t);
   check_unary("conv_transpose2d", transposed);
@@ -114,11 +104,16 @@ void formula_fill(Module& module) {
     const bool tracked = ends_with("num_batches_tracked");
     for (size_t j = 0; j < v.size(); ++j) {
       const double s = std::sin(0.9137 * static_cast<double>(j) + 1.3 * static_cast<double>(k) + 0.5);
-      if (tracked) v[j] = 0;
-      else if (t.dim() >= 2) v[j] = s * std::sqrt(3.0 / static_cast<double>(t.numel() / t.size(0)));
-      else if (ends_with("running_var")) v[j] = 0.75 + 0.25 * s;
-      else if (ends_with("weight")) v[j] = 1 + 0.2 * s;
-      else v[j] = 0.2 * s;
+      if (tracked)
+        v[j] = 0;
+      else if (t.dim() >= 2)
+        v[j] = s * std::sqrt(3.0 / static_cast<double>(t.numel() / t.size(0)));
+      else if (ends_with("running_var"))
+        v[j] = 0.75 + 0.25 * s;
+      else if (ends_with("weight"))
+        v[j] = 1 + 0.2 * s;
+      else
+        v[j] = 0.2 * s;
     }
     t.copy_(from_vector(v, t.shape(), DType::F64));
     ++k;
@@ -134,8 +129,12 @@ TEST_CASE("parity: torchvision resnet18 features (eval) and a grouped Bottleneck
   const Tensor x = f.input("x");
   const ResNetFeatures out = resnet.forward(x);
   f.check(resnet,
-          {{"conv1", out.conv1}, {"layer1", out.layers[0]}, {"layer2", out.layers[1]}, {"layer3", out.layers[2]},
-           {"layer4", out.layers[3]}, {"pool", out.pool}},
+          {{"conv1", out.conv1},
+           {"layer1", out.layers[0]},
+           {"layer2", out.layers[1]},
+           {"layer3", out.layers[2]},
+           {"layer4", out.layers[3]},
+           {"pool", out.pool}},
           {{"x", x}});
 
   Bottleneck block(32, 16, 2, 4, 8);

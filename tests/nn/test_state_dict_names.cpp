@@ -1,9 +1,8 @@
 // State-dict names and shapes against the originals: torchvision resnet18 (every key, as
 // torchvision 0.14 lists them, minus the classifier `fc`), ResNe(X)t parameter counts, and the
 // official DINOv2 key list for a 2-block ViT with a register token.
-#include <catch2/catch.hpp>
-
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <string>
 #include <vector>
 
@@ -25,6 +24,7 @@ std::vector<std::string> keys_with_shapes(const Module& m) {
 }
 
 // torchvision.models.resnet18().state_dict() without fc.weight / fc.bias.
+// clang-format off
 const std::vector<std::string> kResnet18Keys = {
     "conv1.weight [64,3,7,7]",
     "bn1.weight [64]",
@@ -145,7 +145,9 @@ const std::vector<std::string> kResnet18Keys = {
     "layer4.1.bn2.bias [512]",
     "layer4.1.bn2.running_mean [512]",
     "layer4.1.bn2.running_var [512]",
-    "layer4.1.bn2.num_batches_tracked []"};
+    "layer4.1.bn2.num_batches_tracked []",
+};
+// clang-format on
 }  // namespace
 
 TEST_CASE("names: resnet18 state dict matches torchvision key for key, in order, with shapes") {
@@ -161,7 +163,8 @@ TEST_CASE("names: ResNet/ResNeXt parameter counts and grouped shapes match torch
     Shape layer1_conv2;
   };
   // (resnet50 23,508,032 and resnext101_32x8d 86,742,336 are left out: building them takes seconds.)
-  for (const Case& c : {Case{{34, 1, 64, 4}, 21284672, {64, 64, 3, 3}}, Case{{50, 32, 4, 4}, 22979904, {128, 4, 3, 3}}}) {
+  for (const Case& c :
+       {Case{{34, 1, 64, 4}, 21284672, {64, 64, 3, 3}}, Case{{50, 32, 4, 4}, 22979904, {128, 4, 3, 3}}}) {
     ResNet resnet(c.options);
     INFO("depth " << c.options.depth << " groups " << c.options.groups);
     CHECK(resnet.num_parameters() == c.parameters);
@@ -178,14 +181,17 @@ TEST_CASE("names: DINOv2 ViT state dict matches the official key list") {
   o.patch = 2;
   o.img_size = 6;
   VisionTransformer vit(o);
-  std::vector<std::string> expected = {"cls_token [1,1,8]", "pos_embed [1,10,8]", "register_tokens [1,1,8]",
-                                       "mask_token [1,8]", "patch_embed.proj.weight [8,3,2,2]",
+  std::vector<std::string> expected = {"cls_token [1,1,8]",
+                                       "pos_embed [1,10,8]",
+                                       "register_tokens [1,1,8]",
+                                       "mask_token [1,8]",
+                                       "patch_embed.proj.weight [8,3,2,2]",
                                        "patch_embed.proj.bias [8]"};
   for (const std::string b : {"blocks.0.", "blocks.1."})
-    for (const char* k : {"norm1.weight [8]", "norm1.bias [8]", "attn.qkv.weight [24,8]", "attn.qkv.bias [24]",
-                          "attn.proj.weight [8,8]", "attn.proj.bias [8]", "ls1.gamma [8]", "norm2.weight [8]",
-                          "norm2.bias [8]", "mlp.fc1.weight [32,8]", "mlp.fc1.bias [32]", "mlp.fc2.weight [8,32]",
-                          "mlp.fc2.bias [8]", "ls2.gamma [8]"})
+    for (const char* k :
+         {"norm1.weight [8]", "norm1.bias [8]", "attn.qkv.weight [24,8]", "attn.qkv.bias [24]",
+          "attn.proj.weight [8,8]", "attn.proj.bias [8]", "ls1.gamma [8]", "norm2.weight [8]", "norm2.bias [8]",
+          "mlp.fc1.weight [32,8]", "mlp.fc1.bias [32]", "mlp.fc2.weight [8,32]", "mlp.fc2.bias [8]", "ls2.gamma [8]"})
       expected.push_back(b + k);
   expected.push_back("norm.weight [8]");
   expected.push_back("norm.bias [8]");
