@@ -3,13 +3,16 @@
 
 For randomly initialised torchvision resnet34 and resnext50_32x4d and two small DINOv2 ViTs (with
 and without registers): save the state dict as PyTorch does, convert it with convert_weights.py,
-run `rag6d forward` on a random non-square input and compare every output with PyTorch's.
+run `rag6d forward` on a random non-square input and compare every output with PyTorch's. The
+ViT without registers is also saved under Hugging Face's names (facebook/dinov2-*, with separate
+query/key/value) to check the --format hf-dinov2 renaming.
 
   python3 tools/check_forward_parity.py --rag6d build/apps/rag6d [--work /tmp/rag6d_parity]
 """
 import argparse
 import json
 import os
+import re
 import subprocess
 import sys
 
@@ -35,10 +38,34 @@ def randomise_batch_norm(model, gen):
                 m.bias.copy_(torch.randn(m.num_features, generator=gen) * 0.1)
 
 
+def to_hf_names(sd):
+    """The official DINOv2 names as transformers' Dinov2Model spells them."""
+    out = {}
+    for k, v in sd.items():
+        m = re.match(r"^blocks\.(\d+)\.(.*)$", k)
+        if m:
+            i, rest = m.groups()
+            if rest.startswith("attn.qkv."):
+                kind = rest.split(".")[-1]
+                for part, t in zip(("query", "key", "value"), v.chunk(3, 0)):
+                    out[f"encoder.layer.{i}.attention.attention.{part}.{kind}"] = t
+                continue
+            rest = re.sub(r"^attn\.proj\.", "attention.output.dense.", rest)
+            rest = re.sub(r"^ls([12])\.gamma$", r"layer_scale\1.lambda1", rest)
+            out[f"encoder.layer.{i}.{rest}"] = v
+            continue
+        k = {"cls_token": "embeddings.cls_token", "mask_token": "embeddings.mask_token",
+             "pos_embed": "embeddings.position_embeddings"}.get(k, k)
+        k = re.sub(r"^patch_embed\.proj\.", "embeddings.patch_embeddings.projection.", k)
+        k = re.sub(r"^norm\.", "layernorm.", k)
+        out[k] = v
+    return out
+
+
 def run_case(name, model, block, fmt, x, reference, rag6d, work):
     model.eval()
     pth = os.path.join(work, name + ".pth")
-    torch.save(model.state_dict(), pth)
+    torch.save(to_hf_names(model.state_dict()) if fmt == "hf-dinov2" else model.state_dict(), pth)
     weights = os.path.join(work, name + ".safetensors")
     subprocess.run([sys.executable, os.path.join(HERE, "convert_weights.py"), "--format", fmt, pth, weights],
                    check=True, stdout=subprocess.DEVNULL)
@@ -87,8 +114,10 @@ def main():
                 p.copy_(torch.randn(p.shape, generator=gen) * 0.2 + (1.0 if p.dim() == 1 and p.shape[0] == 64 else 0))
         block = {"arch": "dinov2", "embed_dim": 64, "depth": 3, "heads": 4, "patch": 14, "mlp_ratio": 4.0,
                  "registers": registers, "img_size": 98}
-        worst = max(worst, run_case(name, model, block, "dinov2", torch.randn(*shape, generator=gen), vit,
-                                    args.rag6d, args.work))
+        x = torch.randn(*shape, generator=gen)
+        worst = max(worst, run_case(name, model, block, "dinov2", x, vit, args.rag6d, args.work))
+        if not registers:
+            worst = max(worst, run_case(name + "_hf", model, block, "hf-dinov2", x, vit, args.rag6d, args.work))
     print(f"worst relative error {worst:.2e} ({'PASS' if worst <= TOLERANCE else 'FAIL'} at {TOLERANCE:g})")
     sys.exit(0 if worst <= TOLERANCE else 1)
 
