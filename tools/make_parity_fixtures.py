@@ -129,6 +129,14 @@ def main():
     randomise(m, gen)
     run_case("layer_norm", m, {"x": rnd(2, 3, 6)}, single, gen)
 
+    m = nn.Conv1d(4, 6, kernel_size=3, stride=2, padding=1, groups=2)
+    randomise(m, gen)
+    run_case("conv1d", m, {"x": rnd(2, 4, 9)}, single, gen)
+
+    m = nn.GroupNorm(2, 6)
+    randomise(m, gen)
+    run_case("group_norm", m, {"x": rnd(2, 6, 3, 4)}, single, gen)
+
     for mode in ("train", "eval"):
         m = nn.BatchNorm2d(4)
         randomise(m, gen)

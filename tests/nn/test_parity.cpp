@@ -27,7 +27,7 @@ void check_unary(const std::string& name, L& layer) {
 
 }  // namespace
 
-TEST_CASE("parity: Linear, Conv2d with groups and dilation, ConvTranspose2d, LayerNorm") {
+TEST_CASE("parity: Linear, Conv1d, Conv2d with groups and dilation, ConvTranspose2d, LayerNorm, GroupNorm") {
   Linear linear(5, 7);
   check_unary("linear", linear);
   ConvOptions dilated = ConvOptions::of(4, 6, 3, 2, 2, 2);
@@ -40,6 +40,10 @@ TEST_CASE("parity: Linear, Conv2d with groups and dilation, ConvTranspose2d, Lay
   check_unary("conv_transpose2d", transposed);
   LayerNorm norm(6, 1e-6);
   check_unary("layer_norm", norm);
+  Conv1d conv1(ConvOptions::of(4, 6, 3, 2, 1, 2));
+  check_unary("conv1d", conv1);
+  GroupNorm group_norm(2, 6);
+  check_unary("group_norm", group_norm);
 }
 
 TEST_CASE("parity: BatchNorm in training mode (batch statistics, running-stat update) and eval mode") {
