@@ -5,6 +5,8 @@
 namespace rag6d::cli {
 
 extern const Command cmd_eval;
+extern const Command cmd_objects;
+extern const Command cmd_render_gt;
 extern const Command cmd_forward;
 
 // The registry, in the order --help lists them.

@@ -57,15 +57,26 @@ void check_close(const std::vector<double>& actual, const std::vector<double>& e
 // conv2d forward and backward (float32) against the naive loops.
 void check_conv2d_values(const Shape& xs, const Shape& ws, const Conv2dOptions& o) {
   Generator gen(42);
-  Tensor x = randn(xs, gen).requires_grad_(), w = randn(ws, gen).requires_grad_();
-  Tensor y = conv2d(x, w, Tensor(), o);
+  Tensor x = randn(xs, gen).requires_grad_(), w = randn(ws, gen).requires_grad_(), b = randn({ws[0]}, gen).requires_grad_();
+  Tensor y = conv2d(x, w, b, o);
   Tensor gy = randn(y.shape(), gen);
   y.backward(gy);
-  const NaiveConv ref = naive_conv2d(x, w, o, gy);
+  NaiveConv ref = naive_conv2d(x, w, o, gy);
+  // The bias adds to every output pixel of its channel; its gradient sums those of gy.
+  const int64_t channels = y.size(1), pixels = y.size(2) * y.size(3);
+  const std::vector<double> bv = b.to_doubles(), gv = gy.to_doubles();
+  std::vector<double> db(channels, 0.0);
+  for (size_t i = 0; i < ref.y.size(); ++i) {
+    const int64_t c = int64_t(i) / pixels % channels;
+    ref.y[i] += bv[c];
+    db[c] += gv[i];
+  }
   const double tol = 1e-4 * std::sqrt(double(w.numel() / ws[0]));
+  const double sum_tol = tol * std::sqrt(double(xs[0] * pixels));  // sums over the batch and the pixels
   check_close(y.to_doubles(), ref.y, tol);
   check_close(x.grad().to_doubles(), ref.dx, tol);
-  check_close(w.grad().to_doubles(), ref.dw, tol * std::sqrt(double(xs[0] * y.size(2) * y.size(3))));
+  check_close(w.grad().to_doubles(), ref.dw, sum_tol);
+  check_close(b.grad().to_doubles(), db, sum_tol);
 }
 
 // Runs body once single-threaded and once with two threads (the batch-spread and GEMM-threaded paths).
@@ -127,6 +138,7 @@ TEST_CASE("gradcheck: conv_transpose2d with stride, padding, output_padding, dil
   CHECK_GRADS(deconv(1, 0, 0, 1, 1), {leaf({1, 2, 3, 3}, 1), leaf({2, 3, 2, 2}, 2), leaf({3}, 3)});
   CHECK_GRADS(deconv(2, 1, 1, 1, 1), {leaf({2, 3, 3, 2}, 4), leaf({3, 2, 3, 3}, 5), leaf({2}, 6)});
   CHECK_GRADS(deconv(2, 0, 1, 2, 2), {leaf({1, 4, 2, 3}, 7), leaf({4, 1, 2, 2}, 8)});
+  CHECK_GRADS(deconv(1, 0, 1, 2, 1), {leaf({1, 2, 3, 3}, 11), leaf({2, 2, 2, 2}, 12)});  // output_padding >= stride
   auto permuted = [](const Inputs& in) { return conv_transpose2d(in[0].permute({0, 3, 1, 2}), in[1], Tensor(), 2, 1); };
   CHECK_GRADS(permuted, {leaf({1, 3, 3, 2}, 9), leaf({2, 2, 4, 4}, 10)});
 }
@@ -137,6 +149,9 @@ TEST_CASE("conv2d values and gradients match a naive direct convolution") {
     check_conv2d_values({2, 6, 11, 10}, {6, 2, 3, 3}, {2, 1, 1, 2, 1, 2, 3});     // stride, dilation, groups
     check_conv2d_values({2, 3, 17, 17}, {8, 3, 7, 7}, Conv2dOptions::square(2, 3));  // a stem-like 7x7
     check_conv2d_values({4, 6, 5, 7}, {3, 6, 1, 1}, {});                              // pointwise
+    // Enough work to spread images (and groups) over the threads.
+    check_conv2d_values({4, 8, 16, 16}, {8, 8, 3, 3}, Conv2dOptions::square(1, 1));
+    check_conv2d_values({4, 16, 16, 16}, {16, 4, 3, 3}, Conv2dOptions::square(1, 1, 1, 4));
     // Several im2col tiles per image (the tile holds about 1 MB of patches).
     check_conv2d_values({1, 8, 64, 64}, {4, 8, 3, 3}, Conv2dOptions::square(1, 1));
     check_conv2d_values({1, 256, 40, 40}, {4, 256, 1, 1}, {});
@@ -166,15 +181,21 @@ TEST_CASE("conv_transpose2d values: hand-computed cases and the adjoint of conv2
   CHECK(conv_transpose2d(x, k, Tensor(), 1, 1).to_floats() == std::vector<float>{1234});
 
   // <conv_transpose(u), v> = <u, conv(v)> for the convolution it is the adjoint of.
-  Generator gen(9);
-  Tensor u = randn({2, 6, 4, 3}, gen), w = randn({6, 2, 3, 3}, gen);
-  const int stride = 2, pad = 1, output_padding = 1, dilation = 1, groups = 3;
-  Tensor t = conv_transpose2d(u, w, Tensor(), stride, pad, output_padding, dilation, groups);
-  REQUIRE(t.shape() == Shape{2, 6, 8, 6});
-  Tensor v = randn(t.shape(), gen);
-  Tensor cv = conv2d(v, w, Tensor(), Conv2dOptions::square(stride, pad, dilation, groups));
-  REQUIRE(cv.shape() == u.shape());
-  CHECK(sum(mul(t, v)).item() == Approx(sum(mul(u, cv)).item()).epsilon(1e-4));
+  auto check_adjoint = [](const Shape& us, const Shape& ws, int stride, int pad, int output_padding, int groups,
+                          const Shape& expected) {
+    Generator gen(9);
+    Tensor u = randn(us, gen), w = randn(ws, gen);
+    Tensor t = conv_transpose2d(u, w, Tensor(), stride, pad, output_padding, 1, groups);
+    REQUIRE(t.shape() == expected);
+    Tensor v = randn(t.shape(), gen);
+    Tensor cv = conv2d(v, w, Tensor(), Conv2dOptions::square(stride, pad, 1, groups));
+    REQUIRE(cv.shape() == u.shape());
+    CHECK(sum(mul(t, v)).item() == Approx(sum(mul(u, cv)).item()).epsilon(1e-4));
+  };
+  with_one_and_two_threads([&] {
+    check_adjoint({2, 6, 4, 3}, {6, 2, 3, 3}, 2, 1, 1, 3, {2, 6, 8, 6});
+    check_adjoint({4, 16, 12, 12}, {16, 8, 4, 4}, 2, 1, 0, 1, {4, 8, 24, 24});  // a decoder's 2x upsampling
+  });
 }
 
 TEST_CASE("convolutions reject bad shapes and arguments, naming the op and the shapes") {
