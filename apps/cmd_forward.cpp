@@ -1,15 +1,16 @@
-// rag6d forward: runs one encoder (a dinov2 or resnet JSON block, SPEC §3) in eval mode on the
-// tensor `x` of a safetensors file and writes its named features: the way to check that converted
-// PyTorch weights reproduce PyTorch's numbers (docs/weights.md).
+// rag6d forward: runs one encoder (a dinov2 or resnet JSON block, SPEC §3, parsed and built exactly
+// as the run configs' encoders: models/encoders.h) in eval mode on the tensor `x` of a safetensors
+// file and writes its named features: the way to check that converted PyTorch weights reproduce
+// PyTorch's numbers (docs/weights.md).
 #include <chrono>
 #include <cstdio>
-#include <iostream>
+#include <filesystem>
 
 #include "apps/commands.h"
 #include "core/autograd.h"
 #include "core/safetensors.h"
-#include "nn/encoder_config.h"
-#include "train/json_file.h"
+#include "core/strict_json.h"
+#include "models/encoders.h"
 
 namespace rag6d::cli {
 
@@ -25,11 +26,40 @@ Tensor read_input(const std::string& path) {
   return it->second.to(DType::F32);
 }
 
+// An encoder block, validated strictly before any input is read or weight loaded.
+struct EncoderBlock {
+  std::string arch;
+  VitConfig vit;
+  ResNetConfig resnet;
+};
+
+EncoderBlock parse_block(const std::string& path) {
+  const nlohmann::json block = read_json_file(path);
+  if (!block.is_object() || !block.contains("arch") || !block.at("arch").is_string())
+    throw ConfigError(path + ": expected an encoder block with \"arch\": \"dinov2\" or \"resnet\"");
+  EncoderBlock b;
+  b.arch = block.at("arch").get<std::string>();
+  if (b.arch == "dinov2")
+    b.vit = parse_strict<VitConfig>(block, path);
+  else if (b.arch == "resnet")
+    b.resnet = parse_strict<ResNetConfig>(block, path);
+  else
+    throw ConfigError(path + ".arch: expected \"dinov2\" or \"resnet\", got \"" + b.arch + "\"");
+  return b;
+}
+
+// Built as the run configs build it; all four ResNet stages, so every output can be compared.
+std::shared_ptr<nn::FeatureExtractor> build_encoder(const EncoderBlock& b, const std::string& path) {
+  const std::string base_dir = std::filesystem::path(path).parent_path().string();
+  if (b.arch == "dinov2") return make_vit(b.vit, base_dir);
+  return make_resnet(b.resnet, 4, base_dir);
+}
+
 int run_forward(const Args& args) {
   const std::string module_path = args.get("module");
-  const nn::EncoderConfig config = nn::parse_encoder_config(bop::read_json_file(module_path), module_path);
+  const EncoderBlock block = parse_block(module_path);
   const Tensor x = read_input(args.get("input"));
-  auto encoder = nn::build_encoder(config, &std::cerr);
+  auto encoder = build_encoder(block, module_path);
   encoder->eval();
 
   const auto start = std::chrono::steady_clock::now();
@@ -39,10 +69,10 @@ int run_forward(const Args& args) {
     for (auto& [name, t] : encoder->named_features(x)) features[name] = t.contiguous();
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  save_safetensors(args.get("output"), features, {{"module", module_path}, {"arch", config.arch}});
+  save_safetensors(args.get("output"), features, {{"module", module_path}, {"arch", block.arch}});
   for (const auto& [name, t] : features) std::printf("%-20s %s\n", name.c_str(), shape_str(t.shape()).c_str());
   std::printf("wrote %s (%s encoder, %lld parameters, forward %.2f s)\n", args.get("output").c_str(),
-              config.arch.c_str(), static_cast<long long>(encoder->num_parameters()), seconds);
+              block.arch.c_str(), static_cast<long long>(encoder->num_parameters()), seconds);
   return 0;
 }
 

@@ -108,12 +108,13 @@ def main():
 
     vit = lambda m, x: m(x)  # noqa: E731
     for name, registers, shape in [("dinov2_small", 0, (2, 3, 112, 84)), ("dinov2_small_reg", 4, (1, 3, 70, 126))]:
-        model = DinoVisionTransformer(98, 14, 64, 3, 4, 4.0, registers, 0.0 if registers else 0.1, registers > 0)
+        # img_size 518 as the hub models (pos_embed for a 37 x 37 grid), resized to 8 x 6 and 5 x 9
+        model = DinoVisionTransformer(518, 14, 64, 3, 4, 4.0, registers, 0.0 if registers else 0.1, registers > 0)
         with torch.no_grad():
             for p in model.parameters():
                 p.copy_(torch.randn(p.shape, generator=gen) * 0.2 + (1.0 if p.dim() == 1 and p.shape[0] == 64 else 0))
         block = {"arch": "dinov2", "embed_dim": 64, "depth": 3, "heads": 4, "patch": 14, "mlp_ratio": 4.0,
-                 "registers": registers, "img_size": 98}
+                 "registers": registers}
         x = torch.randn(*shape, generator=gen)
         worst = max(worst, run_case(name, model, block, "dinov2", x, vit, args.rag6d, args.work))
         if not registers:
