@@ -1,5 +1,5 @@
 #pragma once
-// Parameter-free layers: activations (ReLU, exact-erf GELU, Identity) and Dropout, so they can sit
+// Parameter-free layers: activations (ReLU, exact-erf GELU) and Dropout, so they can sit
 // in a Sequential.
 #include "core/ops.h"
 #include "core/random.h"
@@ -15,11 +15,6 @@ class ReLU : public Layer {
 class GELU : public Layer {
  public:
   Tensor forward(const Tensor& x) override { return gelu(x); }
-};
-
-class Identity : public Layer {
- public:
-  Tensor forward(const Tensor& x) override { return x; }
 };
 
 // Inverted dropout in training mode, identity in eval mode.

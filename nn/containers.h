@@ -27,10 +27,6 @@ class ModuleList : public Module {
 // Applies its layers in order.
 class Sequential : public Layer {
  public:
-  Sequential() = default;
-  explicit Sequential(const std::vector<std::shared_ptr<Layer>>& layers) {
-    for (const auto& l : layers) push_back(l);
-  }
   std::shared_ptr<Layer> push_back(std::shared_ptr<Layer> layer) {
     layers_.push_back(register_module(std::to_string(layers_.size()), std::move(layer)));
     return layers_.back();

@@ -84,7 +84,6 @@ class Module {
 class Layer : public Module {
  public:
   virtual Tensor forward(const Tensor& x) = 0;
-  Tensor operator()(const Tensor& x) { return forward(x); }
 };
 
 }  // namespace rag6d::nn
