@@ -9,6 +9,19 @@ Generator& default_generator() {
   return gen;
 }
 
+uint64_t splitmix64(uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+uint64_t derive_seed(uint64_t seed, std::initializer_list<uint64_t> ids) {
+  uint64_t h = splitmix64(seed);
+  for (uint64_t id : ids) h = splitmix64(h ^ id);
+  return h;
+}
+
 namespace {
 template <class Sample>
 Tensor& fill_random(Tensor& t, Sample&& sample) {

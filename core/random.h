@@ -2,6 +2,7 @@
 // Seeded random numbers for initialisation, sampling and tests. Every random function takes a
 // Generator; default_generator() is the process-wide one (seed it for reproducible runs).
 #include <cstdint>
+#include <initializer_list>
 #include <random>
 
 #include "core/tensor.h"
@@ -22,6 +23,11 @@ class Generator {
 };
 
 Generator& default_generator();
+
+// A seed derived from a base seed and a sequence of ids (a splitmix64 chain): independent streams for
+// (seed, epoch, item) or (seed, scene, image) without any state shared between threads.
+uint64_t splitmix64(uint64_t x);
+uint64_t derive_seed(uint64_t seed, std::initializer_list<uint64_t> ids);
 
 Tensor rand(const Shape& shape, Generator& gen, DType dtype = DType::F32);   // U[0, 1)
 Tensor randn(const Shape& shape, Generator& gen, DType dtype = DType::F32);  // N(0, 1)

@@ -26,6 +26,13 @@ LoadedConfig load_run_config(const std::string& path) {
   require(c.train.checkpoint_every >= 1 && c.train.log_every >= 1, "train.checkpoint_every/log_every",
           "must be at least 1");
   require(c.dataset.crop_scale > 0, "dataset.crop_scale", "must be positive");
+  require(c.train.workers >= 1, "train.workers", "must be at least 1");
+  require(c.train.validation_images >= 0, "train.validation_images", "must not be negative");
+  const AugmentConfig& a = c.train.augmentation;
+  for (double p : {a.color_probability, a.blur_probability, a.noise_probability, a.dropout_probability})
+    require(p >= 0 && p <= 1, "train.augmentation", "probabilities must be in [0, 1]");
+  require(a.crop.zoom >= 0 && a.crop.zoom < 1 && a.crop.offset >= 0, "train.augmentation.crop",
+          "zoom must be in [0, 1) and offset not negative");
   require(c.infer.hypotheses >= 1 && c.infer.scored >= 1 && c.infer.downsample >= 1, "infer",
           "hypotheses, scored and downsample must be at least 1");
   for (const std::string& e : c.eval.errors)

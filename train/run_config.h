@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "models/model_config.h"
+#include "train/augment.h"
 
 namespace rag6d {
 
@@ -34,7 +35,8 @@ struct TrainConfig {
   double key_noise = 1e-3;
   double mask_weight = 1.0;      // alpha
   double grad_clip = 0;          // max global gradient norm; 0 = off
-  bool augment = true;
+  bool augment = true;           // rotated-mask crops and the photometric augmentations below
+  AugmentConfig augmentation;
   int checkpoint_every = 1000;
   int log_every = 10;
   int validation_images = 0;     // held-out training images for a validation loss; 0 = none
@@ -42,7 +44,7 @@ struct TrainConfig {
   uint64_t seed = 0;
 };
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TrainConfig, out, batch, steps, lr, warmup_steps, n_pos, n_neg, key_noise,
-                                                mask_weight, grad_clip, augment, checkpoint_every, log_every,
+                                                mask_weight, grad_clip, augment, augmentation, checkpoint_every, log_every,
                                                 validation_images, workers, seed)
 
 struct InferConfig {

@@ -24,15 +24,8 @@ namespace {
 constexpr double kTargetMinVisibleFraction = 0.1;  // BOP19 test targets: at least 10% visible
 constexpr char kPartialSuffix[] = ".partial";
 
-uint64_t splitmix64(uint64_t x) {
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
-}
-
 uint64_t image_seed(uint64_t seed, int scene_id, int im_id) {
-  return splitmix64(splitmix64(splitmix64(seed) ^ static_cast<uint64_t>(scene_id)) ^ static_cast<uint64_t>(im_id));
+  return derive_seed(seed, {static_cast<uint64_t>(scene_id), static_cast<uint64_t>(im_id)});
 }
 
 void make_dirs(const fs::path& dir) {

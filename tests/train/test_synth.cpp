@@ -7,6 +7,7 @@
 #include "render/ply_writer.h"
 #include "render/renderer.h"
 #include "test_data.h"
+#include "train/test_datasets.h"
 #include "train/bop_camera.h"
 #include "train/bop_dataset.h"
 #include "train/bop_images.h"
@@ -21,19 +22,6 @@ using namespace rag6d;
 namespace fs = std::filesystem;
 
 namespace {
-
-// The built-in objects at a coarse resolution, written as a BOP models folder.
-std::string builtin_models(const fs::path& root) {
-  const fs::path models = root / "models";
-  fs::create_directories(models);
-  bop::ModelsInfo info;
-  for (const BuiltinObject& obj : builtin_objects(10)) {
-    save_ply((models / ("obj_" + bop::six_digits(obj.id) + ".ply")).string(), obj.mesh);
-    info[obj.id] = bop::compute_model_info(obj.mesh.vertices);
-  }
-  bop::write_models_info((models / "models_info.json").string(), info);
-  return models.string();
-}
 
 SynthOptions tiny_options(const std::string& models, const fs::path& out, int threads) {
   SynthOptions o;
@@ -67,7 +55,7 @@ std::map<std::string, std::string> split_files(const fs::path& root) {
 
 struct Fixture {
   fs::path root = test::temp_dir("synth");
-  std::string models = builtin_models(root / "objects");
+  std::string models = test::write_builtin_models(root / "objects");
   fs::path out = root / "data";
   Fixture() { generate_synthetic_dataset(tiny_options(models, out, 2)); }
   ~Fixture() { fs::remove_all(root); }

@@ -1,0 +1,191 @@
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <set>
+
+#include "test_data.h"
+#include "train/bop_images.h"
+#include "train/data_loader.h"
+#include "train/json_file.h"
+#include "train/training_data.h"
+#include "train/test_datasets.h"
+
+using namespace rag6d;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Fixture {
+  fs::path root = test::temp_dir("data_loader");
+  bop::BopDataset data{test::write_tiny_train_split(root, 1, 2)};
+  std::map<int, ObjectModel> models = load_object_models(data.models_dir(), {});
+  std::vector<TrainingInstance> instances = build_instance_index(data, "train", [&] {
+    InstanceFilter f;
+    for (const auto& entry : models) f.known_objects.insert(entry.first);
+    f.min_px_count_visib = 300;
+    return f;
+  }()).instances;
+  ~Fixture() { fs::remove_all(root); }
+};
+
+Fixture& fixture() {
+  static Fixture f;
+  return f;
+}
+
+LoaderOptions options(int workers, bool repeat = true) {
+  LoaderOptions o;
+  o.batch = 3;
+  o.workers = workers;
+  o.prefetch = 4;
+  o.seed = 21;
+  o.repeat = repeat;
+  o.sample.crop_size = 32;
+  o.sample.n_pos = 64;
+  o.sample.n_neg = 32;
+  o.sample.augment = repeat;
+  return o;
+}
+
+std::string key(const TrainingInstance& i) {
+  return std::to_string(i.scene_id) + "/" + std::to_string(i.im_id) + "/" + std::to_string(i.gt_id);
+}
+
+}  // namespace
+
+TEST_CASE("batches have the network's layout") {
+  Fixture& f = fixture();
+  DataLoader loader(f.data, "train", f.models, f.instances, options(1));
+  const TrainingBatch batch = *loader.next();
+  CHECK(batch.index == 0);
+  CHECK(batch.images.shape() == Shape{3, 3, 32, 32});
+  CHECK(batch.masks.shape() == Shape{3, 1, 32, 32});
+  REQUIRE(batch.size() == 3);
+  REQUIRE(batch.samples.size() == 3);
+  REQUIRE(batch.crops.size() == 3);
+  for (int64_t i = 0; i < 3; ++i) {
+    CHECK(batch.obj_ids[i] == batch.instances[i].obj_id);
+    CHECK(batch.samples[i].positive_coords.shape() == Shape{64, 3});
+    CHECK(batch.crops[i].intrinsics.width == 32);
+    // every sampled pixel is inside the item's mask
+    for (int64_t p : batch.samples[i].pixels) CHECK(batch.masks.at({i, 0, p / 32, p % 32}) == 1);
+  }
+  const std::vector<float> masks = batch.masks.to_floats();
+  CHECK(std::set<float>(masks.begin(), masks.end()) == std::set<float>{0, 1});
+  // ImageNet normalisation: [0, 1] maps to about [-2.12, 2.64]
+  const std::vector<float> pixels = batch.images.to_floats();
+  CHECK(*std::min_element(pixels.begin(), pixels.end()) >= -2.12f);
+  CHECK(*std::max_element(pixels.begin(), pixels.end()) <= 2.65f);
+}
+
+TEST_CASE("the batches for a seed are the same with 1 and 2 workers") {
+  Fixture& f = fixture();
+  DataLoader one(f.data, "train", f.models, f.instances, options(1));
+  DataLoader two(f.data, "train", f.models, f.instances, options(2));
+  LoaderOptions other_seed = options(2);
+  other_seed.seed = 22;
+  DataLoader other(f.data, "train", f.models, f.instances, other_seed);
+  bool any_difference = false;
+  for (int b = 0; b < 4; ++b) {
+    const TrainingBatch x = *one.next(), y = *two.next(), z = *other.next();
+    INFO("batch " << b);
+    CHECK(x.index == y.index);
+    CHECK(x.images.to_floats() == y.images.to_floats());
+    CHECK(x.masks.to_floats() == y.masks.to_floats());
+    for (size_t i = 0; i < x.samples.size(); ++i) {
+      CHECK(key(x.instances[i]) == key(y.instances[i]));
+      CHECK(x.samples[i].pixels == y.samples[i].pixels);
+      CHECK(x.samples[i].positive_coords.to_floats() == y.samples[i].positive_coords.to_floats());
+      CHECK(x.samples[i].negative_coords.to_floats() == y.samples[i].negative_coords.to_floats());
+    }
+    any_difference |= x.images.to_floats() != z.images.to_floats();
+  }
+  CHECK(any_difference);
+}
+
+TEST_CASE("every epoch visits each instance once, in a new order") {
+  Fixture& f = fixture();
+  const size_t n = f.instances.size();
+  REQUIRE(n >= 5);
+  LoaderOptions o = options(2);
+  o.batch = static_cast<int>(n);  // one batch per epoch
+  DataLoader loader(f.data, "train", f.models, f.instances, o);
+  const TrainingBatch epoch0 = *loader.next(), epoch1 = *loader.next();
+  std::vector<std::string> first, second;
+  for (const TrainingInstance& i : epoch0.instances) first.push_back(key(i));
+  for (const TrainingInstance& i : epoch1.instances) second.push_back(key(i));
+  CHECK(std::set<std::string>(first.begin(), first.end()).size() == n);
+  CHECK(std::set<std::string>(second.begin(), second.end()).size() == n);
+  CHECK(first != second);
+}
+
+TEST_CASE("one pass in index order ends with a smaller batch; empty masks are dropped and counted") {
+  Fixture& f = fixture();
+  const fs::path copy = f.root / "one_empty_mask";
+  fs::copy(f.data.root(), copy, fs::copy_options::recursive);
+  const bop::BopDataset broken(copy.string());
+  const TrainingInstance& emptied = f.instances[1];
+  bop::write_mask(broken.mask_path("train", emptied.scene_id, emptied.im_id, emptied.gt_id, true),
+                  cv::Mat::zeros(240, 320, CV_8U));
+
+  DataLoader pass(broken, "train", f.models, f.instances, options(2, false));
+  CHECK(pass.batches_per_epoch() == static_cast<int64_t>((f.instances.size() + 2) / 3));
+  std::vector<std::string> seen;
+  while (std::optional<TrainingBatch> batch = pass.next())
+    for (const TrainingInstance& i : batch->instances) seen.push_back(key(i));
+  std::vector<std::string> expected;
+  for (const TrainingInstance& i : f.instances)
+    if (key(i) != key(emptied)) expected.push_back(key(i));
+  CHECK(seen == expected);
+  CHECK(pass.stats().dropped == 1);
+  CHECK(pass.stats().batches == pass.batches_per_epoch());
+
+  SECTION("training replaces such an instance with another, and counts it") {
+    LoaderOptions o = options(1);
+    o.batch = static_cast<int>(f.instances.size());
+    DataLoader endless(broken, "train", f.models, f.instances, o);
+    const TrainingBatch batch = *endless.next();
+    CHECK(batch.size() == o.batch);
+    for (const TrainingInstance& i : batch.instances) CHECK(key(i) != key(emptied));
+    CHECK(endless.stats().replaced >= 1);
+  }
+}
+
+TEST_CASE("a missing image is reported by next(), naming the file") {
+  Fixture& f = fixture();
+  std::vector<TrainingInstance> wrong = {f.instances[0]};
+  wrong[0].im_id = 77;
+  DataLoader loader(f.data, "train", f.models, wrong, options(1));
+  CHECK_THROWS_WITH(loader.next(), Catch::Contains("000077"));
+}
+
+TEST_CASE("a run config opens its training data: the index, held-out images and both loaders") {
+  Fixture& f = fixture();
+  const fs::path config = f.root / "run.json";
+  bop::write_text_file_atomic(config.string(), R"({
+    "dataset": {"root": "data", "min_px_count_visib": 300},
+    "model": {"crop": 56},
+    "train": {"batch": 2, "n_pos": 16, "n_neg": 8, "workers": 2, "validation_images": 1, "seed": 5}
+  })");
+  const LoadedConfig loaded = load_run_config(config.string());
+  const TrainingData data = open_training_data(loaded);
+  CHECK(data.index.instances.size() == f.instances.size());
+  CHECK(data.instances.train.size() + data.instances.validation.size() == f.instances.size());
+  REQUIRE(!data.instances.validation.empty());
+  const std::unique_ptr<DataLoader> train = training_loader(data, loaded.config);
+  const TrainingBatch batch = *train->next();
+  CHECK(batch.images.shape() == Shape{2, 3, 56, 56});
+  CHECK(batch.samples[0].negative_coords.shape() == Shape{8, 3});
+  const std::unique_ptr<DataLoader> validation = validation_loader(data, loaded.config);
+  size_t seen = 0;
+  while (std::optional<TrainingBatch> b = validation->next()) seen += b->instances.size();
+  CHECK(seen == data.instances.validation.size());
+
+  SECTION("without held-out images there is no validation loader") {
+    RunConfig no_validation = loaded.config;
+    no_validation.train.validation_images = 0;
+    CHECK(validation_loader(TrainingData{data.dataset, data.split, data.models, data.index,
+                                         split_validation_images(data.index.instances, 0, 5)},
+                            no_validation) == nullptr);
+  }
+}
