@@ -10,6 +10,7 @@
 #include "train/crop.h"
 #include "train/crop_window.h"
 #include "train/gt_info.h"
+#include "train/inference_crop.h"
 
 using namespace rag6d;
 
@@ -131,4 +132,24 @@ TEST_CASE("random rotated-mask crops keep the whole mask in the crop and vary wi
   Generator a(7), b(7);
   CHECK(random_mask_crop_window(mask, kCamera, 1.2, jitter, a).center ==
         random_mask_crop_window(mask, kCamera, 1.2, jitter, b).center);
+}
+
+TEST_CASE("the inference crop is the network input of the centred box crop, and poses go back to the image") {
+  cv::Mat bgr(kCamera.height, kCamera.width, CV_8UC3, cv::Scalar(0, 0, 0));
+  cv::rectangle(bgr, cv::Rect(300, 200, 40, 20), cv::Scalar(255, 128, 0), cv::FILLED);  // blue-ish in BGR
+  const CropBox box = box_from_detection({300, 200, 40, 20});
+  const InferenceCrop crop = inference_crop(bgr, kCamera, box, 1.5, 56, 0.3);
+  CHECK(crop.image.shape() == Shape{1, 3, 56, 56});
+  CHECK(crop.camera.intrinsics.fx == Approx(kCamera.fx * 56 / 60));
+  const Eigen::Vector2d centre = crop.camera.crop_pixel(box.center);
+  CHECK(centre.x() == Approx(27.5));
+  CHECK(centre.y() == Approx(27.5));
+  // RGB order: the rectangle's red is 0, its blue 1
+  const cv::Vec3f inside = crop.rgb.at<cv::Vec3f>(27, 27);
+  CHECK(inside[0] == Approx(0).margin(1e-6));
+  CHECK(inside[2] == Approx(1).margin(1e-6));
+  CHECK(crop.image.at({0, 2, 27, 27}) == Approx((1 - 0.406) / 0.225).epsilon(1e-5));
+  const Pose pose = pose_at({0.2, 0.1, 0.4}, {5, 5, 500});
+  const Pose back = crop.camera.to_image(crop.camera.to_crop(pose));
+  CHECK((back.R - pose.R).norm() < 1e-12);
 }
