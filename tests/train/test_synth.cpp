@@ -6,6 +6,7 @@
 
 #include "render/renderer.h"
 #include "test_data.h"
+#include "train/test_datasets.h"
 #include "train/bop_camera.h"
 #include "train/bop_dataset.h"
 #include "train/bop_images.h"
@@ -19,13 +20,6 @@ using namespace rag6d;
 namespace fs = std::filesystem;
 
 namespace {
-
-// The built-in objects at a coarse resolution, written as a BOP models folder.
-std::string builtin_models(const fs::path& root) {
-  const std::string models = (root / "models").string();
-  write_builtin_models(models, 10);
-  return models;
-}
 
 SynthOptions tiny_options(const std::string& models, const fs::path& out, int threads) {
   SynthOptions o;
@@ -59,7 +53,7 @@ std::map<std::string, std::string> split_files(const fs::path& root) {
 
 struct Fixture {
   fs::path root = test::temp_dir("synth");
-  std::string models = builtin_models(root / "objects");
+  std::string models = test::write_builtin_models(root / "objects");
   fs::path out = root / "data";
   Fixture() { generate_synthetic_dataset(tiny_options(models, out, 2)); }
   ~Fixture() { fs::remove_all(root); }
