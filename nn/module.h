@@ -56,7 +56,8 @@ class Module {
   void set_requires_grad(bool on);
   void freeze() { set_requires_grad(false); }
 
-  // Converts every parameter and buffer (float64 for gradient checks); keeps requires_grad.
+  // Converts every parameter and buffer (float64 for gradient checks); keeps requires_grad. The
+  // tensors are replaced, so build optimizers after converting.
   void to(DType dtype);
 
  protected:
