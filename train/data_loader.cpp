@@ -24,8 +24,9 @@ DataLoader::DataLoader(bop::BopDataset dataset, std::string split, const std::ma
     : dataset_(std::move(dataset)), split_(std::move(split)), models_(models), instances_(std::move(instances)),
       options_(std::move(options)) {
   if (instances_.empty()) throw std::invalid_argument("DataLoader: no training instances in " + split_);
-  if (options_.batch < 1 || options_.workers < 1 || options_.prefetch < options_.workers)
-    throw std::invalid_argument("DataLoader: needs batch >= 1, workers >= 1 and prefetch >= workers");
+  if (options_.batch < 1 || options_.workers < 1 || options_.prefetch < options_.workers || options_.first_batch < 0)
+    throw std::invalid_argument("DataLoader: needs batch >= 1, workers >= 1, prefetch >= workers and first_batch >= 0");
+  next_to_build_ = next_to_consume_ = options_.first_batch;
   for (int i = 0; i < options_.workers; ++i) workers_.emplace_back([this] { work(); });
 }
 

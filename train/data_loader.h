@@ -25,6 +25,8 @@ struct LoaderOptions {
   // true: an endless stream, reshuffled every epoch (training). false: one pass in index order, the
   // last batch possibly smaller, then next() returns nothing (validation).
   bool repeat = true;
+  // The stream position of the first batch (a resumed training run starts at its step).
+  int64_t first_batch = 0;
   SampleOptions sample;
 };
 

@@ -49,9 +49,10 @@ TrainingData open_training_data(const LoadedConfig& loaded) {
   return data;
 }
 
-std::unique_ptr<DataLoader> training_loader(const TrainingData& data, const RunConfig& config) {
-  return std::make_unique<DataLoader>(data.dataset, data.split, data.models, data.instances.train,
-                                      loader_options(config, true));
+std::unique_ptr<DataLoader> training_loader(const TrainingData& data, const RunConfig& config, int64_t first_batch) {
+  LoaderOptions options = loader_options(config, true);
+  options.first_batch = first_batch;
+  return std::make_unique<DataLoader>(data.dataset, data.split, data.models, data.instances.train, options);
 }
 
 std::unique_ptr<DataLoader> validation_loader(const TrainingData& data, const RunConfig& config) {

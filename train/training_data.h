@@ -30,7 +30,8 @@ LoaderOptions loader_options(const RunConfig& config, bool training);
 
 // Training: endless, reshuffled, augmented when train.augment. Validation: one pass, centred crops;
 // nullptr when no image is held out (train.validation_images = 0). `data` must outlive the loader.
-std::unique_ptr<DataLoader> training_loader(const TrainingData& data, const RunConfig& config);
+// `first_batch`: the stream position to start at (the step of a resumed run).
+std::unique_ptr<DataLoader> training_loader(const TrainingData& data, const RunConfig& config, int64_t first_batch = 0);
 std::unique_ptr<DataLoader> validation_loader(const TrainingData& data, const RunConfig& config);
 
 }  // namespace rag6d

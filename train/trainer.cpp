@@ -1,0 +1,207 @@
+#include "train/trainer.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "core/atomic_file.h"
+#include "core/autograd.h"
+#include "core/ops.h"
+#include "core/progress_bar.h"
+#include "models/losses.h"
+#include "nn/optim.h"
+#include "train/checkpoint.h"
+#include "train/loss_curve.h"
+#include "train/run_model.h"
+#include "train/training_data.h"
+
+namespace rag6d {
+
+namespace fs = std::filesystem;
+
+std::string run_checkpoint_path(const LoadedConfig& c) { return c.resolve(c.config.train.out) + "/checkpoint.safetensors"; }
+std::string run_log_path(const LoadedConfig& c) { return c.resolve(c.config.train.out) + "/log.jsonl"; }
+
+namespace {
+
+struct Losses {
+  Tensor total, infonce, mask;
+};
+
+Losses compute_losses(Rag6dModel& model, const TrainingBatch& batch, const TrainConfig& t, int64_t step) {
+  const NetworkOutput out = model.forward(batch.images, batch.obj_ids);
+  Generator noise(t.seed * 1000003 + static_cast<uint64_t>(step));
+  Losses l;
+  l.infonce = infonce_loss(out.queries, *model.keys, batch.obj_ids, batch.samples, t.key_noise, noise);
+  l.mask = mask_loss(out.mask_logits, batch.masks);
+  l.total = add(l.infonce, mul(l.mask, t.mask_weight));
+  return l;
+}
+
+bool finite(const Tensor& t) {
+  for (double v : t.to_doubles())
+    if (!std::isfinite(v)) return false;
+  return true;
+}
+
+// The name of the first parameter whose gradient has a NaN or inf, or "".
+std::string first_non_finite_gradient(const nn::Module& model) {
+  for (const auto& [name, p] : model.named_parameters())
+    if (p.grad().defined() && !finite(p.grad())) return name;
+  return "";
+}
+
+// The log lines of earlier runs up to `step`, so a resumed run does not repeat the steps a
+// killed run logged after its last checkpoint.
+std::vector<std::string> log_lines_up_to(const std::string& path, int64_t step) {
+  std::vector<std::string> kept;
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line)) {
+    try {
+      if (nlohmann::json::parse(line).at("step").get<int64_t>() < step) kept.push_back(line);
+    } catch (const std::exception&) {
+      // a torn last line of a killed run: dropped
+    }
+  }
+  return kept;
+}
+
+std::vector<LossSeries> curves_from_log(const std::string& path) {
+  LossSeries train{"train loss", {}}, validation{"validation loss", {}};
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line)) {
+    try {
+      const nlohmann::json j = nlohmann::json::parse(line);
+      const double step = j.at("step").get<double>();
+      if (j.contains("loss")) train.points.emplace_back(step, j["loss"].get<double>());
+      if (j.contains("validation_loss")) validation.points.emplace_back(step, j["validation_loss"].get<double>());
+    } catch (const std::exception&) {
+    }
+  }
+  return {train, validation};
+}
+
+double validation_loss(Rag6dModel& model, DataLoader& loader, const TrainConfig& t) {
+  NoGradGuard no_grad;
+  model.eval();
+  double total = 0;
+  int64_t items = 0;
+  while (auto batch = loader.next()) {
+    total += compute_losses(model, *batch, t, 0).total.item() * batch->size();
+    items += batch->size();
+  }
+  model.train();
+  return items ? total / items : std::nan("");
+}
+
+}  // namespace
+
+TrainResult train_run(const LoadedConfig& c, const TrainOptions& options) {
+  const TrainConfig& t = c.config.train;
+  const std::string out_dir = c.resolve(t.out), checkpoint = run_checkpoint_path(c), log_path = run_log_path(c);
+  std::error_code ec;
+  fs::create_directories(out_dir, ec);
+  if (ec) throw std::runtime_error(out_dir + ": cannot create the run folder (" + ec.message() + ")");
+  if (!options.resume && fs::exists(checkpoint))
+    throw std::runtime_error(checkpoint + " exists: pass --resume to continue that run, or choose another train.out");
+
+  RunModel run = build_run_model(c);
+  Rag6dModel& model = *run.model;
+  model.train();
+  std::vector<Tensor> trainable;
+  for (const Tensor& p : model.parameters())
+    if (p.requires_grad()) trainable.push_back(p);
+  nn::Adam adam({{trainable, t.lr}});
+
+  TrainResult result;
+  if (options.resume) {
+    if (!fs::exists(checkpoint)) throw std::runtime_error(checkpoint + ": no checkpoint to resume from");
+    const CheckpointInfo info = load_checkpoint(checkpoint, model, &adam);
+    result.first_step = info.step;
+    result.last_loss = info.loss;
+  }
+  const std::vector<std::string> earlier = log_lines_up_to(log_path, result.first_step);
+  write_text_atomically(log_path, [&] {
+    std::string s;
+    for (const auto& line : earlier) s += line + "\n";
+    return s;
+  }());
+  write_text_atomically(out_dir + "/config.json", nlohmann::json(c.config).dump(2) + "\n");
+
+  const TrainingData data = open_training_data(c);
+  std::unique_ptr<DataLoader> loader = training_loader(data, c.config, result.first_step);
+  if (!std::getenv("RAG6D_QUIET"))
+    std::fprintf(stderr, "training on %s (%lld instances): %s\n", data.split.c_str(),
+                 static_cast<long long>(loader->instances()), describe(data.index).c_str());
+
+  std::ofstream log(log_path, std::ios::app);
+  const auto start = std::chrono::steady_clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+  const CheckpointInfo base{0, nlohmann::json(c.config).dump(), "per-step seeds from train.seed", 0};
+  auto save = [&](int64_t step, double loss) {
+    CheckpointInfo info = base;
+    info.step = step;
+    info.loss = loss;
+    save_checkpoint(checkpoint, model, &adam, info);
+    if (t.validation_images > 0)
+      if (auto v = validation_loader(data, c.config)) {
+        const double vl = validation_loss(model, *v, t);
+        log << nlohmann::json{{"step", step}, {"validation_loss", vl}}.dump() << "\n" << std::flush;
+      }
+    write_loss_curve(out_dir + "/loss_curve.png", curves_from_log(log_path));
+  };
+
+  int64_t step = result.first_step;
+  {
+    ProgressBar bar("train", t.steps, "steps", static_cast<long>(step));
+    for (; step < t.steps; ++step) {
+      if (options.max_minutes > 0 && elapsed() > 60 * options.max_minutes) break;
+      const std::optional<TrainingBatch> batch = loader->next();
+      if (!batch) throw std::runtime_error("the training data loader ended unexpectedly");
+      nn::apply_warmup_constant(adam, step, t.warmup_steps);
+      adam.zero_grad();
+      const Losses l = compute_losses(model, *batch, t, step);
+      const double loss = l.total.item();
+      if (!std::isfinite(loss))
+        throw std::runtime_error("step " + std::to_string(step) + ": the loss is not finite (InfoNCE " +
+                                 std::to_string(l.infonce.item()) + ", mask " + std::to_string(l.mask.item()) +
+                                 "); the last good checkpoint is " + checkpoint);
+      l.total.backward();
+      const std::string bad = first_non_finite_gradient(model);
+      if (!bad.empty())
+        throw std::runtime_error("step " + std::to_string(step) + ": the gradient of " + bad +
+                                 " is not finite; the last good checkpoint is " + checkpoint);
+      if (t.grad_clip > 0) nn::clip_grad_norm(trainable, t.grad_clip);
+      adam.step();
+      result.last_loss = loss;
+      if (step % t.log_every == 0 || step + 1 == t.steps) {
+        log << nlohmann::json{{"step", step},
+                              {"loss", loss},
+                              {"infonce", l.infonce.item()},
+                              {"mask", l.mask.item()},
+                              {"lr", adam.groups()[0].lr},
+                              {"seconds", elapsed()}}
+                   .dump()
+            << "\n"
+            << std::flush;
+      }
+      char status[64];
+      std::snprintf(status, sizeof(status), "loss %.4f", loss);
+      bar.set_status(status);
+      bar.advance();
+      if ((step + 1) % t.checkpoint_every == 0) save(step + 1, loss);
+    }
+  }
+  if (step > result.first_step && step % t.checkpoint_every != 0) save(step, result.last_loss);
+  result.last_step = step;
+  result.seconds = elapsed();
+  result.checkpoint = checkpoint;
+  return result;
+}
+
+}  // namespace rag6d
