@@ -1,0 +1,66 @@
+#include <catch2/catch.hpp>
+
+#include <fstream>
+
+#include "core/strict_json.h"
+#include "models/encoders.h"
+#include "test_data.h"
+#include "train/knowledge_bases.h"
+#include "train/test_datasets.h"
+#include "train/trainer.h"
+
+using namespace rag6d;
+namespace fs = std::filesystem;
+
+namespace {
+// A run config over the tiny synthetic split: configs/tiny.json's network, a few small steps.
+LoadedConfig tiny_run(const fs::path& root, const std::string& out, int steps) {
+  nlohmann::json c = read_json_file(test::source_dir() + "/configs/tiny.json");
+  c["dataset"] = {{"root", "data"}, {"models", "../objects/models"}, {"min_px_count_visib", 100}};
+  c["kb"]["out"] = "kb";
+  c["kb"]["points"] = 64;
+  c["train"] = {{"out", out}, {"batch", 2}, {"steps", steps}, {"n_pos", 32}, {"n_neg", 32},
+                {"checkpoint_every", 2}, {"log_every", 1}, {"workers", 1}, {"lr", 1e-3}, {"warmup_steps", 1}};
+  const std::string path = (root / (out + ".json")).string();
+  std::ofstream(path) << c.dump(1);
+  return load_run_config(path);
+}
+
+std::vector<double> logged_losses(const LoadedConfig& c) {
+  std::vector<double> losses;
+  std::ifstream in(run_log_path(c));
+  std::string line;
+  while (std::getline(in, line)) {
+    const auto j = nlohmann::json::parse(line);
+    if (j.contains("loss")) losses.push_back(j["loss"].get<double>());
+  }
+  return losses;
+}
+}  // namespace
+
+TEST_CASE("training writes checkpoints that resume to the same next-step loss") {
+  setenv("RAG6D_QUIET", "1", 1);
+  const fs::path root = test::temp_dir("trainer");
+  test::write_tiny_train_split(root, 1, 3);
+  const LoadedConfig straight = tiny_run(root, "straight", 4);
+  build_run_knowledge_bases(straight, *make_vit(straight.config.model.vit, straight.base_dir), false);
+
+  const TrainResult a = train_run(straight, {});
+  CHECK(a.last_step == 4);
+  CHECK(fs::exists(root / "straight" / "checkpoint.safetensors"));
+  CHECK(fs::exists(root / "straight" / "loss_curve.png"));
+  const std::vector<double> reference = logged_losses(straight);
+  REQUIRE(reference.size() == 4);
+
+  // The same run stopped after 2 steps and resumed.
+  train_run(tiny_run(root, "resumed", 2), {});
+  CHECK_THROWS_WITH(train_run(tiny_run(root, "resumed", 4), {}), Catch::Contains("pass --resume"));
+  TrainOptions resume;
+  resume.resume = true;
+  const TrainResult b = train_run(tiny_run(root, "resumed", 4), resume);
+  CHECK(b.first_step == 2);
+  const std::vector<double> resumed = logged_losses(tiny_run(root, "resumed", 4));
+  REQUIRE(resumed.size() == 4);
+  for (int i = 0; i < 4; ++i) CHECK(resumed[i] == Approx(reference[i]).epsilon(1e-5));
+  fs::remove_all(root);
+}
