@@ -15,24 +15,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Fixture {
-  fs::path root = test::temp_dir("data_loader");
-  bop::BopDataset data{test::write_tiny_train_split(root, 1, 2)};
-  std::map<int, ObjectModel> models = load_object_models(data.models_dir(), {});
-  std::vector<TrainingInstance> instances = build_instance_index(data, "train", [&] {
-    InstanceFilter f;
-    for (const auto& entry : models) f.known_objects.insert(entry.first);
-    f.min_px_count_visib = 300;
-    return f;
-  }()).instances;
-  ~Fixture() { fs::remove_all(root); }
-};
-
-Fixture& fixture() {
-  static Fixture f;
-  return f;
-}
-
 LoaderOptions options(int workers, bool repeat = true) {
   LoaderOptions o;
   o.batch = 3;
@@ -54,7 +36,7 @@ std::string key(const TrainingInstance& i) {
 }  // namespace
 
 TEST_CASE("batches have the network's layout") {
-  Fixture& f = fixture();
+  test::TinyTrainingSet& f = test::tiny_training_set();
   DataLoader loader(f.data, "train", f.models, f.instances, options(1));
   const TrainingBatch batch = *loader.next();
   CHECK(batch.index == 0);
@@ -79,7 +61,7 @@ TEST_CASE("batches have the network's layout") {
 }
 
 TEST_CASE("the batches for a seed are the same with 1 and 2 workers") {
-  Fixture& f = fixture();
+  test::TinyTrainingSet& f = test::tiny_training_set();
   DataLoader one(f.data, "train", f.models, f.instances, options(1));
   DataLoader two(f.data, "train", f.models, f.instances, options(2));
   LoaderOptions other_seed = options(2);
@@ -104,7 +86,7 @@ TEST_CASE("the batches for a seed are the same with 1 and 2 workers") {
 }
 
 TEST_CASE("every epoch visits each instance once, in a new order") {
-  Fixture& f = fixture();
+  test::TinyTrainingSet& f = test::tiny_training_set();
   const size_t n = f.instances.size();
   REQUIRE(n >= 5);
   LoaderOptions o = options(2);
@@ -120,7 +102,7 @@ TEST_CASE("every epoch visits each instance once, in a new order") {
 }
 
 TEST_CASE("one pass in index order ends with a smaller batch; empty masks are dropped and counted") {
-  Fixture& f = fixture();
+  test::TinyTrainingSet& f = test::tiny_training_set();
   const fs::path copy = f.root / "one_empty_mask";
   fs::copy(f.data.root(), copy, fs::copy_options::recursive);
   const bop::BopDataset broken(copy.string());
@@ -152,7 +134,7 @@ TEST_CASE("one pass in index order ends with a smaller batch; empty masks are dr
 }
 
 TEST_CASE("a missing image is reported by next(), naming the file") {
-  Fixture& f = fixture();
+  test::TinyTrainingSet& f = test::tiny_training_set();
   std::vector<TrainingInstance> wrong = {f.instances[0]};
   wrong[0].im_id = 77;
   DataLoader loader(f.data, "train", f.models, wrong, options(1));
@@ -160,7 +142,7 @@ TEST_CASE("a missing image is reported by next(), naming the file") {
 }
 
 TEST_CASE("a run config opens its training data: the index, held-out images and both loaders") {
-  Fixture& f = fixture();
+  test::TinyTrainingSet& f = test::tiny_training_set();
   const fs::path config = f.root / "run.json";
   bop::write_text_file_atomic(config.string(), R"({
     "dataset": {"root": "data", "min_px_count_visib": 300},

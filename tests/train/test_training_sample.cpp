@@ -13,24 +13,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Fixture {
-  fs::path root = test::temp_dir("training_sample");
-  bop::BopDataset data{test::write_tiny_train_split(root, 1, 2)};
-  std::map<int, ObjectModel> models = load_object_models(data.models_dir(), {});
-  InstanceIndex index = build_instance_index(data, "train", [&] {
-    InstanceFilter f;
-    for (const auto& entry : models) f.known_objects.insert(entry.first);
-    f.min_px_count_visib = 300;
-    return f;
-  }());
-  ~Fixture() { fs::remove_all(root); }
-};
-
-Fixture& fixture() {
-  static Fixture f;
-  return f;
-}
-
 SampleOptions options(bool augment) {
   SampleOptions o;
   o.crop_size = 64;
@@ -43,12 +25,12 @@ SampleOptions options(bool augment) {
 }  // namespace
 
 TEST_CASE("positive coordinates are the normalised model points seen at the sampled crop pixels") {
-  Fixture& f = fixture();
-  REQUIRE(f.index.instances.size() >= 4);
+  test::TinyTrainingSet& f = test::tiny_training_set();
+  REQUIRE(f.instances.size() >= 4);
   for (bool augment : {false, true}) {
     TrainingSampleBuilder builder(f.data, "train", f.models, options(augment));
     for (size_t n = 0; n < 4; ++n) {
-      const TrainingInstance& instance = f.index.instances[n];
+      const TrainingInstance& instance = f.instances[n];
       const std::optional<TrainingSample> s = builder.build(instance, 100 + n);
       REQUIRE(s);
       INFO("augment " << augment << " instance " << n);
@@ -82,9 +64,9 @@ TEST_CASE("positive coordinates are the normalised model points seen at the samp
 }
 
 TEST_CASE("the crop mask is the warped mask_visib within the rendered object, and samples depend only on the seed") {
-  Fixture& f = fixture();
+  test::TinyTrainingSet& f = test::tiny_training_set();
   TrainingSampleBuilder builder(f.data, "train", f.models, options(true));
-  const TrainingInstance& instance = f.index.instances[1];
+  const TrainingInstance& instance = f.instances[1];
   const TrainingSample a = *builder.build(instance, 9), b = *builder.build(instance, 9), c = *builder.build(instance, 10);
   CHECK(cv::norm(a.rgb, b.rgb, cv::NORM_INF) == 0);
   CHECK(a.samples.pixels == b.samples.pixels);
@@ -101,8 +83,8 @@ TEST_CASE("the crop mask is the warped mask_visib within the rendered object, an
 }
 
 TEST_CASE("a crop of an instance whose mask_visib is empty gives no sample") {
-  Fixture& f = fixture();
-  const TrainingInstance& instance = f.index.instances[0];
+  test::TinyTrainingSet& f = test::tiny_training_set();
+  const TrainingInstance& instance = f.instances[0];
   const fs::path copy = f.root / "empty_mask";
   fs::copy(f.data.root(), copy, fs::copy_options::recursive);
   const bop::BopDataset broken(copy.string());
@@ -110,5 +92,5 @@ TEST_CASE("a crop of an instance whose mask_visib is empty gives no sample") {
   bop::write_mask(mask, cv::Mat::zeros(240, 320, CV_8U));
   TrainingSampleBuilder builder(broken, "train", f.models, options(false));
   CHECK_FALSE(builder.build(instance, 1).has_value());
-  CHECK(builder.build(f.index.instances[1], 1).has_value());
+  CHECK(builder.build(f.instances[1], 1).has_value());
 }
