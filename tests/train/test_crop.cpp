@@ -79,7 +79,7 @@ TEST_CASE("rendering in the crop camera matches warping the full rendering") {
   }
 }
 
-TEST_CASE("the centred mask crop is the box crop of the mask's BOP box; rotated, the mask stays tight and centred") {
+TEST_CASE("the centred mask crop is the box crop of the mask's BOP box, and rotated the mask stays tight and centred") {
   const cv::Mat mask = filled_circle({300, 200}, 80);
   const CropWindow from_mask = mask_crop_window(mask, kCamera, 0, 1.2);
   const CropWindow from_box = box_crop_window(box_from_bop_bbox(mask_bbox(mask)), 1.2);

@@ -101,7 +101,7 @@ TEST_CASE("every epoch visits each instance once, in a new order") {
   CHECK(first != second);
 }
 
-TEST_CASE("one pass in index order ends with a smaller batch; empty masks are dropped and counted") {
+TEST_CASE("one pass in index order ends with a smaller batch, and empty masks are dropped and counted") {
   test::TinyTrainingSet& f = test::tiny_training_set();
   const fs::path copy = f.root / "one_empty_mask";
   fs::copy(f.data.root(), copy, fs::copy_options::recursive);
