@@ -1,8 +1,12 @@
 // Training-data throughput (run by hand): batches per second of the data loader for the crop size,
 // batch size and sample counts of each run config, with 1 and 2 worker threads.
-//   build/bench/bench_data DATASET CONFIG... [--batches N]
+//   build/bench/bench_data DATASET CONFIG... [--batches N] [--grid PNG]
+// --grid writes the first augmented batch of the last config: the crops over their visible masks.
 // DATASET: a BOP folder with models/ and a train split, e.g.
 //   rag6d synth --models ../shared/data/lmo/models --out /tmp/lmo_synth --scenes 1 --images 30
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -35,15 +39,50 @@ void measure(const bop::BopDataset& data, const std::map<int, ObjectModel>& mode
               1000 * cpu / (batches * o.batch));
 }
 
+// Crops side by side (8 per row), RGB with the visible mask's outline and the sampled pixels.
+void write_grid(const std::string& path, const TrainingBatch& batch) {
+  const int size = static_cast<int>(batch.masks.size(2)), per_row = 8, n = static_cast<int>(batch.size());
+  const int scale = std::max(1, 128 / size), cell = size * scale;
+  cv::Mat grid(((n + per_row - 1) / per_row) * cell, std::min(n, per_row) * cell, CV_8UC3, cv::Scalar::all(0));
+  const std::vector<float> images = batch.images.to_floats(), masks = batch.masks.to_floats();
+  const float mean[3] = {0.485f, 0.456f, 0.406f}, stddev[3] = {0.229f, 0.224f, 0.225f};
+  for (int i = 0; i < n; ++i) {
+    cv::Mat crop(size, size, CV_8UC3), mask(size, size, CV_8U);
+    for (int y = 0; y < size; ++y)
+      for (int x = 0; x < size; ++x) {
+        const size_t at = static_cast<size_t>(y) * size + x;
+        for (int c = 0; c < 3; ++c)  // undo the ImageNet normalisation, RGB to BGR
+          crop.at<cv::Vec3b>(y, x)[2 - c] =
+              cv::saturate_cast<uint8_t>(255 * (images[(static_cast<size_t>(i) * 3 + c) * size * size + at] * stddev[c] + mean[c]));
+        mask.at<uint8_t>(y, x) = masks[static_cast<size_t>(i) * size * size + at] > 0 ? 255 : 0;
+      }
+    cv::resize(crop, crop, cv::Size(cell, cell), 0, 0, cv::INTER_NEAREST);
+    cv::resize(mask, mask, cv::Size(cell, cell), 0, 0, cv::INTER_NEAREST);
+    std::vector<std::vector<cv::Point>> contours;
+    cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+    cv::drawContours(crop, contours, -1, cv::Scalar(0, 255, 0), 1);
+    for (size_t k = 0; k < batch.samples[i].pixels.size(); k += 16) {
+      const int64_t p = batch.samples[i].pixels[k];
+      cv::circle(crop, cv::Point(static_cast<int>(p % size) * scale + scale / 2, static_cast<int>(p / size) * scale + scale / 2),
+                 1, cv::Scalar(0, 0, 255), cv::FILLED);
+    }
+    crop.copyTo(grid(cv::Rect((i % per_row) * cell, (i / per_row) * cell, cell, cell)));
+  }
+  if (!cv::imwrite(path, grid)) throw std::runtime_error(path + ": cannot write the image");
+  std::printf("wrote %s\n", path.c_str());
+}
+
 int run(int argc, char** argv) {
   std::vector<std::string> configs;
   int batches = 10;
+  std::string grid;
   for (int i = 2; i < argc; ++i) {
     if (std::string(argv[i]) == "--batches" && i + 1 < argc) batches = std::atoi(argv[++i]);
+    else if (std::string(argv[i]) == "--grid" && i + 1 < argc) grid = argv[++i];
     else configs.push_back(argv[i]);
   }
   if (argc < 3 || configs.empty() || batches < 1) {
-    std::fprintf(stderr, "usage: bench_data DATASET CONFIG... [--batches N]\n");
+    std::fprintf(stderr, "usage: bench_data DATASET CONFIG... [--batches N] [--grid PNG]\n");
     return 2;
   }
   const bop::BopDataset data(argv[1]);
@@ -57,6 +96,12 @@ int run(int argc, char** argv) {
     std::printf("%s\n", path.c_str());
     for (bool augment : {false, true})
       for (int workers : {1, 2}) measure(data, models, index.instances, config, workers, augment, batches);
+    if (!grid.empty() && path == configs.back()) {
+      LoaderOptions o = loader_options(config, true);
+      o.batch = 16;
+      o.sample.augment = true;
+      write_grid(grid, *DataLoader(data, "train", models, index.instances, o).next());
+    }
   }
   return 0;
 }
