@@ -1,6 +1,6 @@
 // Training-data throughput (run by hand): batches per second of the data loader for the crop size,
 // batch size and sample counts of each run config, with 1 and 2 worker threads.
-//   build/bench/bench_data DATASET CONFIG... [--batches N] [--grid PNG]
+//   build/bench/bench_data DATASET CONFIG... [--batches N] [--grid IMAGE]
 // --grid writes the first augmented batch of the last config: the crops over their visible masks.
 // DATASET: a BOP folder with models/ and a train split, e.g.
 //   rag6d synth --models ../shared/data/lmo/models --out /tmp/lmo_synth --scenes 1 --images 30
@@ -82,7 +82,7 @@ int run(int argc, char** argv) {
     else configs.push_back(argv[i]);
   }
   if (argc < 3 || configs.empty() || batches < 1) {
-    std::fprintf(stderr, "usage: bench_data DATASET CONFIG... [--batches N] [--grid PNG]\n");
+    std::fprintf(stderr, "usage: bench_data DATASET CONFIG... [--batches N] [--grid IMAGE]\n");
     return 2;
   }
   const bop::BopDataset data(argv[1]);
