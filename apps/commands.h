@@ -4,11 +4,14 @@
 
 namespace rag6d::cli {
 
-extern const Command cmd_eval;
 extern const Command cmd_objects;
-extern const Command cmd_render_gt;
 extern const Command cmd_synth;
 extern const Command cmd_gt_info;
+extern const Command cmd_kb;
+extern const Command cmd_eval;
+extern const Command cmd_render_gt;
+extern const Command cmd_model_info;
+extern const Command cmd_forward;
 
 // The registry, in the order --help lists them.
 const std::vector<const Command*>& all_commands();

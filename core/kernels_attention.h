@@ -22,7 +22,7 @@ struct AttentionShape {
 
 // Query rows and key rows per tile; the score tile is q x k values per thread.
 struct AttentionTiles {
-  int64_t q = 64, k = 256;
+  int64_t q = 128, k = 256;  // among the fastest of 32..256 x 64..512 at D = 64, single thread
 };
 
 // out (B, H, Lq, D) and lse (B, H, Lq) are contiguous outputs.
@@ -32,8 +32,8 @@ void attention_forward(T* out, T* lse, HeadsView<const T> q, HeadsView<const T> 
 
 // dq, dk, dv are contiguous outputs shaped like q, k, v; out and lse are the forward's results.
 template <class T>
-void attention_backward(T* dq, T* dk, T* dv, HeadsView<const T> dout, const T* out, const T* lse,
-                        HeadsView<const T> q, HeadsView<const T> k, HeadsView<const T> v, AttentionShape s, T scale,
+void attention_backward(T* dq, T* dk, T* dv, HeadsView<const T> dout, const T* out, const T* lse, HeadsView<const T> q,
+                        HeadsView<const T> k, HeadsView<const T> v, AttentionShape s, T scale,
                         AttentionTiles tiles = {});
 
 }  // namespace rag6d

@@ -11,9 +11,9 @@ namespace {
 
 constexpr int64_t kParallelWork = 1 << 15;
 
-double source_scale(int64_t in, int64_t out, bool align_corners) {
+double source_step(int64_t in, int64_t out, bool align_corners, double scale_factor) {
   if (align_corners) return out > 1 ? double(in - 1) / double(out - 1) : 0.0;
-  return double(in) / double(out);
+  return scale_factor > 0 ? 1.0 / scale_factor : double(in) / double(out);
 }
 
 // The input position that output i samples (before bilinear's clamp at 0).
@@ -33,10 +33,10 @@ double cubic_far(double d) { return ((kCubicA * d - 5 * kCubicA) * d + 8 * kCubi
 
 }  // namespace
 
-ResampleAxis bilinear_axis(int64_t in, int64_t out, bool align_corners) {
+ResampleAxis bilinear_axis(int64_t in, int64_t out, bool align_corners, double scale_factor) {
   ResampleAxis a;
   a.taps = 2;
-  const double scale = source_scale(in, out, align_corners);
+  const double scale = source_step(in, out, align_corners, scale_factor);
   for (int64_t i = 0; i < out; ++i) {
     int64_t i0;
     double t;
@@ -47,10 +47,10 @@ ResampleAxis bilinear_axis(int64_t in, int64_t out, bool align_corners) {
   return a;
 }
 
-ResampleAxis bicubic_axis(int64_t in, int64_t out, bool align_corners) {
+ResampleAxis bicubic_axis(int64_t in, int64_t out, bool align_corners, double scale_factor) {
   ResampleAxis a;
   a.taps = 4;
-  const double scale = source_scale(in, out, align_corners);
+  const double scale = source_step(in, out, align_corners, scale_factor);
   for (int64_t i = 0; i < out; ++i) {
     int64_t i0;
     double t;
@@ -61,47 +61,97 @@ ResampleAxis bicubic_axis(int64_t in, int64_t out, bool align_corners) {
   return a;
 }
 
+namespace {
+
+// One row of the column pass, with the tap count known at compile time (2 or 4) so that the
+// inner loop unrolls: out[ow] = sum_t weight[ow, t] * row[index[ow, t]], and its adjoint.
+template <int64_t Taps, class T>
+void gather_columns(const T* row, int64_t count, const int64_t* index, const T* weight, T* out) {
+  for (int64_t o = 0; o < count; ++o) {
+    T s = 0;
+    for (int64_t t = 0; t < Taps; ++t) s += weight[o * Taps + t] * row[index[o * Taps + t]];
+    out[o] = s;
+  }
+}
+
+template <int64_t Taps, class T>
+void scatter_columns(const T* in, int64_t count, const int64_t* index, const T* weight, T* row) {
+  for (int64_t o = 0; o < count; ++o)
+    for (int64_t t = 0; t < Taps; ++t) row[index[o * Taps + t]] += weight[o * Taps + t] * in[o];
+}
+
+// The row pass: out row oh = sum_t weight[oh, t] * buffer row index[oh, t] (contiguous rows, so
+// it vectorises), and its adjoint.
+template <class T>
+void combine_rows(const T* buffer, int64_t width, const ResampleAxis& rows, const T* weight, T* out) {
+  for (int64_t oh = 0; oh < rows.size(); ++oh) {
+    T* o = out + oh * width;
+    std::fill_n(o, width, T(0));
+    for (int64_t t = 0; t < rows.taps; ++t) {
+      const T w = weight[oh * rows.taps + t];
+      const T* b = buffer + rows.index[oh * rows.taps + t] * width;
+      for (int64_t i = 0; i < width; ++i) o[i] += w * b[i];
+    }
+  }
+}
+
+template <class T>
+void spread_rows(const T* in, int64_t width, const ResampleAxis& rows, const T* weight, T* buffer) {
+  for (int64_t oh = 0; oh < rows.size(); ++oh)
+    for (int64_t t = 0; t < rows.taps; ++t) {
+      const T w = weight[oh * rows.taps + t];
+      T* b = buffer + rows.index[oh * rows.taps + t] * width;
+      for (int64_t i = 0; i < width; ++i) b[i] += w * in[oh * width + i];
+    }
+}
+
+template <class T>
+std::vector<T> weights_as(const ResampleAxis& axis) {
+  return std::vector<T>(axis.weight.begin(), axis.weight.end());
+}
+
+// Runs f(plane, buffer) for every plane, with one (H, OW) buffer per thread.
+template <class T, class F>
+void for_each_plane(int64_t planes, int64_t height, const ResampleAxis& rows, const ResampleAxis& cols, F&& f) {
+  const int64_t buffer_size = height * cols.size();
+#pragma omp parallel if (planes * (height + rows.size()) * cols.size() > kParallelWork)
+  {
+    std::vector<T> buffer(buffer_size);
+#pragma omp for
+    for (int64_t p = 0; p < planes; ++p) f(p, buffer.data());
+  }
+}
+
+}  // namespace
+
+// Two passes per plane: along each input row into a (H, OW) buffer, then along the columns of
+// the buffer into the output. The backward runs the adjoint passes in reverse order.
 template <class T>
 void resample_forward(int64_t planes, int64_t height, int64_t width, const ResampleAxis& rows,
                       const ResampleAxis& cols, const T* x, T* y) {
-  const int64_t OH = rows.size(), OW = cols.size(), tr = rows.taps, tc = cols.taps;
-  const std::vector<T> wr(rows.weight.begin(), rows.weight.end()), wc(cols.weight.begin(), cols.weight.end());
-#pragma omp parallel for if (planes * OH * OW * tr * tc > kParallelWork)
-  for (int64_t p = 0; p < planes; ++p) {
+  const int64_t OW = cols.size();
+  const std::vector<T> wr = weights_as<T>(rows), wc = weights_as<T>(cols);
+  const auto gather = cols.taps == 2 ? gather_columns<2, T> : gather_columns<4, T>;
+  for_each_plane<T>(planes, height, rows, cols, [&](int64_t p, T* buffer) {
     const T* in = x + p * height * width;
-    T* out = y + p * OH * OW;
-    for (int64_t oh = 0; oh < OH; ++oh)
-      for (int64_t ow = 0; ow < OW; ++ow) {
-        T s = 0;
-        for (int64_t a = 0; a < tr; ++a) {
-          const T* row = in + rows.index[oh * tr + a] * width;
-          T along = 0;
-          for (int64_t b = 0; b < tc; ++b) along += wc[ow * tc + b] * row[cols.index[ow * tc + b]];
-          s += wr[oh * tr + a] * along;
-        }
-        out[oh * OW + ow] = s;
-      }
-  }
+    for (int64_t ih = 0; ih < height; ++ih) gather(in + ih * width, OW, cols.index.data(), wc.data(), buffer + ih * OW);
+    combine_rows(buffer, OW, rows, wr.data(), y + p * rows.size() * OW);
+  });
 }
 
 template <class T>
 void resample_backward(int64_t planes, int64_t height, int64_t width, const ResampleAxis& rows,
                        const ResampleAxis& cols, const T* dy, T* dx) {
-  const int64_t OH = rows.size(), OW = cols.size(), tr = rows.taps, tc = cols.taps;
-  const std::vector<T> wr(rows.weight.begin(), rows.weight.end()), wc(cols.weight.begin(), cols.weight.end());
-#pragma omp parallel for if (planes * OH * OW * tr * tc > kParallelWork)
-  for (int64_t p = 0; p < planes; ++p) {
+  const int64_t OW = cols.size();
+  const std::vector<T> wr = weights_as<T>(rows), wc = weights_as<T>(cols);
+  const auto scatter = cols.taps == 2 ? scatter_columns<2, T> : scatter_columns<4, T>;
+  for_each_plane<T>(planes, height, rows, cols, [&](int64_t p, T* buffer) {
+    std::fill_n(buffer, height * OW, T(0));
+    spread_rows(dy + p * rows.size() * OW, OW, rows, wr.data(), buffer);
     T* grad = dx + p * height * width;
-    const T* g = dy + p * OH * OW;
     std::fill_n(grad, height * width, T(0));
-    for (int64_t oh = 0; oh < OH; ++oh)
-      for (int64_t ow = 0; ow < OW; ++ow)
-        for (int64_t a = 0; a < tr; ++a) {
-          T* row = grad + rows.index[oh * tr + a] * width;
-          const T ga = wr[oh * tr + a] * g[oh * OW + ow];
-          for (int64_t b = 0; b < tc; ++b) row[cols.index[ow * tc + b]] += wc[ow * tc + b] * ga;
-        }
-  }
+    for (int64_t ih = 0; ih < height; ++ih) scatter(buffer + ih * OW, OW, cols.index.data(), wc.data(), grad + ih * width);
+  });
 }
 
 namespace {

@@ -1,7 +1,6 @@
 // PyTorch parity: our layers against fixtures written by tools/make_parity_fixtures.py with
 // torch 1.13 / torchvision 0.14 (outputs, input gradients and parameter gradients to 1e-4).
 #include <catch2/catch.hpp>
-
 #include <cmath>
 
 #include "core/autograd.h"
@@ -26,30 +25,25 @@ void check_unary(const std::string& name, L& layer) {
   f.check(layer, {{"y", layer.forward(x)}}, {{"x", x}});
 }
 
-ConvOptions conv_options(int64_t in, int64_t out, int k, int stride, int pad, int dilation, int groups) {
-  ConvOptions o;
-  o.in_channels = in;
-  o.out_channels = out;
-  o.kernel = k;
-  o.stride = stride;
-  o.padding = pad;
-  o.dilation = dilation;
-  o.groups = groups;
-  return o;
-}
 }  // namespace
 
-TEST_CASE("parity: Linear, Conv2d with groups and dilation, ConvTranspose2d, LayerNorm") {
+TEST_CASE("parity: Linear, Conv1d, Conv2d with groups and dilation, ConvTranspose2d, LayerNorm, GroupNorm") {
   Linear linear(5, 7);
   check_unary("linear", linear);
-  Conv2d conv(conv_options(4, 6, 3, 2, 2, 2, 2));
+  ConvOptions dilated = ConvOptions::of(4, 6, 3, 2, 2, 2);
+  dilated.dilation = 2;
+  Conv2d conv(dilated);
   check_unary("conv2d_groups", conv);
-  ConvOptions t = conv_options(4, 6, 3, 2, 1, 1, 2);
+  ConvOptions t = ConvOptions::of(4, 6, 3, 2, 1, 2);
   t.output_padding = 1;
   ConvTranspose2d transposed(t);
   check_unary("conv_transpose2d", transposed);
   LayerNorm norm(6, 1e-6);
   check_unary("layer_norm", norm);
+  Conv1d conv1(ConvOptions::of(4, 6, 3, 2, 1, 2));
+  check_unary("conv1d", conv1);
+  GroupNorm group_norm(2, 6);
+  check_unary("group_norm", group_norm);
 }
 
 TEST_CASE("parity: BatchNorm in training mode (batch statistics, running-stat update) and eval mode") {
@@ -114,11 +108,16 @@ void formula_fill(Module& module) {
     const bool tracked = ends_with("num_batches_tracked");
     for (size_t j = 0; j < v.size(); ++j) {
       const double s = std::sin(0.9137 * static_cast<double>(j) + 1.3 * static_cast<double>(k) + 0.5);
-      if (tracked) v[j] = 0;
-      else if (t.dim() >= 2) v[j] = s * std::sqrt(3.0 / static_cast<double>(t.numel() / t.size(0)));
-      else if (ends_with("running_var")) v[j] = 0.75 + 0.25 * s;
-      else if (ends_with("weight")) v[j] = 1 + 0.2 * s;
-      else v[j] = 0.2 * s;
+      if (tracked)
+        v[j] = 0;
+      else if (t.dim() >= 2)
+        v[j] = s * std::sqrt(3.0 / static_cast<double>(t.numel() / t.size(0)));
+      else if (ends_with("running_var"))
+        v[j] = 0.75 + 0.25 * s;
+      else if (ends_with("weight"))
+        v[j] = 1 + 0.2 * s;
+      else
+        v[j] = 0.2 * s;
     }
     t.copy_(from_vector(v, t.shape(), DType::F64));
     ++k;
@@ -134,8 +133,12 @@ TEST_CASE("parity: torchvision resnet18 features (eval) and a grouped Bottleneck
   const Tensor x = f.input("x");
   const ResNetFeatures out = resnet.forward(x);
   f.check(resnet,
-          {{"conv1", out.conv1}, {"layer1", out.layers[0]}, {"layer2", out.layers[1]}, {"layer3", out.layers[2]},
-           {"layer4", out.layers[3]}, {"pool", out.pool}},
+          {{"conv1", out.conv1},
+           {"layer1", out.layers[0]},
+           {"layer2", out.layers[1]},
+           {"layer3", out.layers[2]},
+           {"layer4", out.layers[3]},
+           {"pool", out.pool}},
           {{"x", x}});
 
   Bottleneck block(32, 16, 2, 4, 8);

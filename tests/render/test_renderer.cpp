@@ -1,13 +1,16 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <fstream>
 #include <map>
 
 #include "render/mesh_geometry.h"
 #include "render/renderer.h"
+#include "render/view_sampling.h"
 #include "shapes.h"
 #include "test_data.h"
 
@@ -25,6 +28,25 @@ Pose pose_of(const Eigen::Vector3d& axis, double angle, const Eigen::Vector3d& t
 Renderer& shared_renderer() {
   static Renderer renderer;  // one context for all tests, as applications use it
   return renderer;
+}
+
+// The pose of one scene_gt.json entry (cam_R_m2c row-major, cam_t_m2c in mm).
+Pose gt_pose(const nlohmann::json& entry) {
+  Pose pose;
+  for (int j = 0; j < 9; ++j) pose.R(j / 3, j % 3) = entry["cam_R_m2c"][j];
+  for (int j = 0; j < 3; ++j) pose.t[j] = entry["cam_t_m2c"][j];
+  return pose;
+}
+
+std::string lmo_model(int obj_id) {
+  char name[32];
+  std::snprintf(name, sizeof name, "/models/obj_%06d.ply", obj_id);
+  return test::lmo_dir() + name;
+}
+
+nlohmann::json read_json(const std::string& path) {
+  std::ifstream in(path);
+  return nlohmann::json::parse(in);
 }
 
 Eigen::Vector3d back_project(const Intrinsics& k, int u, int v, double depth) {
@@ -197,13 +219,12 @@ TEST_CASE("unlit colours are the vertex colours; textures follow the v-up conven
 TEST_CASE("LM-O ground-truth silhouettes match the BOP toolkit's px_count_all and bbox_obj", "[renderer]") {
   REQUIRE_SHARED_DATA();
   const std::string scene = test::lmo_dir() + "/test/000002/";
-  std::ifstream gt_file(scene + "scene_gt.json"), info_file(scene + "scene_gt_info.json"), camera_file(scene + "scene_camera.json");
-  const nlohmann::json gt = nlohmann::json::parse(gt_file), info = nlohmann::json::parse(info_file),
-                       cameras = nlohmann::json::parse(camera_file);
+  const nlohmann::json gt = read_json(scene + "scene_gt.json"), info = read_json(scene + "scene_gt_info.json"),
+                       cameras = read_json(scene + "scene_camera.json");
   Renderer& r = shared_renderer();
   std::map<int, MeshHandle> meshes;
   std::map<int, BoundingSphere> spheres;
-  int rendered = 0;
+  int rendered = 0, exact_boxes = 0;
   for (const char* image : {"3", "438"}) {
     const std::vector<double> k = cameras[image]["cam_K"];
     const Intrinsics camera{k[0], k[4], k[2], k[5], 640, 480};
@@ -212,24 +233,26 @@ TEST_CASE("LM-O ground-truth silhouettes match the BOP toolkit's px_count_all an
       const int id = object["obj_id"];
       INFO("image " << image << ", object " << id);
       if (!meshes.count(id)) {
-        char name[32];
-        std::snprintf(name, sizeof name, "/models/obj_%06d.ply", id);
-        const Mesh mesh = load_mesh(test::lmo_dir() + name);
+        const Mesh mesh = load_mesh(lmo_model(id));
         meshes[id] = r.upload(mesh);
         spheres[id] = bounding_sphere(mesh.vertices);
       }
-      Pose pose;
-      for (int j = 0; j < 9; ++j) pose.R(j / 3, j % 3) = object["cam_R_m2c"][j];
-      for (int j = 0; j < 3; ++j) pose.t[j] = object["cam_t_m2c"][j];
+      const Pose pose = gt_pose(object);
       const RenderOutput out = r.render(camera, meshes[id], pose);
       const cv::Mat mask = out.mask(0);
       const int expected = info[image][i]["px_count_all"];
       CHECK(cv::countNonZero(mask) == Approx(expected).epsilon(0.01));
-      const cv::Rect box = cv::boundingRect(mask);
+      // The toolkit's renderer puts pixel corners, not centres, at integer coordinates: with the
+      // principal point moved by -0.5 px our silhouette is its silhouette, and its bbox_obj is
+      // [x_min, y_min, x_max - x_min, y_max - y_min].
+      Intrinsics bop_camera = camera;
+      bop_camera.cx -= 0.5;
+      bop_camera.cy -= 0.5;
+      const cv::Rect box = cv::boundingRect(r.render(bop_camera, meshes[id], pose).mask(0));
       const std::vector<int> bop_box = info[image][i]["bbox_obj"];
-      // Measured: our box starts 0-1 px right/below the toolkit's and is 0-2 px larger (its renderer
-      // rasterises with a different pixel convention); the areas agree within 0.3 %.
-      for (int c = 0; c < 4; ++c) CHECK(std::abs(std::vector<int>{box.x, box.y, box.width, box.height}[c] - bop_box[c]) <= 2);
+      const std::vector<int> ours = {box.x, box.y, box.width - 1, box.height - 1};
+      for (int c = 0; c < 4; ++c) CHECK(std::abs(ours[c] - bop_box[c]) <= 1);
+      exact_boxes += ours == bop_box;
       double lo, hi;
       cv::minMaxLoc(out.depth, &lo, &hi, nullptr, nullptr, mask);
       const double centre_z = pose.apply(spheres[id].center).z();
@@ -241,4 +264,59 @@ TEST_CASE("LM-O ground-truth silhouettes match the BOP toolkit's px_count_all an
   }
   CHECK(meshes.size() == 8);  // every LM-O model rendered
   CHECK(rendered == 16);
+  CHECK(exact_boxes >= 14);  // measured 16 of 16 (43 of 46 over six images); off by one pixel at most
+}
+
+TEST_CASE("rendered depth agrees with the real Kinect depth of LM-O image 3", "[renderer]") {
+  REQUIRE_SHARED_DATA();
+  const std::string scene = test::lmo_dir() + "/test/000002/";
+  const nlohmann::json gt = read_json(scene + "scene_gt.json")["3"], camera_json = read_json(scene + "scene_camera.json")["3"];
+  REQUIRE(camera_json["depth_scale"].get<double>() == 1.0);  // png values are mm
+  cv::Mat real;
+  cv::imread(scene + "depth/000003.png", cv::IMREAD_ANYDEPTH).convertTo(real, CV_32F);
+  REQUIRE(real.size() == cv::Size(640, 480));
+  const std::vector<double> k = camera_json["cam_K"];
+  Renderer& r = shared_renderer();
+  std::vector<RenderInstance> objects;
+  for (const nlohmann::json& object : gt) objects.push_back({r.upload(load_mesh(lmo_model(object["obj_id"]))), gt_pose(object), object["obj_id"]});
+  const RenderOutput out = r.render({k[0], k[4], k[2], k[5], 640, 480}, objects);
+  for (size_t i = 0; i < objects.size(); ++i) {
+    INFO("object " << objects[i].object_id);
+    std::vector<float> difference;  // sensor minus rendered, where both exist
+    const cv::Mat mask = out.mask(static_cast<int>(i));
+    for (int v = 0; v < 480; ++v)
+      for (int u = 0; u < 640; ++u)
+        if (mask.at<uchar>(v, u) && real.at<float>(v, u) > 0) difference.push_back(real.at<float>(v, u) - out.depth.at<float>(v, u));
+    REQUIRE(difference.size() > 200);
+    std::nth_element(difference.begin(), difference.begin() + difference.size() / 2, difference.end());
+    // Measured medians -13 .. +7 mm (Kinect noise, calibration, and occluders that are not annotated).
+    CHECK(std::abs(difference[difference.size() / 2]) < 20);
+  }
+}
+
+TEST_CASE("icosphere views show the object centred and framed as distance_to_fit promises", "[renderer][views]") {
+  REQUIRE_SHARED_DATA();
+  const Mesh mesh = load_mesh(lmo_model(8));  // the drill: elongated, so a wrong view direction shows
+  const BoundingSphere sphere = bounding_sphere(mesh.vertices);
+  Renderer& r = shared_renderer();
+  const MeshHandle h = r.upload(mesh);
+  const Intrinsics small{150, 150, 79.5, 59.5, 160, 120};
+  const double distance = distance_to_fit(2 * sphere.radius, small, 0.9);
+  RenderOptions options;
+  options.rgb = false;
+  for (const Pose& pose : sample_view_poses(sphere.center, distance, 1)) {
+    const RenderOutput out = r.render(small, h, pose, options);
+    const cv::Mat mask = out.mask(0);
+    REQUIRE(cv::countNonZero(mask) > 500);
+    const cv::Rect box = cv::boundingRect(mask);
+    // The bounding sphere's silhouette is a disc of diameter 0.9 * 120 = 108 px around the centre.
+    REQUIRE(box.x >= 80 - 55);
+    REQUIRE(box.br().x <= 80 + 55);
+    REQUIRE(box.y >= 60 - 55);
+    REQUIRE(box.br().y <= 60 + 55);
+    double near_mm, far_mm;
+    cv::minMaxLoc(out.depth, &near_mm, &far_mm, nullptr, nullptr, mask);
+    REQUIRE(near_mm >= distance - sphere.radius - 1e-3);
+    REQUIRE(far_mm <= distance + sphere.radius + 1e-3);
+  }
 }

@@ -4,17 +4,15 @@
 #include <fstream>
 #include <sstream>
 
-#include "render/ply_writer.h"
 #include "render/renderer.h"
 #include "test_data.h"
 #include "train/test_datasets.h"
 #include "train/bop_camera.h"
 #include "train/bop_dataset.h"
 #include "train/bop_images.h"
-#include "train/bop_models_info.h"
 #include "train/bop_scene.h"
 #include "train/bop_targets.h"
-#include "train/builtin_objects.h"
+#include "train/builtin_models_folder.h"
 #include "train/split_gt_info.h"
 #include "train/synth_dataset.h"
 
@@ -77,7 +75,7 @@ TEST_CASE("synth writes valid BOP scenes: masks, GT info and depth agree with th
   CHECK(fs::exists(data.models_dir() + "/models_info.json"));
   Renderer renderer;
   std::map<int, MeshHandle> meshes;
-  int instances = 0, fully_visible = 0, occluded = 0;
+  int instances = 0, inside_frame = 0, fully_visible = 0, occluded = 0;
   for (int scene : {0, 1}) {
     const auto cams = bop::read_scene_camera(data.scene_file("test", scene, "scene_camera.json"));
     const auto gts = bop::read_scene_gt(data.scene_file("test", scene, "scene_gt.json"));
@@ -103,6 +101,8 @@ TEST_CASE("synth writes valid BOP scenes: masks, GT info and depth agree with th
         CHECK(info.visib_fract <= 1);
         CHECK(info.px_count_visib <= info.px_count_all);
         ++instances;
+        const auto& b = info.bbox_obj;
+        inside_frame += b[0] >= 0 && b[1] >= 0 && b[0] + b[2] < 320 && b[1] + b[3] < 240 && info.px_count_visib > 0;
         fully_visible += info.visib_fract == 1.0;
         occluded += info.visib_fract > 0 && info.visib_fract < 0.95;
         // the GT pose rendered alone has the stored depth wherever the instance is visible
@@ -120,6 +120,7 @@ TEST_CASE("synth writes valid BOP scenes: masks, GT info and depth agree with th
     }
   }
   CHECK(instances >= 18);    // 6 images x 4 objects, a few may find no free spot
+  CHECK(inside_frame >= 0.6 * instances);  // most instances are entirely in the image
   CHECK(fully_visible >= 3);
   CHECK(occluded >= 2);
   const auto targets = bop::read_targets(data.targets_path());
