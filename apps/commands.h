@@ -9,6 +9,7 @@ extern const Command cmd_synth;
 extern const Command cmd_gt_info;
 extern const Command cmd_kb;
 extern const Command cmd_train;
+extern const Command cmd_infer;
 extern const Command cmd_eval;
 extern const Command cmd_render_gt;
 extern const Command cmd_model_info;

@@ -21,7 +21,7 @@ std::shared_ptr<nn::Siren> make_siren(int64_t in, const SirenWidths& w, double o
 }
 }  // namespace
 
-ObjectKeys::ObjectKeys(const Tensor& p, const Tensor& f) : points(p.contiguous()), visual_features(f.clone().detach()) {
+ObjectKeyFeatures::ObjectKeyFeatures(const Tensor& p, const Tensor& f) : points(p.contiguous()), visual_features(f.clone().detach()) {
   register_buffer("points", &points);
   register_parameter("visual_features", &visual_features);
 }
@@ -32,14 +32,14 @@ KeyModel::KeyModel(const KeyModelConfig& c, bool use_kb, int64_t visual_dim,
   for (const auto& entry : kb) obj_ids.push_back(entry.first);
   if (obj_ids.empty()) throw std::invalid_argument("KeyModel: no objects");
   if (use_kb) {
-    objects = register_module("objects", std::make_shared<nn::ModuleList<ObjectKeys>>());
+    objects = register_module("objects", std::make_shared<nn::ModuleList<ObjectKeyFeatures>>());
     for (const auto& [id, tensors] : kb) {
       const auto& [points, features] = tensors;
       if (!points.defined() || points.dim() != 2 || points.size(1) != 3 || !features.defined() ||
           features.dim() != 2 || features.size(0) != points.size(0) || features.size(1) != visual_dim)
         throw std::invalid_argument("KeyModel: object " + std::to_string(id) + " needs KB points (N, 3) and features (N, " +
                                     std::to_string(visual_dim) + ")");
-      objects->push_back(std::make_shared<ObjectKeys>(points, features));
+      objects->push_back(std::make_shared<ObjectKeyFeatures>(points, features));
     }
     geometry = register_module("geometry", make_siren(3, c.geometry, c.omega_0));
     visual = register_module("visual", make_siren(visual_dim, c.visual, c.omega_0));
@@ -58,7 +58,7 @@ int KeyModel::object_index(int obj_id) const {
 }
 
 std::vector<int64_t> KeyModel::nearest_kb_points(int obj_id, const Tensor& points) const {
-  const ObjectKeys& o = (*objects)[object_index(obj_id)];
+  const ObjectKeyFeatures& o = (*objects)[object_index(obj_id)];
   const std::vector<float> q = points.to_floats(), kb = o.points.to_floats();
   const int64_t M = points.size(0), N = o.points.size(0);
   std::vector<int64_t> nearest(M);

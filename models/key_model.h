@@ -15,9 +15,9 @@ namespace rag6d {
 
 // What the key model keeps of one object's knowledge base: the KB points (a buffer) and the
 // learnable copy of their visual features (a parameter), named objects.<index>.*.
-class ObjectKeys : public nn::Module {
+class ObjectKeyFeatures : public nn::Module {
  public:
-  ObjectKeys(const Tensor& points, const Tensor& visual_features);
+  ObjectKeyFeatures(const Tensor& points, const Tensor& visual_features);
   Tensor points;           // (N_p, 3) normalised object coordinates
   Tensor visual_features;  // (N_p, D) F_b'
 };
@@ -37,7 +37,7 @@ class KeyModel : public nn::Module {
 
   bool use_knowledge_base;
   std::vector<int> obj_ids;  // sorted; object_index() is the position here
-  std::shared_ptr<nn::ModuleList<ObjectKeys>> objects;         // RAG-6DPose
+  std::shared_ptr<nn::ModuleList<ObjectKeyFeatures>> objects;         // RAG-6DPose
   std::shared_ptr<nn::Siren> geometry, visual, fusion;          // RAG-6DPose: S_g, S_v, S_i
   std::shared_ptr<nn::ModuleList<nn::Siren>> object_geometry;   // SurfEmb: one S_g per object
 };

@@ -1,0 +1,42 @@
+// rag6d infer: BOP results CSV for a split's test targets (train/inference.h).
+#include <cstdio>
+
+#include "apps/commands.h"
+#include "train/inference.h"
+
+namespace rag6d::cli {
+
+namespace {
+
+int run_infer(const Args& args) {
+  const LoadedConfig config = load_run_config(args.get("config"));
+  InferenceOptions o;
+  o.checkpoint = args.get("checkpoint");
+  o.split = args.get("split");
+  o.detections = args.get("detections");
+  o.targets = args.get("targets");
+  o.out = args.get("out");
+  o.max_images = args.get_int("max-images");
+  if (o.max_images < 0) throw UsageError("--max-images must not be negative");
+  const InferenceReport r = run_inference(config, o);
+  std::printf("%d images, %d target instances, %d poses found (%s boxes) in %.1f s; wrote %s\n", r.images, r.instances,
+              r.found, r.gt_boxes ? "ground-truth" : "detection", r.seconds, o.out.c_str());
+  for (const auto& [reason, count] : r.not_found) std::printf("  no pose for %d instances: %s\n", count, reason.c_str());
+  return 0;
+}
+
+}  // namespace
+
+const Command cmd_infer{"infer",
+                        "Estimate the poses of a split's test targets and write a BOP results CSV.\n"
+                        "Without --detections the crops come from the ground-truth boxes (bbox_visib).",
+                        {{"config", "CFG", "run config (JSON)", "", true},
+                         {"checkpoint", "CKPT", "trained checkpoint (rag6d train)", "", true},
+                         {"split", "NAME", "dataset split", "test"},
+                         {"detections", "FILE", "BOP-22/23 detections JSON (default: GT boxes)", ""},
+                         {"targets", "FILE", "targets JSON (default: DATASET/test_targets_bop19.json)", ""},
+                         {"out", "FILE.csv", "results CSV to write", "", true},
+                         {"max-images", "N", "stop after N target images (0: all)", "0"}},
+                        run_infer};
+
+}  // namespace rag6d::cli

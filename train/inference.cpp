@@ -1,0 +1,167 @@
+#include "train/inference.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <map>
+#include <set>
+
+#include "core/autograd.h"
+#include "core/progress_bar.h"
+#include "pose/estimate_pose.h"
+#include "render/mesh_geometry.h"
+#include "train/bop_dataset.h"
+#include "train/bop_detections.h"
+#include "train/bop_images.h"
+#include "train/bop_models_info.h"
+#include "train/bop_results.h"
+#include "train/bop_scene.h"
+#include "train/bop_targets.h"
+#include "train/checkpoint.h"
+#include "train/inference_crop.h"
+#include "train/knowledge_bases.h"
+#include "train/object_models.h"
+#include "train/run_model.h"
+
+namespace rag6d {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// The object's keys at area-uniform surface samples, as the pose module takes them.
+ObjectKeys object_keys(Rag6dModel& model, int obj_id, const ObjectModel& object, double diameter, int count) {
+  const SurfaceSamples s = sample_surface(object.mesh, count, 0x5eed + obj_id);
+  const int M = static_cast<int>(s.points.size());
+  std::vector<float> normalised(3 * static_cast<size_t>(M));
+  ObjectKeys keys;
+  keys.points.resize(3, M);
+  keys.normals.resize(3, M);
+  for (int i = 0; i < M; ++i) {
+    keys.points.col(i) = s.points[i];
+    keys.normals.col(i) = s.normals[i];
+    const Eigen::Vector3f n = object.normalize(s.points[i]);
+    for (int k = 0; k < 3; ++k) normalised[3 * i + k] = n[k];
+  }
+  NoGradGuard no_grad;
+  const Tensor k = model.keys->forward(obj_id, from_vector(normalised, {M, 3})).contiguous();
+  keys.keys = Eigen::Map<const RowMatrixXf>(k.data<float>(), M, k.size(1));
+  keys.diameter = diameter;
+  return keys;
+}
+
+QueryImage query_image(const NetworkOutput& out) {
+  const int64_t E = out.queries.size(1), S = out.queries.size(2);
+  const Tensor q = out.queries.select(0, 0).reshape({E, S * S}).transpose(0, 1).contiguous();  // (S*S, E)
+  QueryImage query;
+  query.height = query.width = static_cast<int>(S);
+  query.embeddings = Eigen::Map<const RowMatrixXf>(q.data<float>(), S * S, E);
+  const Tensor m = out.mask_logits.contiguous();
+  query.mask_logits = cv::Mat(static_cast<int>(S), static_cast<int>(S), CV_32F, const_cast<float*>(m.data<float>())).clone();
+  return query;
+}
+
+PoseEstimationConfig pose_config(const InferConfig& c) {
+  PoseEstimationConfig p;
+  p.hypotheses.count = c.hypotheses;
+  p.hypotheses.max_kept = c.scored;
+  p.hypotheses.alpha = c.alpha;
+  p.down_sample = c.downsample;
+  p.refine = c.refine;
+  return p;
+}
+
+struct Box {
+  CropBox box;
+  double score = 1;
+};
+
+}  // namespace
+
+InferenceReport run_inference(const LoadedConfig& c, const InferenceOptions& o) {
+  const auto start = Clock::now();
+  RunModel run = build_run_model(c);
+  Rag6dModel& model = *run.model;
+  load_checkpoint(o.checkpoint, model, nullptr);
+  model.eval();
+
+  const bop::BopDataset dataset(c.resolve(c.config.dataset.root));
+  const std::vector<int> ids = run_object_ids(c);
+  const std::map<int, ObjectModel> objects = load_object_models(run_models_dir(c), ids);
+  const bop::ModelsInfo info = bop::read_models_info(run_models_dir(c) + "/models_info.json");
+  std::map<int, ObjectKeys> keys;
+  for (int id : ids) keys[id] = object_keys(model, id, objects.at(id), info.at(id).diameter, c.config.infer.surface_points);
+
+  const std::vector<bop::TestTarget> targets =
+      bop::read_targets(o.targets.empty() ? dataset.targets_path() : o.targets);
+  std::map<std::pair<int, int>, std::vector<bop::TestTarget>> by_image;
+  for (const auto& t : targets)
+    if (std::find(ids.begin(), ids.end(), t.obj_id) != ids.end()) by_image[{t.scene_id, t.im_id}].push_back(t);
+  std::map<std::pair<int, int>, std::vector<bop::Detection>> detections;
+  if (!o.detections.empty())
+    for (const auto& d : bop::read_detections(o.detections)) detections[{d.scene_id, d.image_id}].push_back(d);
+
+  InferenceReport report;
+  report.gt_boxes = o.detections.empty();
+  std::printf("inference on %s/%s with %s boxes\n", dataset.root().c_str(), o.split.c_str(),
+              report.gt_boxes ? "ground-truth (bbox_visib)" : "detection");
+  const PoseEstimationConfig pose = pose_config(c.config.infer);
+  std::vector<bop::PoseEstimate> rows;
+  std::map<int, std::pair<bop::SceneCamera, std::pair<bop::SceneGt, bop::SceneGtInfo>>> scenes;
+  const long images = o.max_images > 0 ? std::min<long>(o.max_images, by_image.size()) : by_image.size();
+  ProgressBar bar("infer", images, "images");
+  for (const auto& [image, image_targets] : by_image) {
+    if (report.images >= images) break;
+    const auto [scene_id, im_id] = image;
+    if (!scenes.count(scene_id))
+      scenes[scene_id] = {bop::read_scene_camera(dataset.scene_file(o.split, scene_id, "scene_camera.json")),
+                          {report.gt_boxes ? bop::read_scene_gt(dataset.scene_file(o.split, scene_id, "scene_gt.json"))
+                                           : bop::SceneGt{},
+                           report.gt_boxes ? bop::read_scene_gt_info(dataset.scene_file(o.split, scene_id, "scene_gt_info.json"))
+                                           : bop::SceneGtInfo{}}};
+    const auto& [cameras, gt] = scenes[scene_id];
+    const auto image_start = Clock::now();
+    const cv::Mat bgr = bop::read_rgb(dataset.rgb_path(o.split, scene_id, im_id));
+    const Intrinsics K = Intrinsics::from_K(cameras.at(im_id).K, bgr.cols, bgr.rows);
+    const size_t first_row = rows.size();
+    for (const bop::TestTarget& t : image_targets) {
+      std::vector<Box> boxes;
+      if (report.gt_boxes) {
+        const auto& poses = gt.first.at(im_id);
+        const auto& infos = gt.second.at(im_id);
+        for (size_t g = 0; g < poses.size(); ++g)
+          if (poses[g].obj_id == t.obj_id && infos[g].bbox_visib[2] > 0) boxes.push_back({box_from_bop_bbox(infos[g].bbox_visib), 1});
+      } else {
+        for (const auto& d : detections[image])
+          if (d.category_id == t.obj_id) boxes.push_back({box_from_detection(d.bbox), d.score});
+        std::sort(boxes.begin(), boxes.end(), [](const Box& a, const Box& b) { return a.score > b.score; });
+      }
+      if (static_cast<int>(boxes.size()) > t.inst_count) boxes.resize(t.inst_count);
+      for (const Box& b : boxes) {
+        const InferenceCrop crop = inference_crop(bgr, K, b.box, c.config.dataset.crop_scale, c.config.model.crop);
+        NetworkOutput out;
+        {
+          NoGradGuard no_grad;
+          out = model.forward(crop.image, {t.obj_id});
+        }
+        const PoseEstimate e = estimate_pose(query_image(out), keys.at(t.obj_id), crop.camera.intrinsics, pose);
+        ++report.instances;
+        if (!e.found) {
+          ++report.not_found[e.reason];
+          continue;
+        }
+        ++report.found;
+        rows.push_back({scene_id, im_id, t.obj_id, e.score, crop.camera.to_image(e.pose), -1});
+      }
+    }
+    const double seconds = std::chrono::duration<double>(Clock::now() - image_start).count();
+    for (size_t r = first_row; r < rows.size(); ++r) rows[r].time = seconds;
+    ++report.images;
+    bar.advance();
+  }
+  bop::write_results(o.out, rows);
+  report.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  return report;
+}
+
+}  // namespace rag6d

@@ -1,0 +1,32 @@
+#pragma once
+// `rag6d infer`: BOP results for a split's test targets. Each target instance is cropped around
+// its box (the GT bbox_visib without detections — stated in the output — or the best-scoring
+// BOP-22/23 detections of its object), the network gives query embeddings and mask logits, and
+// the SurfEmb-style pose module (pose/estimate_pose.h) matches them against the object's keys at
+// infer.surface_points area-uniform surface points, computed once per object.
+#include <map>
+#include <string>
+
+#include "train/run_config.h"
+
+namespace rag6d {
+
+struct InferenceOptions {
+  std::string checkpoint;
+  std::string split = "test";
+  std::string detections;  // BOP-22/23 JSON; empty = GT boxes
+  std::string targets;     // default: <dataset>/test_targets_bop19.json
+  std::string out;         // results CSV
+  int max_images = 0;      // 0 = all target images
+};
+
+struct InferenceReport {
+  int images = 0, instances = 0, found = 0;
+  std::map<std::string, int> not_found;  // instances without a pose, by the pose module's reason
+  double seconds = 0;
+  bool gt_boxes = true;
+};
+
+InferenceReport run_inference(const LoadedConfig& config, const InferenceOptions& options);
+
+}  // namespace rag6d
