@@ -41,7 +41,6 @@ Storage::Storage(size_t n) : bytes(n) {
 }
 Storage::~Storage() { std::free(data); }
 
-namespace {
 Shape contiguous_strides(const Shape& shape) {
   Shape strides(shape.size());
   int64_t s = 1;
@@ -52,6 +51,7 @@ Shape contiguous_strides(const Shape& shape) {
   return strides;
 }
 
+namespace {
 void require_defined(const TensorImpl* impl) {
   if (!impl) throw std::logic_error("operation on an undefined tensor");
 }

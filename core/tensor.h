@@ -18,6 +18,7 @@ size_t dtype_size(DType dtype);
 using Shape = std::vector<int64_t>;
 std::string shape_str(const Shape& shape);
 int64_t shape_numel(const Shape& shape);
+Shape contiguous_strides(const Shape& shape);  // row-major strides, in elements
 
 // A flat, 64-byte aligned buffer. The version counter is bumped by every in-place write, so that
 // autograd can tell when a tensor saved for backward was modified after being saved.

@@ -34,16 +34,6 @@ Shape infer_shape(const Shape& requested, int64_t numel, const char* op, const S
   return shape;
 }
 
-Shape contiguous_strides_of(const Shape& shape) {
-  Shape strides(shape.size());
-  int64_t s = 1;
-  for (size_t i = shape.size(); i-- > 0;) {
-    strides[i] = s;
-    s *= shape[i];
-  }
-  return strides;
-}
-
 }  // namespace
 
 Tensor Tensor::view(const Shape& requested) const {
@@ -52,7 +42,7 @@ Tensor Tensor::view(const Shape& requested) const {
     throw std::invalid_argument("view: tensor of shape " + shape_str(shape()) +
                                 " is not contiguous; use reshape() (which copies) instead");
   const Shape old_shape = shape();
-  Tensor out = make_view(*this, new_shape, contiguous_strides_of(new_shape), offset());
+  Tensor out = make_view(*this, new_shape, contiguous_strides(new_shape), offset());
   return record("view", out, {*this}, [old_shape](const Tensor& g) { return std::vector<Tensor>{g.reshape(old_shape)}; });
 }
 

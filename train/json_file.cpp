@@ -1,5 +1,8 @@
 #include "train/json_file.h"
 
+#include "core/atomic_file.h"
+#include "core/strict_json.h"
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -97,37 +100,12 @@ int JsonAt::key_to_int(const std::string& key, const std::string& where) {
   return id;
 }
 
-nlohmann::json read_json_file(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open file");
-  try {
-    return nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw std::runtime_error(path + ": invalid JSON at byte " + std::to_string(e.byte) + " (" + e.what() + ")");
-  }
-}
+nlohmann::json read_json_file(const std::string& path) { return rag6d::read_json_file(path); }
 
 void write_text_file_atomic(const std::string& path, const std::string& content) {
-  namespace fs = std::filesystem;
-  const fs::path target(path);
-  if (target.has_parent_path()) fs::create_directories(target.parent_path());
-  const std::string temp = path + ".tmp" + std::to_string(::getpid());
-  {
-    std::ofstream out(temp, std::ios::binary);
-    if (!out) throw std::runtime_error(path + ": cannot write (failed to create " + temp + ")");
-    out << content;
-    out.flush();
-    if (!out) {
-      std::remove(temp.c_str());
-      throw std::runtime_error(path + ": write failed");
-    }
-  }
-  std::error_code ec;
-  fs::rename(temp, target, ec);
-  if (ec) {
-    std::remove(temp.c_str());
-    throw std::runtime_error(path + ": cannot rename the temporary file into place: " + ec.message());
-  }
+  const std::filesystem::path target(path);
+  if (target.has_parent_path()) std::filesystem::create_directories(target.parent_path());
+  write_text_atomically(path, content);
 }
 
 std::string format_bop_json_by_id(const std::vector<std::pair<int, nlohmann::json>>& entries) {

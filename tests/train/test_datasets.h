@@ -3,10 +3,9 @@
 #include <filesystem>
 #include <string>
 
-#include "render/ply_writer.h"
 #include "train/bop_dataset.h"
 #include "train/bop_models_info.h"
-#include "train/builtin_objects.h"
+#include "train/builtin_models_folder.h"
 #include "train/instance_index.h"
 #include "train/object_models.h"
 #include "train/synth_dataset.h"
@@ -16,15 +15,9 @@ namespace rag6d::test {
 
 // The built-in objects at a coarse resolution, written as ROOT/models; returns that folder.
 inline std::string write_builtin_models(const std::filesystem::path& root, int resolution = 10) {
-  const std::filesystem::path models = root / "models";
-  std::filesystem::create_directories(models);
-  bop::ModelsInfo info;
-  for (const BuiltinObject& obj : builtin_objects(resolution)) {
-    save_ply((models / ("obj_" + bop::six_digits(obj.id) + ".ply")).string(), obj.mesh);
-    info[obj.id] = bop::compute_model_info(obj.mesh.vertices);
-  }
-  bop::write_models_info((models / "models_info.json").string(), info);
-  return models.string();
+  const std::string models = (root / "models").string();
+  rag6d::write_builtin_models(models, resolution);
+  return models;
 }
 
 // `rag6d synth` output at 320 x 240: ROOT/data/train with `scenes` x `images` images of 4 objects.
