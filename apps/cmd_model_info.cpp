@@ -13,21 +13,12 @@ namespace rag6d::cli {
 
 namespace {
 
-// Knowledge bases of the right shape with random content: model-info needs no built KBs.
-std::map<int, KnowledgeBase> placeholder_knowledge(const RunConfig& c) {
-  Generator gen(1);
-  KnowledgeBase kb;
-  kb.obj_id = 1;
-  kb.points = rand({c.kb.points, 3}, gen);
-  kb.normals = kb.colors = kb.points;
-  kb.features = randn({c.kb.points, c.model.vit.embed_dim}, gen);
-  return {{1, kb}};
-}
 
 int run_model_info(const Args& args) {
   const LoadedConfig loaded = load_run_config(args.get("config"));
   const RunConfig& c = loaded.config;
-  Rag6dModel model(c.model, c.kb, placeholder_knowledge(c), loaded.base_dir);
+  // Knowledge bases of the right shape with random content: model-info needs no built KBs.
+  Rag6dModel model(c.model, c.kb, {{1, random_knowledge_base(1, c.kb.points, c.model.vit.embed_dim, 1)}}, loaded.base_dir);
 
   FlopProfile profile;
   {

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "core/ops.h"
+#include "core/random.h"
 #include "core/safetensors.h"
 
 namespace rag6d {
@@ -22,6 +23,18 @@ Tensor positional_encoding(const Tensor& points, int frequencies) {
 
 Tensor KnowledgeBase::rows(int posenc_frequencies) const {
   return cat({positional_encoding(points, posenc_frequencies), colors, features}, 1);
+}
+
+KnowledgeBase random_knowledge_base(int obj_id, int64_t points, int64_t feature_width, uint64_t seed) {
+  Generator gen(seed);
+  KnowledgeBase kb;
+  kb.obj_id = obj_id;
+  const Tensor p = randn({points, 3}, gen);
+  kb.points = div(p, sqrt(sum(mul(p, p), {1}, true)));
+  kb.normals = kb.points.clone();
+  kb.colors = rand({points, 3}, gen);
+  kb.features = randn({points, feature_width}, gen);
+  return kb;
 }
 
 std::string knowledge_base_path(const std::string& dir, int obj_id) {

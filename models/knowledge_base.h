@@ -30,6 +30,10 @@ struct KnowledgeBase {
 // NeRF positional encoding of (N, 3) points: [p, sin(2^k pi p), cos(2^k pi p) for k < frequencies].
 Tensor positional_encoding(const Tensor& points, int frequencies);
 
+// A KB of the right shape with random content (unit-sphere points, random colours and features):
+// for model-info, benchmarks and tests, which need the network but no built knowledge base.
+KnowledgeBase random_knowledge_base(int obj_id, int64_t points, int64_t feature_width, uint64_t seed);
+
 void save_knowledge_base(const std::string& path, const KnowledgeBase& kb);
 // Throws naming the file when it is not a knowledge base or its shapes disagree.
 KnowledgeBase load_knowledge_base(const std::string& path);

@@ -10,18 +10,7 @@
 
 namespace rag6d::test {
 
-// A KB of `points` random surface points on the unit sphere with random features of width `dim`.
-inline KnowledgeBase random_knowledge_base(int obj_id, int64_t points, int64_t dim, uint64_t seed) {
-  Generator gen(seed);
-  KnowledgeBase kb;
-  kb.obj_id = obj_id;
-  Tensor p = randn({points, 3}, gen);
-  kb.points = div(p, sqrt(sum(mul(p, p), {1}, true)));
-  kb.normals = kb.points.clone();
-  kb.colors = rand({points, 3}, gen);
-  kb.features = randn({points, dim}, gen);
-  return kb;
-}
+using rag6d::random_knowledge_base;
 
 // The model and kb sections of a shipped config (configs/NAME).
 struct ModelSections {
