@@ -54,12 +54,10 @@ struct InferConfig {
   int downsample = 3;       // query image stride for sampling (SurfEmb: 3)
   int surface_points = 20000;
   bool refine = true;
-  bool depth_refine = false;  // RGB-D: move along the viewing ray by the median depth difference
-  bool icp = false;
-  bool rotation_ensemble = false;  // 4 in-plane rotations of the crop at test time
+  // The RGB-D depth step + ICP (pose/depth_refinement.h) and the test-time rotation ensemble are not
+  // wired into `rag6d infer` yet, so they have no keys here.
 };
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(InferConfig, hypotheses, scored, alpha, downsample, surface_points, refine,
-                                                depth_refine, icp, rotation_ensemble)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(InferConfig, hypotheses, scored, alpha, downsample, surface_points, refine)
 
 struct EvalConfig {
   std::vector<std::string> errors = {"vsd", "mssd", "mspd"};
