@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# The main job: builds rag6d and runs it. Until the demo command lands this prints `rag6d --help`.
+# The main job: installs what is missing, builds rag6d, and runs its demo (the whole pipeline on the
+# built-in objects, about 10 minutes on 2 cores). Extra arguments go to `rag6d demo`.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 "$root/scripts/build.sh"
-"${RAG6D_BUILD_DIR:-$root/build}/apps/rag6d" --help
+OMP_WAIT_POLICY="${OMP_WAIT_POLICY:-passive}" "${RAG6D_BUILD_DIR:-$root/build}/apps/rag6d" demo "$@"

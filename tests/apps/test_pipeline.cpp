@@ -47,3 +47,13 @@ TEST_CASE("objects -> synth -> kb -> train -> infer -> eval runs end to end") {
   CHECK(s.contains("bop19_average_recall_mspd"));
   fs::remove_all(root);
 }
+
+TEST_CASE("rag6d demo completes a short run and prints the AR") {
+  const fs::path out = rag6d::test::temp_dir("demo");
+  const auto r = run_rag6d("--quiet demo --out " + out.string() + " --minutes 0.05 --images 8");
+  INFO(r.output);
+  REQUIRE(r.status == 0);
+  CHECK(r.output.find("bop19_average_recall_mspd") != std::string::npos);
+  CHECK(fs::exists(out / "run" / "loss_curve.png"));
+  fs::remove_all(out);
+}
