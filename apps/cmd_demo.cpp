@@ -58,7 +58,8 @@ int run_demo(const Args& args) {
   if (resume) train.push_back({"resume", ""});
   run_step(cmd_train, train);
   const std::string csv = (out / "rag6ddemo_builtin-test.csv").string(), scores = (out / "scores.json").string();
-  run_step(cmd_infer, {{"config", config}, {"checkpoint", (out / "run" / "checkpoint.safetensors").string()}, {"out", csv}});
+  run_step(cmd_infer, {{"config", config}, {"checkpoint", (out / "run" / "checkpoint.safetensors").string()}, {"out", csv},
+                     {"overlays", "4"}});
   run_step(cmd_eval, {{"dataset", data}, {"split", "test"}, {"results", csv}, {"out", scores}});
 
   const nlohmann::json s = read_json_file(scores);
@@ -67,8 +68,9 @@ int run_demo(const Args& args) {
   for (const char* key : {"bop19_average_recall", "bop19_average_recall_vsd", "bop19_average_recall_mssd",
                           "bop19_average_recall_mspd"})
     if (s.contains(key)) std::printf("  %-28s %.4f\n", key, s[key].get<double>());
-  std::printf("  loss curve: %s\n  results:    %s\n  scores:     %s\n", (out / "run" / "loss_curve.png").string().c_str(),
-              csv.c_str(), scores.c_str());
+  std::printf("  loss curve: %s\n  results:    %s\n  scores:     %s\n  overlays:   %s\n",
+              (out / "run" / "loss_curve.png").string().c_str(), csv.c_str(), scores.c_str(),
+              (out / "rag6ddemo_builtin-test_overlays").string().c_str());
   return 0;
 }
 

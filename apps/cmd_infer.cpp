@@ -17,10 +17,15 @@ int run_infer(const Args& args) {
   o.targets = args.get("targets");
   o.out = args.get("out");
   o.max_images = args.get_int("max-images");
+  o.overlays = args.get_int("overlays");
+  if (o.overlays < 0) throw UsageError("--overlays must not be negative");
   if (o.max_images < 0) throw UsageError("--max-images must not be negative");
   const InferenceReport r = run_inference(config, o);
   std::printf("%d images, %d target instances, %d poses found (%s boxes) in %.1f s; wrote %s\n", r.images, r.instances,
               r.found, r.gt_boxes ? "ground-truth" : "detection", r.seconds, o.out.c_str());
+  if (!r.overlay_files.empty())
+    std::printf("pose overlays (estimates green, GT blue): %s ... (%zu images)\n", r.overlay_files.front().c_str(),
+                r.overlay_files.size());
   for (const auto& [reason, count] : r.not_found) std::printf("  no pose for %d instances: %s\n", count, reason.c_str());
   return 0;
 }
@@ -36,7 +41,8 @@ const Command cmd_infer{"infer",
                          {"detections", "FILE", "BOP-22/23 detections JSON (default: GT boxes)", ""},
                          {"targets", "FILE", "targets JSON (default: DATASET/test_targets_bop19.json)", ""},
                          {"out", "FILE.csv", "results CSV to write", "", true},
-                         {"max-images", "N", "stop after N target images (0: all)", "0"}},
+                         {"max-images", "N", "stop after N target images (0: all)", "0"},
+                         {"overlays", "N", "write pose overlays of the first N images next to the CSV", "0"}},
                         run_infer};
 
 }  // namespace rag6d::cli

@@ -12,6 +12,7 @@
 
 #include "apps/commands.h"
 #include "core/atomic_file.h"
+#include "render/pose_overlay.h"
 #include "render/renderer.h"
 #include "train/bop_dataset.h"
 #include "train/bop_images.h"
@@ -66,26 +67,14 @@ int run(const Args& args) {
       meshes[o.obj_id] = renderer.upload(load_mesh(dataset.model_path(dataset.root() + "/" + args.get("models"), o.obj_id)));
     instances.push_back({meshes[o.obj_id], o.pose, o.obj_id});
   }
-  RenderOptions options;  // only the labels: objects rendered together, so contours follow mutual occlusion
-  options.rgb = false;
-  options.depth = false;
-  const RenderOutput out = renderer.render(camera, instances, options);
-
   cv::Mat overlay = rgb.clone();
-  const int thickness = args.get_int("thickness");
+  std::vector<cv::Scalar> colours;
+  for (size_t i = 0; i < objects.size(); ++i) colours.push_back(colour_of(i));
+  const std::vector<int> visible =
+      draw_pose_contours(overlay, renderer, camera, instances, colours, args.get_int("thickness"));
   std::string listed;
-  for (size_t i = 0; i < objects.size(); ++i) {
-    const cv::Mat mask = out.mask(static_cast<int>(i));
-    std::vector<std::vector<cv::Point>> contours;
-    cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
-    const cv::Scalar colour = colour_of(i);
-    cv::drawContours(overlay, contours, -1, colour, thickness, cv::LINE_AA);
-    const Eigen::Vector2d origin = camera.project(objects[i].pose.t);
-    cv::putText(overlay, std::to_string(objects[i].obj_id), cv::Point(int(origin.x()) - 6, int(origin.y()) + 6),
-                cv::FONT_HERSHEY_SIMPLEX, 0.6, colour, 2, cv::LINE_AA);
-    listed += (listed.empty() ? "" : " ") + std::to_string(objects[i].obj_id) + "(" +
-              std::to_string(cv::countNonZero(mask)) + " px)";
-  }
+  for (size_t i = 0; i < objects.size(); ++i)
+    listed += (listed.empty() ? "" : " ") + std::to_string(objects[i].obj_id) + "(" + std::to_string(visible[i]) + " px)";
   write_image(args.get("out"), overlay);
   if (!std::getenv("RAG6D_QUIET"))
     std::cout << "wrote " << args.get("out") << ": " << objects.size() << " objects, visible pixels: " << listed << "\n";

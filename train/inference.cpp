@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <chrono>
+#include <filesystem>
+#include <memory>
+#include <opencv2/imgcodecs.hpp>
 #include <cstdio>
 #include <map>
 #include <set>
@@ -9,7 +12,9 @@
 #include "core/autograd.h"
 #include "core/progress_bar.h"
 #include "pose/estimate_pose.h"
+#include "core/atomic_file.h"
 #include "render/mesh_geometry.h"
+#include "render/pose_overlay.h"
 #include "train/bop_dataset.h"
 #include "train/bop_detections.h"
 #include "train/bop_images.h"
@@ -71,6 +76,26 @@ PoseEstimationConfig pose_config(const InferConfig& c) {
   return p;
 }
 
+// Writes an overlay of the estimates (green) and, when known, the GT poses (blue) of one image.
+std::string write_overlay(const std::string& dir, int scene_id, int im_id, const cv::Mat& bgr, const Intrinsics& K,
+                          Renderer& renderer, const std::map<int, MeshHandle>& meshes,
+                          const std::vector<bop::PoseEstimate>& estimates, const std::vector<bop::GtPose>& gt) {
+  cv::Mat image = bgr.clone();
+  std::vector<RenderInstance> truth, found;
+  for (const auto& g : gt)
+    if (meshes.count(g.obj_id)) truth.push_back({meshes.at(g.obj_id), g.pose, g.obj_id});
+  for (const auto& e : estimates) found.push_back({meshes.at(e.obj_id), e.pose, e.obj_id});
+  if (!truth.empty()) draw_pose_contours(image, renderer, K, truth, {cv::Scalar(255, 120, 0)}, 1);
+  if (!found.empty()) draw_pose_contours(image, renderer, K, found, {cv::Scalar(0, 220, 0)}, 2);
+  char name[64];
+  std::snprintf(name, sizeof(name), "%06d_%06d.png", scene_id, im_id);
+  const std::string path = (std::filesystem::path(dir) / name).string();
+  std::vector<uchar> png;
+  cv::imencode(".png", image, png);
+  write_file_atomically(path, [&](std::ostream& out) { out.write(reinterpret_cast<const char*>(png.data()), png.size()); });
+  return path;
+}
+
 struct Box {
   CropBox box;
   double score = 1;
@@ -106,6 +131,15 @@ InferenceReport run_inference(const LoadedConfig& c, const InferenceOptions& o) 
   std::printf("inference on %s/%s with %s boxes\n", dataset.root().c_str(), o.split.c_str(),
               report.gt_boxes ? "ground-truth (bbox_visib)" : "detection");
   const PoseEstimationConfig pose = pose_config(c.config.infer);
+  std::unique_ptr<Renderer> renderer;  // for overlays only
+  std::map<int, MeshHandle> meshes;
+  const std::string overlay_dir = (std::filesystem::path(o.out).parent_path() /
+                                   (std::filesystem::path(o.out).stem().string() + "_overlays")).string();
+  if (o.overlays > 0) {
+    std::filesystem::create_directories(overlay_dir);
+    renderer = std::make_unique<Renderer>();
+    for (const auto& [id, object] : objects) meshes[id] = renderer->upload(object.mesh);
+  }
   std::vector<bop::PoseEstimate> rows;
   std::map<int, std::pair<bop::SceneCamera, std::pair<bop::SceneGt, bop::SceneGtInfo>>> scenes;
   const long images = o.max_images > 0 ? std::min<long>(o.max_images, by_image.size()) : by_image.size();
@@ -156,6 +190,11 @@ InferenceReport run_inference(const LoadedConfig& c, const InferenceOptions& o) 
     }
     const double seconds = std::chrono::duration<double>(Clock::now() - image_start).count();
     for (size_t r = first_row; r < rows.size(); ++r) rows[r].time = seconds;
+    if (report.images < o.overlays)
+      report.overlay_files.push_back(write_overlay(
+          overlay_dir, scene_id, im_id, bgr, K, *renderer, meshes,
+          std::vector<bop::PoseEstimate>(rows.begin() + first_row, rows.end()),
+          report.gt_boxes ? gt.first.at(im_id) : std::vector<bop::GtPose>{}));
     ++report.images;
     bar.advance();
   }

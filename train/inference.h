@@ -6,6 +6,7 @@
 // infer.surface_points area-uniform surface points, computed once per object.
 #include <map>
 #include <string>
+#include <vector>
 
 #include "train/run_config.h"
 
@@ -18,6 +19,7 @@ struct InferenceOptions {
   std::string targets;     // default: <dataset>/test_targets_bop19.json
   std::string out;         // results CSV
   int max_images = 0;      // 0 = all target images
+  int overlays = 0;        // write pose overlays (estimates green, GT blue) of the first N images
 };
 
 struct InferenceReport {
@@ -25,6 +27,7 @@ struct InferenceReport {
   std::map<std::string, int> not_found;  // instances without a pose, by the pose module's reason
   double seconds = 0;
   bool gt_boxes = true;
+  std::vector<std::string> overlay_files;
 };
 
 InferenceReport run_inference(const LoadedConfig& config, const InferenceOptions& options);
