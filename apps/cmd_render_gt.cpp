@@ -11,7 +11,6 @@
 #include <ostream>
 
 #include "apps/commands.h"
-#include "core/atomic_file.h"
 #include "render/pose_overlay.h"
 #include "render/renderer.h"
 #include "train/bop_dataset.h"
@@ -35,14 +34,6 @@ const typename Map::mapped_type& entry_of_image(const Map& scene, int image, con
   const auto it = scene.find(image);
   if (it == scene.end()) throw std::runtime_error(path + ": no entry for image " + std::to_string(image));
   return it->second;
-}
-
-void write_image(const std::string& path, const cv::Mat& image) {
-  std::vector<unsigned char> bytes;
-  cv::imencode(std::filesystem::path(path).extension().string(), image, bytes);
-  write_file_atomically(path, [&](std::ostream& out) {
-    out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-  });
 }
 
 int run(const Args& args) {
@@ -75,7 +66,7 @@ int run(const Args& args) {
   std::string listed;
   for (size_t i = 0; i < objects.size(); ++i)
     listed += (listed.empty() ? "" : " ") + std::to_string(objects[i].obj_id) + "(" + std::to_string(visible[i]) + " px)";
-  write_image(args.get("out"), overlay);
+  bop::write_rgb(args.get("out"), overlay);
   if (!std::getenv("RAG6D_QUIET"))
     std::cout << "wrote " << args.get("out") << ": " << objects.size() << " objects, visible pixels: " << listed << "\n";
   return 0;

@@ -4,7 +4,6 @@
 #include <chrono>
 #include <filesystem>
 #include <memory>
-#include <opencv2/imgcodecs.hpp>
 #include <cstdio>
 #include <map>
 #include <set>
@@ -12,7 +11,6 @@
 #include "core/autograd.h"
 #include "core/progress_bar.h"
 #include "pose/estimate_pose.h"
-#include "core/atomic_file.h"
 #include "render/mesh_geometry.h"
 #include "render/pose_overlay.h"
 #include "train/bop_dataset.h"
@@ -90,9 +88,7 @@ std::string write_overlay(const std::string& dir, int scene_id, int im_id, const
   char name[64];
   std::snprintf(name, sizeof(name), "%06d_%06d.png", scene_id, im_id);
   const std::string path = (std::filesystem::path(dir) / name).string();
-  std::vector<uchar> png;
-  cv::imencode(".png", image, png);
-  write_file_atomically(path, [&](std::ostream& out) { out.write(reinterpret_cast<const char*>(png.data()), png.size()); });
+  bop::write_rgb(path, image);
   return path;
 }
 

@@ -1,6 +1,5 @@
 #include "train/loss_curve.h"
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
@@ -8,7 +7,7 @@
 #include <cstdio>
 #include <stdexcept>
 
-#include "core/atomic_file.h"
+#include "train/bop_images.h"
 
 namespace rag6d {
 
@@ -52,9 +51,7 @@ void write_loss_curve(const std::string& path, const std::vector<LossSeries>& se
     cv::putText(img, series[i].name, cv::Point(W - right - 200, top + 20 + 20 * static_cast<int>(i)),
                 cv::FONT_HERSHEY_SIMPLEX, 0.5, c, 1, cv::LINE_AA);
   }
-  std::vector<uchar> png;
-  if (!cv::imencode(".png", img, png)) throw std::runtime_error(path + ": cannot encode the loss curve");
-  write_file_atomically(path, [&](std::ostream& out) { out.write(reinterpret_cast<const char*>(png.data()), png.size()); });
+  bop::write_rgb(path, img);
 }
 
 }  // namespace rag6d
