@@ -2,14 +2,18 @@
 
 #include <algorithm>
 #include <chrono>
-#include <filesystem>
-#include <memory>
+#include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <map>
+#include <memory>
 #include <set>
+
+#include <opencv2/imgproc.hpp>
 
 #include "core/autograd.h"
 #include "core/progress_bar.h"
+#include "pose/depth_refinement.h"
 #include "pose/estimate_pose.h"
 #include "render/mesh_geometry.h"
 #include "render/pose_overlay.h"
@@ -21,6 +25,7 @@
 #include "train/bop_scene.h"
 #include "train/bop_targets.h"
 #include "train/checkpoint.h"
+#include "train/crop.h"
 #include "train/inference_crop.h"
 #include "train/knowledge_bases.h"
 #include "train/object_models.h"
@@ -97,6 +102,76 @@ struct Box {
   double score = 1;
 };
 
+// What one target box needs besides the image.
+struct InstanceContext {
+  Rag6dModel& model;
+  const std::map<int, ObjectKeys>& keys;
+  const PoseEstimationConfig& pose;
+  const RunConfig& config;
+  Renderer* renderer;  // for the depth step; null without it
+  const std::map<int, MeshHandle>& meshes;
+};
+
+struct InstancePose {
+  PoseEstimate estimate;
+  Pose in_image;             // estimate.pose in the image camera (after the depth step when it ran)
+  std::string depth_reason;  // why the depth step did not run, when it was asked for
+};
+
+// The sigmoid of the mask logits at the crop's size: the depth step's pixel weights.
+cv::Mat mask_probability(const cv::Mat& logits, int size) {
+  cv::Mat p;
+  cv::exp(-logits, p);
+  p = 1.0 / (1.0 + p);
+  if (p.rows != size) cv::resize(p, p, cv::Size(size, size), 0, 0, cv::INTER_LINEAR);
+  return p;
+}
+
+// The network and the pose module on one box: its crop, or with the rotation ensemble four crops
+// rotated by 0, 90, 180 and 270 degrees about the optical axis, keeping the best-scoring pose;
+// then, with a depth image, the depth step along the viewing ray and ICP.
+InstancePose estimate_in_box(const InstanceContext& ctx, const cv::Mat& bgr, const cv::Mat& depth, const Intrinsics& K,
+                             const CropBox& box, int obj_id) {
+  const InferConfig& infer = ctx.config.infer;
+  const int rotations = infer.rotation_ensemble ? 4 : 1;
+  InstancePose best;
+  InferenceCrop best_crop;
+  cv::Mat best_mask_logits;
+  for (int r = 0; r < rotations; ++r) {
+    InferenceCrop crop = inference_crop(bgr, K, box, ctx.config.dataset.crop_scale, ctx.config.model.crop, r * M_PI / 2);
+    NetworkOutput out;
+    {
+      NoGradGuard no_grad;
+      out = ctx.model.forward(crop.image, {obj_id});
+    }
+    const QueryImage query = query_image(out);
+    PoseEstimate e = estimate_pose(query, ctx.keys.at(obj_id), crop.camera.intrinsics, ctx.pose);
+    if (r == 0 || (e.found && (!best.estimate.found || e.score > best.estimate.score))) {
+      best.estimate = std::move(e);
+      best_crop = std::move(crop);
+      best_mask_logits = query.mask_logits;
+    }
+  }
+  if (!best.estimate.found) return best;
+  Pose pose = best.estimate.pose;
+  if (infer.depth) {
+    const MeshHandle mesh = ctx.meshes.at(obj_id);
+    const Intrinsics& camera = best_crop.camera.intrinsics;
+    RenderOptions options;
+    options.rgb = options.labels = false;
+    const DepthRenderer render = [&](const Pose& p) { return ctx.renderer->render(camera, mesh, p, options).depth; };
+    DepthRefinementConfig refinement;
+    refinement.icp = infer.icp;
+    const DepthRefinementResult d =
+        refine_with_depth(pose, warp_to_crop(depth, best_crop.camera, cv::INTER_NEAREST),
+                          mask_probability(best_mask_logits, camera.width), camera, render, refinement);
+    if (d.refined) pose = d.after;
+    else best.depth_reason = d.reason;
+  }
+  best.in_image = best_crop.camera.to_image(pose);
+  return best;
+}
+
 }  // namespace
 
 InferenceReport run_inference(const LoadedConfig& c, const InferenceOptions& o) {
@@ -127,15 +202,16 @@ InferenceReport run_inference(const LoadedConfig& c, const InferenceOptions& o) 
   std::printf("inference on %s/%s with %s boxes\n", dataset.root().c_str(), o.split.c_str(),
               report.gt_boxes ? "ground-truth (bbox_visib)" : "detection");
   const PoseEstimationConfig pose = pose_config(c.config.infer);
-  std::unique_ptr<Renderer> renderer;  // for overlays only
+  std::unique_ptr<Renderer> renderer;  // for overlays and the depth step
   std::map<int, MeshHandle> meshes;
   const std::string overlay_dir = (std::filesystem::path(o.out).parent_path() /
                                    (std::filesystem::path(o.out).stem().string() + "_overlays")).string();
-  if (o.overlays > 0) {
-    std::filesystem::create_directories(overlay_dir);
+  if (o.overlays > 0) std::filesystem::create_directories(overlay_dir);
+  if (o.overlays > 0 || c.config.infer.depth) {
     renderer = std::make_unique<Renderer>();
     for (const auto& [id, object] : objects) meshes[id] = renderer->upload(object.mesh);
   }
+  const InstanceContext context{model, keys, pose, c.config, renderer.get(), meshes};
   std::vector<bop::PoseEstimate> rows;
   std::map<int, std::pair<bop::SceneCamera, std::pair<bop::SceneGt, bop::SceneGtInfo>>> scenes;
   const long images = o.max_images > 0 ? std::min<long>(o.max_images, by_image.size()) : by_image.size();
@@ -152,6 +228,9 @@ InferenceReport run_inference(const LoadedConfig& c, const InferenceOptions& o) 
     const auto& [cameras, gt] = scenes[scene_id];
     const auto image_start = Clock::now();
     const cv::Mat bgr = bop::read_rgb(dataset.rgb_path(o.split, scene_id, im_id));
+    const cv::Mat depth = c.config.infer.depth ? bop::read_depth_mm(dataset.depth_path(o.split, scene_id, im_id),
+                                                                    cameras.at(im_id).depth_scale)
+                                               : cv::Mat();
     const Intrinsics K = Intrinsics::from_K(cameras.at(im_id).K, bgr.cols, bgr.rows);
     const size_t first_row = rows.size();
     for (const bop::TestTarget& t : image_targets) {
@@ -168,20 +247,15 @@ InferenceReport run_inference(const LoadedConfig& c, const InferenceOptions& o) 
       }
       if (static_cast<int>(boxes.size()) > t.inst_count) boxes.resize(t.inst_count);
       for (const Box& b : boxes) {
-        const InferenceCrop crop = inference_crop(bgr, K, b.box, c.config.dataset.crop_scale, c.config.model.crop);
-        NetworkOutput out;
-        {
-          NoGradGuard no_grad;
-          out = model.forward(crop.image, {t.obj_id});
-        }
-        const PoseEstimate e = estimate_pose(query_image(out), keys.at(t.obj_id), crop.camera.intrinsics, pose);
+        const InstancePose p = estimate_in_box(context, bgr, depth, K, b.box, t.obj_id);
         ++report.instances;
-        if (!e.found) {
-          ++report.not_found[e.reason];
+        if (!p.estimate.found) {
+          ++report.not_found[p.estimate.reason];
           continue;
         }
         ++report.found;
-        rows.push_back({scene_id, im_id, t.obj_id, e.score, crop.camera.to_image(e.pose), -1});
+        if (!p.depth_reason.empty()) ++report.depth_skipped[p.depth_reason];
+        rows.push_back({scene_id, im_id, t.obj_id, p.estimate.score, p.in_image, -1});
       }
     }
     const double seconds = std::chrono::duration<double>(Clock::now() - image_start).count();

@@ -3,7 +3,9 @@
 // its box (the GT bbox_visib without detections — stated in the output — or the best-scoring
 // BOP-22/23 detections of its object), the network gives query embeddings and mask logits, and
 // the SurfEmb-style pose module (pose/estimate_pose.h) matches them against the object's keys at
-// infer.surface_points area-uniform surface points, computed once per object.
+// infer.surface_points area-uniform surface points, computed once per object. Optional: a
+// four-rotation test-time ensemble (infer.rotation_ensemble) and the RGB-D depth step + ICP
+// (infer.depth, infer.icp; pose/depth_refinement.h) on the split's depth images.
 #include <map>
 #include <string>
 #include <vector>
@@ -24,7 +26,8 @@ struct InferenceOptions {
 
 struct InferenceReport {
   int images = 0, instances = 0, found = 0;
-  std::map<std::string, int> not_found;  // instances without a pose, by the pose module's reason
+  std::map<std::string, int> not_found;      // instances without a pose, by the pose module's reason
+  std::map<std::string, int> depth_skipped;  // poses the depth step left alone (infer.depth), by reason
   double seconds = 0;
   bool gt_boxes = true;
   std::vector<std::string> overlay_files;

@@ -53,11 +53,13 @@ struct InferConfig {
   double alpha = 1.5;       // sharpening of the correspondence distribution
   int downsample = 3;       // query image stride for sampling (SurfEmb: 3)
   int surface_points = 20000;
-  bool refine = true;
-  // The RGB-D depth step + ICP (pose/depth_refinement.h) and the test-time rotation ensemble are not
-  // wired into `rag6d infer` yet, so they have no keys here.
+  bool refine = true;       // L-BFGS refinement of the best hypothesis on the RGB evidence
+  bool rotation_ensemble = false;  // also run the crop rotated by 90, 180, 270 degrees; keep the best-scoring pose
+  bool depth = false;       // RGB-D: the depth step along the viewing ray (needs the split's depth images)
+  bool icp = true;          // ... followed by point-to-plane ICP (with depth only)
 };
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(InferConfig, hypotheses, scored, alpha, downsample, surface_points, refine)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(InferConfig, hypotheses, scored, alpha, downsample, surface_points, refine,
+                                                rotation_ensemble, depth, icp)
 
 struct EvalConfig {
   std::vector<std::string> errors = {"vsd", "mssd", "mspd"};

@@ -2,6 +2,8 @@
 
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <vector>
 
 #include "apps/run_command.h"
 #include "core/strict_json.h"
@@ -9,6 +11,19 @@
 
 using rag6d::test::run_rag6d;
 namespace fs = std::filesystem;
+
+namespace {
+
+// The rows of a results CSV without the time column.
+std::vector<std::string> poses_of(const std::string& csv) {
+  std::ifstream in(csv);
+  std::vector<std::string> rows;
+  std::string line;
+  while (std::getline(in, line)) rows.push_back(line.substr(0, line.rfind(',')));
+  return rows;
+}
+
+}  // namespace
 
 // The whole pipeline on the built-in objects at toy size: every command runs and hands valid files
 // to the next (the numbers mean nothing after two training steps).
@@ -40,6 +55,39 @@ TEST_CASE("objects -> synth -> kb -> train -> infer -> eval runs end to end") {
   const std::string infer = run("infer --config " + config + " --checkpoint " + (root / "run" / "checkpoint.safetensors").string() +
                                 " --out " + csv);
   CHECK(infer.find("ground-truth boxes") != std::string::npos);
+
+  // Detections equal to the GT boxes (BOP bbox_visib [x, y, w, h] spans w + 1 pixels; a detection
+  // box spans w), plus a worse-scoring shifted duplicate that inst_count 1 must drop, give the same poses.
+  nlohmann::json detections = nlohmann::json::array();
+  const nlohmann::json info = rag6d::read_json_file(data + "/test/000000/scene_gt_info.json");
+  const nlohmann::json gt = rag6d::read_json_file(data + "/test/000000/scene_gt.json");
+  for (const auto& [im, instances] : info.items())
+    for (size_t i = 0; i < instances.size(); ++i) {
+      const std::vector<int> b = instances[i]["bbox_visib"];
+      const int obj = gt[im][i]["obj_id"];
+      detections.push_back({{"scene_id", 0}, {"image_id", std::stoi(im)}, {"category_id", obj}, {"score", 0.9},
+                            {"bbox", {b[0], b[1], b[2] + 1, b[3] + 1}}, {"time", 0.1}});
+      detections.push_back({{"scene_id", 0}, {"image_id", std::stoi(im)}, {"category_id", obj}, {"score", 0.2},
+                            {"bbox", {b[0] + 20, b[1], b[2] + 1, b[3] + 1}}, {"time", 0.1}});
+    }
+  const std::string detections_file = (root / "detections.json").string();
+  std::ofstream(detections_file) << detections.dump();
+  const std::string detected_csv = (root / "tiny-detected_builtin-test.csv").string();
+  const std::string detected = run("infer --config " + config + " --checkpoint " +
+                                   (root / "run" / "checkpoint.safetensors").string() + " --detections " +
+                                   detections_file + " --out " + detected_csv);
+  CHECK(detected.find("detection boxes") != std::string::npos);
+  CHECK(poses_of(detected_csv) == poses_of(csv));
+
+  // The rotation ensemble and the RGB-D depth step run on the synthetic depth images.
+  c["infer"]["rotation_ensemble"] = true;
+  c["infer"]["depth"] = true;
+  const std::string rgbd_config = (root / "rgbd.json").string();
+  std::ofstream(rgbd_config) << c.dump(1);
+  const std::string rgbd_csv = (root / "tiny-rgbd_builtin-test.csv").string();
+  run("infer --config " + rgbd_config + " --checkpoint " + (root / "run" / "checkpoint.safetensors").string() +
+      " --out " + rgbd_csv);
+  CHECK(!poses_of(rgbd_csv).empty());
   const std::string scores = (root / "scores.json").string();
   run("eval --dataset " + data + " --split test --results " + csv + " --out " + scores);
   const nlohmann::json s = rag6d::read_json_file(scores);
