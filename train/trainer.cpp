@@ -86,6 +86,20 @@ std::vector<LossSeries> curves_from_log(const std::string& path) {
   return {train, validation};
 }
 
+// The log's record of what the run trains on, including the instances the filters left out.
+nlohmann::json data_log_line(const TrainingData& data, const DataLoader& loader, int64_t step) {
+  const SkipCounts& s = data.index.skipped;
+  return {{"step", step},
+          {"data", {{"split", data.split},
+                    {"images", data.index.images},
+                    {"instances", loader.instances()},
+                    {"skipped", {{"other_objects", s.not_selected},
+                                 {"objects_without_model", s.unknown_object},
+                                 {"empty_or_out_of_frame_mask", s.empty_mask},
+                                 {"below_min_visib_fract", s.low_visibility},
+                                 {"below_min_px_count_visib", s.too_few_pixels}}}}}};
+}
+
 double validation_loss(Rag6dModel& model, DataLoader& loader, const TrainConfig& t) {
   NoGradGuard no_grad;
   model.eval();
@@ -140,6 +154,7 @@ TrainResult train_run(const LoadedConfig& c, const TrainOptions& options) {
                  static_cast<long long>(loader->instances()), describe(data.index).c_str());
 
   std::ofstream log(log_path, std::ios::app);
+  log << data_log_line(data, *loader, result.first_step).dump() << "\n" << std::flush;
   const auto start = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
   const CheckpointInfo base{0, nlohmann::json(c.config).dump(), "per-step seeds from train.seed", 0};

@@ -36,6 +36,16 @@ std::vector<double> logged_losses(const LoadedConfig& c) {
   }
   return losses;
 }
+std::vector<nlohmann::json> data_lines(const LoadedConfig& c) {
+  std::vector<nlohmann::json> lines;
+  std::ifstream in(run_log_path(c));
+  std::string line;
+  while (std::getline(in, line)) {
+    const auto j = nlohmann::json::parse(line);
+    if (j.contains("data")) lines.push_back(j);
+  }
+  return lines;
+}
 }  // namespace
 
 TEST_CASE("training writes checkpoints that resume to the same next-step loss") {
@@ -62,5 +72,15 @@ TEST_CASE("training writes checkpoints that resume to the same next-step loss") 
   const std::vector<double> resumed = logged_losses(tiny_run(root, "resumed", 4));
   REQUIRE(resumed.size() == 4);
   for (int i = 0; i < 4; ++i) CHECK(resumed[i] == Approx(reference[i]).epsilon(1e-5));
+
+  // Each start logs what it trains on, with the instances the filters skipped.
+  const std::vector<nlohmann::json> data = data_lines(tiny_run(root, "resumed", 4));
+  REQUIRE(data.size() == 2);
+  CHECK(data[0]["step"] == 0);
+  CHECK(data[1]["step"] == 2);
+  CHECK(data[1]["data"]["instances"].get<int>() > 0);
+  for (const char* reason : {"other_objects", "objects_without_model", "empty_or_out_of_frame_mask",
+                             "below_min_visib_fract", "below_min_px_count_visib"})
+    CHECK(data[1]["data"]["skipped"].contains(reason));
   fs::remove_all(root);
 }
