@@ -1,8 +1,8 @@
 #pragma once
 // One run config file (SPEC §3): the dataset, model, kb, train, infer and eval sections. Every key
-// has a default (the structs below; `rag6d config --defaults` prints them all); an unknown key or a
-// value of the wrong type is an error naming the key and the file. Paths are relative to the
-// config file's folder.
+// has a default (the structs below; `rag6d config --defaults` prints them all, `rag6d config --check
+// FILE` a file with its defaults filled in); an unknown key or a value of the wrong type is an error
+// naming the key and the file. Paths are relative to the config file's folder.
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
