@@ -16,6 +16,7 @@ extern const Command cmd_model_info;
 extern const Command cmd_forward;
 extern const Command cmd_demo;
 extern const Command cmd_config;
+extern const Command cmd_models_info;
 
 // The registry, in the order --help lists them.
 const std::vector<const Command*>& all_commands();

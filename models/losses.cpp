@@ -34,11 +34,11 @@ Tensor infonce_loss(const Tensor& queries, KeyModel& keys, const std::vector<int
   return mul(total, 1.0 / B);
 }
 
-Tensor mask_loss(const Tensor& mask_logits, const Tensor& visible_masks) {
+Tensor mask_loss(const Tensor& mask_logits, const Tensor& visible_masks, MaskLoss kind) {
   if (mask_logits.shape() != visible_masks.shape())
     throw std::invalid_argument("mask_loss: logits " + shape_str(mask_logits.shape()) + " and masks " +
                                 shape_str(visible_masks.shape()) + " differ");
-  return l1_loss(sigmoid(mask_logits), visible_masks);
+  return kind == MaskLoss::L1 ? l1_loss(sigmoid(mask_logits), visible_masks) : bce_with_logits(mask_logits, visible_masks);
 }
 
 }  // namespace rag6d

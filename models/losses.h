@@ -22,7 +22,10 @@ struct ContrastiveSamples {
 Tensor infonce_loss(const Tensor& queries, KeyModel& keys, const std::vector<int>& obj_ids,
                     const std::vector<ContrastiveSamples>& samples, double key_noise, Generator& gen);
 
-// mask_logits (B, 1, H, W), visible_masks (B, 1, H, W) in {0, 1}.
-Tensor mask_loss(const Tensor& mask_logits, const Tensor& visible_masks);
+// mask_logits (B, 1, H, W), visible_masks (B, 1, H, W) in {0, 1}. L1 on the sigmoid is the paper's
+// loss; binary cross-entropy on the logits (SurfEmb's) keeps a gradient where the sigmoid saturates,
+// so a mask stuck at all-background can still learn.
+enum class MaskLoss { L1, BinaryCrossEntropy };
+Tensor mask_loss(const Tensor& mask_logits, const Tensor& visible_masks, MaskLoss kind = MaskLoss::L1);
 
 }  // namespace rag6d

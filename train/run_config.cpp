@@ -26,6 +26,7 @@ LoadedConfig load_run_config(const std::string& path) {
   require(c.train.checkpoint_every >= 1 && c.train.log_every >= 1, "train.checkpoint_every/log_every",
           "must be at least 1");
   require(c.dataset.crop_scale > 0, "dataset.crop_scale", "must be positive");
+  require(c.train.mask_loss == "l1" || c.train.mask_loss == "bce", "train.mask_loss", "must be \"l1\" or \"bce\"");
   require(c.train.workers >= 1, "train.workers", "must be at least 1");
   require(c.train.validation_images >= 0, "train.validation_images", "must not be negative");
   const AugmentConfig& a = c.train.augmentation;

@@ -34,6 +34,7 @@ struct TrainConfig {
   int n_pos = 2048, n_neg = 2048;
   double key_noise = 1e-3;
   double mask_weight = 1.0;      // alpha
+  std::string mask_loss = "l1";  // "l1" on the sigmoid (the paper) or "bce" on the logits (SurfEmb)
   double grad_clip = 0;          // max global gradient norm; 0 = off
   bool augment = true;           // rotated-mask crops and the photometric augmentations below
   AugmentConfig augmentation;
@@ -44,7 +45,7 @@ struct TrainConfig {
   uint64_t seed = 0;
 };
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TrainConfig, out, batch, steps, lr, warmup_steps, n_pos, n_neg, key_noise,
-                                                mask_weight, grad_clip, augment, augmentation, checkpoint_every, log_every,
+                                                mask_weight, mask_loss, grad_clip, augment, augmentation, checkpoint_every, log_every,
                                                 validation_images, workers, seed)
 
 struct InferConfig {

@@ -36,7 +36,7 @@ Losses compute_losses(Rag6dModel& model, const TrainingBatch& batch, const Train
   Generator noise(t.seed * 1000003 + static_cast<uint64_t>(step));
   Losses l;
   l.infonce = infonce_loss(out.queries, *model.keys, batch.obj_ids, batch.samples, t.key_noise, noise);
-  l.mask = mask_loss(out.mask_logits, batch.masks);
+  l.mask = mask_loss(out.mask_logits, batch.masks, t.mask_loss == "bce" ? MaskLoss::BinaryCrossEntropy : MaskLoss::L1);
   l.total = add(l.infonce, mul(l.mask, t.mask_weight));
   return l;
 }

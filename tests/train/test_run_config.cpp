@@ -35,5 +35,7 @@ TEST_CASE("config errors name the file and the key") {
   CHECK_THROWS_WITH(load_run_config(path), Catch::Contains("model.keys.geometry.out"));
   write(R"({"eval": {"errors": ["add"]}})");
   CHECK_THROWS_WITH(load_run_config(path), Catch::Contains("unknown error 'add'"));
+  write(R"({"train": {"mask_loss": "l2"}})");
+  CHECK_THROWS_WITH(load_run_config(path), Catch::Contains("train.mask_loss: must be \"l1\" or \"bce\""));
   std::filesystem::remove_all(dir);
 }
