@@ -29,6 +29,14 @@ rag6d_require(PKG_CONFIG_FOUND pkg-config)
 pkg_check_modules(OSMESA QUIET IMPORTED_TARGET osmesa)
 rag6d_require(OSMESA_FOUND libosmesa6-dev)
 
+# MPI is optional: without it `rag6d train` runs as one process (train/process_group.h).
+set(MPI_CXX_SKIP_MPICXX ON)  # the C API only (the C++ bindings are deprecated)
+find_package(MPI QUIET COMPONENTS CXX)
+option(RAG6D_MPI "Data-parallel training across processes with MPI (mpirun -np K rag6d train)" ${MPI_CXX_FOUND})
+if(RAG6D_MPI)
+  rag6d_require(MPI_CXX_FOUND "libopenmpi-dev openmpi-bin")
+endif()
+
 if(RAG6D_BUILD_TESTS)
   find_package(Catch2 2 QUIET)
   rag6d_require(Catch2_FOUND catch2)

@@ -158,13 +158,29 @@ void batch_norm_backward(T* dx, T* dweight, T* dbias, const T* dy, const T* x, c
   }
 }
 
+template <class T>
+void batch_norm_input_grad(T* dx, const T* dy, const T* x, const T* weight, const T* mean, const T* rstd,
+                           const T* mean_dy, const T* mean_dy_xhat, NormLayout l) {
+#pragma omp parallel for if (l.A * l.C * l.S > kParallelWork)
+  for (int64_t ac = 0; ac < l.A * l.C; ++ac) {
+    const int64_t c = ac % l.C;
+    const T m = mean[c], rs = rstd[c], scale = rs * (weight ? weight[c] : T(1));
+    for (int64_t s = 0; s < l.S; ++s) {
+      const int64_t i = ac * l.S + s;
+      dx[i] = scale * (dy[i] - mean_dy[c] - (x[i] - m) * rs * mean_dy_xhat[c]);
+    }
+  }
+}
+
 #define RAG6D_NORM_KERNELS(T)                                                                                    \
   template void group_norm_forward<T>(T*, T*, T*, const T*, const T*, const T*, NormLayout, int64_t, T);         \
   template void group_norm_backward<T>(T*, T*, T*, const T*, const T*, const T*, const T*, const T*, NormLayout, \
                                        int64_t);                                                                 \
   template void batch_norm_stats<T>(T*, T*, const T*, NormLayout);                                               \
   template void batch_norm_forward<T>(T*, const T*, const T*, const T*, const T*, const T*, NormLayout);         \
-  template void batch_norm_backward<T>(T*, T*, T*, const T*, const T*, const T*, const T*, const T*, NormLayout, bool);
+  template void batch_norm_backward<T>(T*, T*, T*, const T*, const T*, const T*, const T*, const T*, NormLayout, bool); \
+  template void batch_norm_input_grad<T>(T*, const T*, const T*, const T*, const T*, const T*, const T*, const T*,   \
+                                         NormLayout);
 RAG6D_NORM_KERNELS(float)
 RAG6D_NORM_KERNELS(double)
 #undef RAG6D_NORM_KERNELS

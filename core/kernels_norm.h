@@ -31,5 +31,10 @@ void batch_norm_forward(T* y, const T* x, const T* mean, const T* rstd, const T*
 template <class T>
 void batch_norm_backward(T* dx, T* dweight, T* dbias, const T* dy, const T* x, const T* weight, const T* mean,
                          const T* rstd, NormLayout l, bool batch_stats);
+// dx = weight rstd (dy - mean_dy[c] - xhat mean_dy_xhat[c]) with the means of dy and dy xhat given:
+// the input gradient when the statistics came from a larger batch than x (sync_batch_norm).
+template <class T>
+void batch_norm_input_grad(T* dx, const T* dy, const T* x, const T* weight, const T* mean, const T* rstd,
+                           const T* mean_dy, const T* mean_dy_xhat, NormLayout l);
 
 }  // namespace rag6d

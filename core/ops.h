@@ -3,6 +3,7 @@
 // its kernels in core/kernels_<family>.cpp as readable forward/backward pairs. Shapes follow
 // PyTorch: images are NCHW, sequences (N, L, C), attention (B, H, L, D).
 // Invalid shapes or arguments throw std::invalid_argument naming the op and the shapes.
+#include <functional>
 #include <vector>
 
 #include "core/tensor.h"
@@ -98,6 +99,14 @@ Tensor layer_norm(const Tensor& x, const Tensor& weight, const Tensor& bias, dou
 // (momentum, unbiased variance) when they are given; in eval mode uses the running statistics.
 Tensor batch_norm(const Tensor& x, Tensor running_mean, Tensor running_var, const Tensor& weight,
                   const Tensor& bias, bool training, double momentum = 0.1, double eps = 1e-5);
+// Training-mode batch norm over a batch split across processes. all_sum(values, n) sums n doubles in
+// place over the processes (train/process_group.h): the statistics, the running-buffer update and the
+// mean terms of the input gradient are those of the whole batch; the weight and bias gradients are
+// this process's parts (summed over the processes with the other gradients). Every process must
+// make the same calls in the same order, forward and backward.
+using AllSum = std::function<void(double* values, int64_t n)>;
+Tensor sync_batch_norm(const Tensor& x, Tensor running_mean, Tensor running_var, const Tensor& weight,
+                       const Tensor& bias, const AllSum& all_sum, double momentum = 0.1, double eps = 1e-5);
 Tensor group_norm(const Tensor& x, int groups, const Tensor& weight, const Tensor& bias, double eps = 1e-5);
 
 // ---- attention (ops_attention.cpp)

@@ -1,5 +1,6 @@
 // Layer, group and batch normalisation: argument checks and autograd nodes around the kernel pairs
 // of core/kernels_norm.cpp. Layer norm is group norm with one group over the last dimension.
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -161,6 +162,86 @@ Tensor batch_norm(const Tensor& x, Tensor running_mean, Tensor running_var, cons
                              gradient_buffer<T>(gb, db, {l.C}, dy.dtype()), dy.data<T>(), sx.get(op).data<T>(),
                              ptr<T>(sw.get(op)), smean.get(op).data<T>(), srstd.get(op).data<T>(), l, training);
     });
+    return Grads{dx, dw, db};
+  });
+}
+
+Tensor sync_batch_norm(const Tensor& x, Tensor running_mean, Tensor running_var, const Tensor& weight,
+                       const Tensor& bias, const AllSum& all_sum, double momentum, double eps) {
+  const char* op = "sync_batch_norm";
+  const NormLayout l = channel_layout(op, x);
+  check_channel_param(op, "weight", weight, l.C, x);
+  check_channel_param(op, "bias", bias, l.C, x);
+  check_channel_param(op, "running_mean", running_mean, l.C, x);
+  check_channel_param(op, "running_var", running_var, l.C, x);
+
+  const Tensor xc = x.detach().contiguous(), wc = contiguous_or_none(weight), bc = contiguous_or_none(bias);
+  Tensor mean = Tensor::empty({l.C}, x.dtype()), rstd = Tensor::empty({l.C}, x.dtype()),
+         y = Tensor::empty(x.shape(), x.dtype());
+  double count = 0;  // values per channel in the whole batch
+  dispatch(x.dtype(), [&](auto zero) {
+    using T = decltype(zero);
+    // This part's mean and variance become whole-batch sums of x and x^2 (in double, so that the
+    // variance E[x^2] - E[x]^2 keeps float precision).
+    std::vector<T> part_mean(l.C), part_var(l.C);
+    batch_norm_stats<T>(part_mean.data(), part_var.data(), xc.data<T>(), l);
+    const double n = static_cast<double>(l.A * l.S);
+    std::vector<double> sums(1 + 2 * l.C);
+    sums[0] = n;
+    for (int64_t c = 0; c < l.C; ++c) {
+      sums[1 + c] = n * part_mean[c];
+      sums[1 + l.C + c] = n * (part_var[c] + static_cast<double>(part_mean[c]) * part_mean[c]);
+    }
+    all_sum(sums.data(), static_cast<int64_t>(sums.size()));
+    count = sums[0];
+    if (count <= 1)
+      throw std::invalid_argument("sync_batch_norm: training needs more than one value per channel in the whole batch");
+    std::vector<T> var(l.C);
+    T* m = mean.data<T>();
+    T* rs = rstd.data<T>();
+    for (int64_t c = 0; c < l.C; ++c) {
+      const double mu = sums[1 + c] / count, v = std::max(0.0, sums[1 + l.C + c] / count - mu * mu);
+      m[c] = static_cast<T>(mu);
+      var[c] = static_cast<T>(v);
+      rs[c] = static_cast<T>(1 / std::sqrt(v + eps));
+    }
+    update_running_stats<T>(running_mean, running_var, m, var.data(), static_cast<int64_t>(count), momentum);
+    batch_norm_forward<T>(y.data<T>(), xc.data<T>(), m, rs, ptr<T>(wc), ptr<T>(bc), l);
+  });
+  if (!needs_grad({&x, &weight, &bias})) return y;
+  SavedTensor sx(xc), sw(wc), smean(mean), srstd(rstd);
+  const bool gx = x.requires_grad(), gw = weight.defined() && weight.requires_grad(),
+             gb = bias.defined() && bias.requires_grad();
+  const Shape x_shape = x.shape();
+  return record(op, y, {x, weight, bias}, [=](const Tensor& g) {
+    const Tensor dy = g.contiguous();
+    Tensor dx, dw, db;
+    dispatch(dy.dtype(), [&](auto zero) {
+      using T = decltype(zero);
+      const T *xs = sx.get(op).data<T>(), *w = ptr<T>(sw.get(op)), *m = smean.get(op).data<T>(),
+              *rs = srstd.get(op).data<T>();
+      // This part's sums of dy xhat and dy: the weight and bias gradients.
+      T* dweight = gradient_buffer<T>(true, dw, {l.C}, dy.dtype());
+      T* dbias = gradient_buffer<T>(true, db, {l.C}, dy.dtype());
+      batch_norm_backward<T>(nullptr, dweight, dbias, dy.data<T>(), xs, w, m, rs, l, false);
+      if (gx) {
+        std::vector<double> sums(2 * l.C);
+        for (int64_t c = 0; c < l.C; ++c) {
+          sums[c] = dbias[c];
+          sums[l.C + c] = dweight[c];
+        }
+        all_sum(sums.data(), static_cast<int64_t>(sums.size()));
+        std::vector<T> mean_dy(l.C), mean_dy_xhat(l.C);
+        for (int64_t c = 0; c < l.C; ++c) {
+          mean_dy[c] = static_cast<T>(sums[c] / count);
+          mean_dy_xhat[c] = static_cast<T>(sums[l.C + c] / count);
+        }
+        batch_norm_input_grad<T>(gradient_buffer<T>(true, dx, x_shape, dy.dtype()), dy.data<T>(), xs, w, m, rs,
+                                 mean_dy.data(), mean_dy_xhat.data(), l);
+      }
+    });
+    if (!gw) dw = Tensor();
+    if (!gb) db = Tensor();
     return Grads{dx, dw, db};
   });
 }

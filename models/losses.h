@@ -18,9 +18,11 @@ struct ContrastiveSamples {
   Tensor negative_coords;       // (n_neg, 3) normalised surface samples
 };
 
-// queries (B, E, H, W). key_noise: std of the Gaussian noise added to both key coordinates.
+// queries (B, E, H, W). key_noise: std of the Gaussian noise added to both key coordinates, drawn
+// for image b from noise[b] (one generator per image, so that an image's noise does not depend on
+// the others in its batch: data-parallel shards see the same noise as one process).
 Tensor infonce_loss(const Tensor& queries, KeyModel& keys, const std::vector<int>& obj_ids,
-                    const std::vector<ContrastiveSamples>& samples, double key_noise, Generator& gen);
+                    const std::vector<ContrastiveSamples>& samples, double key_noise, std::vector<Generator>& noise);
 
 // mask_logits (B, 1, H, W), visible_masks (B, 1, H, W) in {0, 1}.
 Tensor mask_loss(const Tensor& mask_logits, const Tensor& visible_masks);

@@ -2,6 +2,7 @@
 // Normalisation layers with PyTorch's names and defaults: BatchNorm1d/2d (weight, bias,
 // running_mean, running_var, num_batches_tracked; momentum 0.1, eps 1e-5; training mode uses and
 // updates batch statistics, eval mode uses the running ones), LayerNorm and GroupNorm.
+#include "core/ops.h"
 #include "nn/module.h"
 
 namespace rag6d::nn {
@@ -15,6 +16,9 @@ class BatchNorm : public Layer {
   Tensor weight, bias, running_mean, running_var;
   // Counted as PyTorch does (stored as float32: our tensors have no integer dtype).
   Tensor num_batches_tracked;
+  // When set, training mode normalises with the statistics of the whole batch across data-parallel
+  // processes (sync_batch_norm in core/ops.h; train/data_parallel.h sets it).
+  AllSum all_sum;
 
  protected:
   // Accepted input ranks, e.g. {2, 3} for BatchNorm1d.

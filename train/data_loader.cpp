@@ -19,6 +19,11 @@ constexpr int kMaxAttempts = 16;
 
 }  // namespace
 
+BatchShard batch_shard(int batch, int rank, int ranks) {
+  const int64_t b = batch;
+  return {static_cast<int>(b * rank / ranks), static_cast<int>(b * (rank + 1) / ranks)};
+}
+
 DataLoader::DataLoader(bop::BopDataset dataset, std::string split, const std::map<int, ObjectModel>& models,
                        std::vector<TrainingInstance> instances, LoaderOptions options)
     : dataset_(std::move(dataset)), split_(std::move(split)), models_(models), instances_(std::move(instances)),
@@ -26,6 +31,8 @@ DataLoader::DataLoader(bop::BopDataset dataset, std::string split, const std::ma
   if (instances_.empty()) throw std::invalid_argument("DataLoader: no training instances in " + split_);
   if (options_.batch < 1 || options_.workers < 1 || options_.prefetch < options_.workers || options_.first_batch < 0)
     throw std::invalid_argument("DataLoader: needs batch >= 1, workers >= 1, prefetch >= workers and first_batch >= 0");
+  if (options_.ranks < 1 || options_.rank < 0 || options_.rank >= options_.ranks || options_.batch < options_.ranks)
+    throw std::invalid_argument("DataLoader: needs 0 <= rank < ranks <= batch");
   next_to_build_ = next_to_consume_ = options_.first_batch;
   for (int i = 0; i < options_.workers; ++i) workers_.emplace_back([this] { work(); });
 }
@@ -110,8 +117,9 @@ const std::vector<int>& DataLoader::epoch_order(int64_t epoch, std::map<int64_t,
 void DataLoader::build_batch(int64_t b, TrainingSampleBuilder& builder, std::map<int64_t, std::vector<int>>& orders,
                              Slot& slot) const {
   const int64_t n = instances();
-  const int64_t begin = b * options_.batch;
-  const int64_t end = options_.repeat ? begin + options_.batch : std::min(begin + options_.batch, n);
+  const BatchShard shard = batch_shard(options_.batch, options_.rank, options_.ranks);
+  const int64_t begin = b * options_.batch + shard.begin;
+  const int64_t end = options_.repeat ? b * options_.batch + shard.end : std::min(b * options_.batch + shard.end, n);
   std::vector<TrainingSample> samples;
   for (int64_t position = begin; position < end; ++position) {
     const uint64_t epoch = static_cast<uint64_t>(position / n), item = static_cast<uint64_t>(position % n);
@@ -141,6 +149,7 @@ void DataLoader::build_batch(int64_t b, TrainingSampleBuilder& builder, std::map
   if (samples.empty()) return;
   slot.batch = collate(std::move(samples));
   slot.batch->index = b;
+  slot.batch->first_position = begin;
 }
 
 }  // namespace rag6d

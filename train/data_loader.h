@@ -3,7 +3,9 @@
 // bounded buffer. Batch b holds the items at positions b * batch ... b * batch + batch - 1 of a stream
 // that runs through the instances epoch after epoch, each epoch in a new order drawn from
 // (seed, epoch); each item's randomness comes from (seed, epoch, position in the epoch). So the
-// batches depend on the seed only, never on the number of workers or on timing.
+// batches depend on the seed only, never on the number of workers or on timing. In data-parallel
+// training (train/data_parallel.h) each of `ranks` processes builds only its shard of every batch,
+// and together they build exactly the items one process would.
 #include <condition_variable>
 #include <cstdint>
 #include <exception>
@@ -17,6 +19,13 @@
 
 namespace rag6d {
 
+// The items [begin, end) of each batch of `batch` items that process `rank` of `ranks` builds:
+// contiguous, sizes differing by at most one, together the whole batch in order.
+struct BatchShard {
+  int begin = 0, end = 0;
+};
+BatchShard batch_shard(int batch, int rank, int ranks);
+
 struct LoaderOptions {
   int batch = 32;
   int workers = 2;      // threads building batches (at least 1)
@@ -27,6 +36,7 @@ struct LoaderOptions {
   bool repeat = true;
   // The stream position of the first batch (a resumed training run starts at its step).
   int64_t first_batch = 0;
+  int rank = 0, ranks = 1;  // build only batch_shard(batch, rank, ranks) of every batch
   SampleOptions sample;
 };
 

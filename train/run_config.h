@@ -42,10 +42,13 @@ struct TrainConfig {
   int validation_images = 0;     // held-out training images for a validation loss; 0 = none
   int workers = 2;               // data-loading threads
   uint64_t seed = 0;
+  // Data-parallel runs (mpirun -np K): BatchNorm statistics over the whole batch instead of each
+  // process's shard (train/data_parallel.h).
+  bool sync_batchnorm = false;
 };
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TrainConfig, out, batch, steps, lr, warmup_steps, n_pos, n_neg, key_noise,
                                                 mask_weight, grad_clip, augment, augmentation, checkpoint_every, log_every,
-                                                validation_images, workers, seed)
+                                                validation_images, workers, seed, sync_batchnorm)
 
 struct InferConfig {
   int hypotheses = 10000;   // 4-point correspondence sets sampled

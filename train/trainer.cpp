@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -14,6 +15,7 @@
 #include "models/losses.h"
 #include "nn/optim.h"
 #include "train/checkpoint.h"
+#include "train/data_parallel.h"
 #include "train/loss_curve.h"
 #include "train/run_model.h"
 #include "train/training_data.h"
@@ -31,9 +33,13 @@ struct Losses {
   Tensor total, infonce, mask;
 };
 
-Losses compute_losses(Rag6dModel& model, const TrainingBatch& batch, const TrainConfig& t, int64_t step) {
+constexpr uint64_t kKeyNoiseStream = 21;  // derive_seed stream of the InfoNCE key noise
+
+Losses compute_losses(Rag6dModel& model, const TrainingBatch& batch, const TrainConfig& t) {
   const NetworkOutput out = model.forward(batch.images, batch.obj_ids);
-  Generator noise(t.seed * 1000003 + static_cast<uint64_t>(step));
+  std::vector<Generator> noise;  // per item, from its stream position: the same in any data-parallel shard
+  for (int64_t b = 0; b < batch.size(); ++b)
+    noise.emplace_back(derive_seed(t.seed, {kKeyNoiseStream, static_cast<uint64_t>(batch.first_position + b)}));
   Losses l;
   l.infonce = infonce_loss(out.queries, *model.keys, batch.obj_ids, batch.samples, t.key_noise, noise);
   l.mask = mask_loss(out.mask_logits, batch.masks);
@@ -92,7 +98,7 @@ double validation_loss(Rag6dModel& model, DataLoader& loader, const TrainConfig&
   double total = 0;
   int64_t items = 0;
   while (auto batch = loader.next()) {
-    total += compute_losses(model, *batch, t, 0).total.item() * batch->size();
+    total += compute_losses(model, *batch, t).total.item() * batch->size();
     items += batch->size();
   }
   model.train();
@@ -104,10 +110,14 @@ double validation_loss(Rag6dModel& model, DataLoader& loader, const TrainConfig&
 TrainResult train_run(const LoadedConfig& c, const TrainOptions& options) {
   const TrainConfig& t = c.config.train;
   const std::string out_dir = c.resolve(t.out), checkpoint = run_checkpoint_path(c), log_path = run_log_path(c);
+  // Data-parallel runs: rank 0 alone reads and writes the run folder and reports progress.
+  DataParallel parallel(ProcessGroup::world(), t.batch);
+  const bool root = parallel.is_root();
+  if (!root) setenv("RAG6D_QUIET", "1", 1);
   std::error_code ec;
-  fs::create_directories(out_dir, ec);
+  if (root) fs::create_directories(out_dir, ec);
   if (ec) throw std::runtime_error(out_dir + ": cannot create the run folder (" + ec.message() + ")");
-  if (!options.resume && fs::exists(checkpoint))
+  if (root && !options.resume && fs::exists(checkpoint))
     throw std::runtime_error(checkpoint + " exists: pass --resume to continue that run, or choose another train.out");
 
   RunModel run = build_run_model(c);
@@ -117,33 +127,42 @@ TrainResult train_run(const LoadedConfig& c, const TrainOptions& options) {
   for (const Tensor& p : model.parameters())
     if (p.requires_grad()) trainable.push_back(p);
   nn::Adam adam({{trainable, t.lr}});
+  if (t.sync_batchnorm) parallel.synchronise_batchnorm(model);
 
   TrainResult result;
-  if (options.resume) {
+  if (options.resume && root) {
     if (!fs::exists(checkpoint)) throw std::runtime_error(checkpoint + ": no checkpoint to resume from");
     const CheckpointInfo info = load_checkpoint(checkpoint, model, &adam);
     result.first_step = info.step;
     result.last_loss = info.loss;
   }
-  const std::vector<std::string> earlier = log_lines_up_to(log_path, result.first_step);
-  write_text_atomically(log_path, [&] {
-    std::string s;
-    for (const auto& line : earlier) s += line + "\n";
-    return s;
-  }());
-  write_text_atomically(out_dir + "/config.json", nlohmann::json(c.config).dump(2) + "\n");
+  parallel.broadcast_state(model, adam, result.first_step);
+  if (root) {
+    const std::vector<std::string> earlier = log_lines_up_to(log_path, result.first_step);
+    write_text_atomically(log_path, [&] {
+      std::string s;
+      for (const auto& line : earlier) s += line + "\n";
+      return s;
+    }());
+    write_text_atomically(out_dir + "/config.json", nlohmann::json(c.config).dump(2) + "\n");
+  }
 
   const TrainingData data = open_training_data(c);
-  std::unique_ptr<DataLoader> loader = training_loader(data, c.config, result.first_step);
+  parallel.require_same(nlohmann::json(c.config).dump() + describe(data.index) + std::to_string(data.instances.train.size()),
+                        "the run config or the training instances (each machine needs the same config and data)");
+  std::unique_ptr<DataLoader> loader = training_loader(data, c.config, result.first_step, parallel.rank(), parallel.size());
   if (!std::getenv("RAG6D_QUIET"))
     std::fprintf(stderr, "training on %s (%lld instances): %s\n", data.split.c_str(),
                  static_cast<long long>(loader->instances()), describe(data.index).c_str());
 
-  std::ofstream log(log_path, std::ios::app);
+  std::ofstream log;
+  if (root) log.open(log_path, std::ios::app);
   const auto start = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
   const CheckpointInfo base{0, nlohmann::json(c.config).dump(), "per-step seeds from train.seed", 0};
   auto save = [&](int64_t step, double loss) {
+    parallel.require_same_parameters(trainable);
+    if (!root) return;
     CheckpointInfo info = base;
     info.step = step;
     info.loss = loss;
@@ -160,18 +179,21 @@ TrainResult train_run(const LoadedConfig& c, const TrainOptions& options) {
   {
     ProgressBar bar("train", t.steps, "steps", static_cast<long>(step));
     for (; step < t.steps; ++step) {
-      if (options.max_minutes > 0 && elapsed() > 60 * options.max_minutes) break;
+      if (options.max_minutes > 0 && parallel.any(elapsed() > 60 * options.max_minutes)) break;
       const std::optional<TrainingBatch> batch = loader->next();
       if (!batch) throw std::runtime_error("the training data loader ended unexpectedly");
       nn::apply_warmup_constant(adam, step, t.warmup_steps);
       adam.zero_grad();
-      const Losses l = compute_losses(model, *batch, t, step);
-      const double loss = l.total.item();
+      const Losses l = compute_losses(model, *batch, t);
+      // The whole batch's losses (over every process's shard).
+      const std::vector<double> losses = parallel.batch_means({l.total.item(), l.infonce.item(), l.mask.item()});
+      const double loss = losses[0];
       if (!std::isfinite(loss))
         throw std::runtime_error("step " + std::to_string(step) + ": the loss is not finite (InfoNCE " +
-                                 std::to_string(l.infonce.item()) + ", mask " + std::to_string(l.mask.item()) +
+                                 std::to_string(losses[1]) + ", mask " + std::to_string(losses[2]) +
                                  "); the last good checkpoint is " + checkpoint);
-      l.total.backward();
+      mul(l.total, parallel.weight()).backward();
+      parallel.sum_gradients(trainable);
       const std::string bad = first_non_finite_gradient(model);
       if (!bad.empty())
         throw std::runtime_error("step " + std::to_string(step) + ": the gradient of " + bad +
@@ -179,11 +201,11 @@ TrainResult train_run(const LoadedConfig& c, const TrainOptions& options) {
       if (t.grad_clip > 0) nn::clip_grad_norm(trainable, t.grad_clip);
       adam.step();
       result.last_loss = loss;
-      if (step % t.log_every == 0 || step + 1 == t.steps) {
+      if (root && (step % t.log_every == 0 || step + 1 == t.steps)) {
         log << nlohmann::json{{"step", step},
                               {"loss", loss},
-                              {"infonce", l.infonce.item()},
-                              {"mask", l.mask.item()},
+                              {"infonce", losses[1]},
+                              {"mask", losses[2]},
                               {"lr", adam.groups()[0].lr},
                               {"seconds", elapsed()}}
                    .dump()

@@ -6,6 +6,9 @@
 // (seed, batch index), so a resumed run continues exactly where the checkpoint left it.
 // A non-finite loss or gradient stops the run with a message naming the step and the first
 // non-finite tensor, and keeps the last good checkpoint.
+// Under mpirun (train/data_parallel.h) every process trains on its shard of each batch of
+// train.batch items; rank 0 alone writes the run folder, and the checkpoint does not depend on the
+// number of processes (resume with any).
 #include <string>
 
 #include "train/run_config.h"

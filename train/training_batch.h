@@ -10,6 +10,7 @@ namespace rag6d {
 
 struct TrainingBatch {
   int64_t index = 0;                          // position in the loader's stream of batches
+  int64_t first_position = 0;                 // item 0's position in the loader's stream of items
   Tensor images;                              // (B, 3, crop, crop), ImageNet-normalised RGB
   Tensor masks;                               // (B, 1, crop, crop), visible mask in {0, 1}
   std::vector<int> obj_ids;                   // B

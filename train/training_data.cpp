@@ -49,9 +49,12 @@ TrainingData open_training_data(const LoadedConfig& loaded) {
   return data;
 }
 
-std::unique_ptr<DataLoader> training_loader(const TrainingData& data, const RunConfig& config, int64_t first_batch) {
+std::unique_ptr<DataLoader> training_loader(const TrainingData& data, const RunConfig& config, int64_t first_batch,
+                                            int rank, int ranks) {
   LoaderOptions options = loader_options(config, true);
   options.first_batch = first_batch;
+  options.rank = rank;
+  options.ranks = ranks;
   return std::make_unique<DataLoader>(data.dataset, data.split, data.models, data.instances.train, options);
 }
 

@@ -30,8 +30,10 @@ LoaderOptions loader_options(const RunConfig& config, bool training);
 
 // Training: endless, reshuffled, augmented when train.augment. Validation: one pass, centred crops;
 // nullptr when no image is held out (train.validation_images = 0). `data` must outlive the loader.
-// `first_batch`: the stream position to start at (the step of a resumed run).
-std::unique_ptr<DataLoader> training_loader(const TrainingData& data, const RunConfig& config, int64_t first_batch = 0);
+// `first_batch`: the stream position to start at (the step of a resumed run); rank of ranks: the
+// shard of every batch this data-parallel process trains on.
+std::unique_ptr<DataLoader> training_loader(const TrainingData& data, const RunConfig& config, int64_t first_batch = 0,
+                                            int rank = 0, int ranks = 1);
 std::unique_ptr<DataLoader> validation_loader(const TrainingData& data, const RunConfig& config);
 
 }  // namespace rag6d

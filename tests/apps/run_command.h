@@ -12,9 +12,10 @@ struct CommandResult {
   std::string output;
 };
 
-inline CommandResult run_rag6d(const std::string& arguments) {
+// A shell command line (e.g. mpirun ... RAG6D_EXE ...).
+inline CommandResult run_command(const std::string& command_line) {
   CommandResult result;
-  const std::string line = std::string(RAG6D_EXE) + " " + arguments + " 2>&1";
+  const std::string line = command_line + " 2>&1";
   FILE* pipe = popen(line.c_str(), "r");
   if (!pipe) return result;
   std::array<char, 4096> buffer;
@@ -24,5 +25,7 @@ inline CommandResult run_rag6d(const std::string& arguments) {
   result.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
   return result;
 }
+
+inline CommandResult run_rag6d(const std::string& arguments) { return run_command(std::string(RAG6D_EXE) + " " + arguments); }
 
 }  // namespace rag6d::test

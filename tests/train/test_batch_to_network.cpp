@@ -31,7 +31,7 @@ TEST_CASE("a loader batch at tiny.json's crop feeds the network and both losses"
   DataLoader loader(set.data, "train", set.models, set.instances, o);
   const TrainingBatch batch = *loader.next();
   const NetworkOutput out = model.forward(batch.images, batch.obj_ids);
-  Generator noise(1);
+  std::vector<Generator> noise(batch.obj_ids.size(), Generator(1));
   const Tensor l_con = infonce_loss(out.queries, *model.keys, batch.obj_ids, batch.samples, 1e-3, noise);
   const Tensor l_mask = mask_loss(out.mask_logits, batch.masks);
   add(l_con, l_mask).backward();
