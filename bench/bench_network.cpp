@@ -73,8 +73,9 @@ int main(int argc, char** argv) {
     const std::vector<int> ids(batch, 1);
     const double step = median_seconds(repeat, [&] {
       const NetworkOutput out = model.forward(images, ids);
-      std::vector<Generator> noise(ids.size(), Generator(1));
-      add(infonce_loss(out.queries, *model.keys, ids, samples, c.train.key_noise, noise), mask_loss(out.mask_logits, masks))
+      Generator noise(1);
+      const std::vector<Generator*> in_sequence(ids.size(), &noise);
+      add(infonce_loss(out.queries, *model.keys, ids, samples, c.train.key_noise, in_sequence), mask_loss(out.mask_logits, masks))
           .backward();
       for (Tensor& p : model.parameters()) p.zero_grad();
     });

@@ -14,7 +14,8 @@ Tensor noisy(const Tensor& coords, double stddev, Generator& gen) {
 }  // namespace
 
 Tensor infonce_loss(const Tensor& queries, KeyModel& keys, const std::vector<int>& obj_ids,
-                    const std::vector<ContrastiveSamples>& samples, double key_noise, std::vector<Generator>& noise) {
+                    const std::vector<ContrastiveSamples>& samples, double key_noise,
+                    const std::vector<Generator*>& noise) {
   const int64_t B = queries.size(0), E = queries.size(1);
   if (static_cast<int64_t>(samples.size()) != B || static_cast<int64_t>(obj_ids.size()) != B ||
       static_cast<int64_t>(noise.size()) != B)
@@ -27,8 +28,8 @@ Tensor infonce_loss(const Tensor& queries, KeyModel& keys, const std::vector<int
     if (s.pixels.empty()) throw std::invalid_argument("infonce_loss: image " + std::to_string(b) + " has no positive pixels");
     const Tensor pixel_queries = queries.select(0, b).reshape({E, -1}).transpose(0, 1);  // (HW, E)
     const Tensor q = index_select(pixel_queries, 0, s.pixels);                           // (n_pos, E)
-    const Tensor k_pos = keys.forward(obj_ids[b], noisy(s.positive_coords, key_noise, noise[b]));
-    const Tensor k_neg = keys.forward(obj_ids[b], noisy(s.negative_coords, key_noise, noise[b]));
+    const Tensor k_pos = keys.forward(obj_ids[b], noisy(s.positive_coords, key_noise, *noise[b]));
+    const Tensor k_neg = keys.forward(obj_ids[b], noisy(s.negative_coords, key_noise, *noise[b]));
     const Tensor logits = cat({sum(mul(q, k_pos), {1}, true), matmul(q, k_neg.transpose(0, 1))}, 1);
     const Tensor loss = cross_entropy(logits, std::vector<int64_t>(s.pixels.size(), 0));
     total = total.defined() ? add(total, loss) : loss;

@@ -19,10 +19,12 @@ struct ContrastiveSamples {
 };
 
 // queries (B, E, H, W). key_noise: std of the Gaussian noise added to both key coordinates, drawn
-// for image b from noise[b] (one generator per image, so that an image's noise does not depend on
-// the others in its batch: data-parallel shards see the same noise as one process).
+// for image b from *noise[b]. One generator per image makes an image's noise independent of the
+// others in its batch (data-parallel shards then draw what one process draws); the same generator
+// B times draws the images' noise in sequence.
 Tensor infonce_loss(const Tensor& queries, KeyModel& keys, const std::vector<int>& obj_ids,
-                    const std::vector<ContrastiveSamples>& samples, double key_noise, std::vector<Generator>& noise);
+                    const std::vector<ContrastiveSamples>& samples, double key_noise,
+                    const std::vector<Generator*>& noise);
 
 // mask_logits (B, 1, H, W), visible_masks (B, 1, H, W) in {0, 1}.
 Tensor mask_loss(const Tensor& mask_logits, const Tensor& visible_masks);

@@ -78,7 +78,7 @@ void DataParallel::broadcast_state(nn::Module& model, nn::Optimizer& optimizer, 
     for (const auto& [name, t] : model.state_dict()) state[name] = t;
     bytes = pack_state(state, optimizer.state_dict(), step);
   }
-  group_.broadcast(bytes, "the broadcast of the initial state");
+  group_.broadcast(bytes, "broadcasting the initial state");
   if (is_root()) return;
   TensorMap model_state, optimizer_state;
   step = unpack_state(bytes, model_state, optimizer_state);
@@ -88,7 +88,7 @@ void DataParallel::broadcast_state(nn::Module& model, nn::Optimizer& optimizer, 
 }
 
 void DataParallel::require_same(const std::string& value, const std::string& what) const {
-  if (!group_.all_equal(fnv1a(value.data(), value.size()), "a consistency check"))
+  if (!group_.all_equal(fnv1a(value.data(), value.size()), "comparing the run configs"))
     throw std::runtime_error("the processes disagree on " + what);
 }
 
@@ -98,20 +98,20 @@ void DataParallel::require_same_parameters(const std::vector<Tensor>& params) co
     const Tensor c = p.detach().contiguous();
     h = fnv1a(bytes_of(c), c.numel() * dtype_size(c.dtype()), h);
   }
-  if (!group_.all_equal(h, "the parameter check"))
+  if (!group_.all_equal(h, "comparing the parameters"))
     throw std::runtime_error("the processes' parameters have diverged (their optimizer steps differed)");
 }
 
 bool DataParallel::any(bool local) const {
   double votes = local ? 1 : 0;
-  group_.sum(&votes, 1, "the stop decision");
+  group_.sum(&votes, 1, "deciding whether to stop");
   return votes > 0;
 }
 
 std::vector<double> DataParallel::batch_means(std::vector<double> shard_means) const {
   if (size() == 1) return shard_means;
   for (double& v : shard_means) v *= weight_;
-  group_.sum(shard_means.data(), static_cast<int64_t>(shard_means.size()), "the loss sum");
+  group_.sum(shard_means.data(), static_cast<int64_t>(shard_means.size()), "summing the losses");
   return shard_means;
 }
 
@@ -120,7 +120,7 @@ void DataParallel::sum_gradients(const std::vector<Tensor>& params) const {
   NoGradGuard no_grad;
   std::vector<float> used(params.size());
   for (size_t i = 0; i < params.size(); ++i) used[i] = params[i].grad().defined() ? 1.f : 0.f;
-  group_.sum(used.data(), static_cast<int64_t>(used.size()), "the gradient census");
+  group_.sum(used.data(), static_cast<int64_t>(used.size()), "counting the gradients");
 
   std::vector<Tensor> grads;
   for (size_t i = 0; i < params.size(); ++i) {
@@ -134,7 +134,7 @@ void DataParallel::sum_gradients(const std::vector<Tensor>& params) const {
   std::vector<float> bucket;
   std::vector<Tensor> in_bucket;
   auto flush = [&] {
-    group_.sum(bucket.data(), static_cast<int64_t>(bucket.size()), "the gradient sum");
+    group_.sum(bucket.data(), static_cast<int64_t>(bucket.size()), "summing the gradients");
     const float* from = bucket.data();
     for (Tensor& g : in_bucket) {
       std::memcpy(g.data<float>(), from, g.numel() * sizeof(float));
@@ -146,7 +146,7 @@ void DataParallel::sum_gradients(const std::vector<Tensor>& params) const {
   };
   for (Tensor& g : grads) {
     if (g.numel() >= kBucketFloats) {
-      group_.sum(g.data<float>(), g.numel(), "the gradient sum");
+      group_.sum(g.data<float>(), g.numel(), "summing the gradients");
       ++g.storage()->version;
       continue;
     }
@@ -162,7 +162,7 @@ void DataParallel::synchronise_batchnorm(nn::Module& model) const {
   ProcessGroup* group = &group_;
   for (const auto& [name, module] : model.named_modules())
     if (auto* bn = dynamic_cast<nn::BatchNorm*>(module))
-      bn->all_sum = [group](double* values, int64_t n) { group->sum(values, n, "the batch norm statistics"); };
+      bn->all_sum = [group](double* values, int64_t n) { group->sum(values, n, "summing the batch norm statistics"); };
 }
 
 }  // namespace rag6d

@@ -71,9 +71,9 @@ class ProcessGroup::Watchdog {
       wake_.wait_for(lock, std::chrono::seconds(1));
       if (active_ && std::chrono::steady_clock::now() - since_ > timeout_) {
         std::fprintf(stderr,
-                     "rag6d: rank %d of %d: %s has waited %.1f minutes for the other processes (one died, hung "
-                     "or failed); aborting the run\n",
-                     rank_, size_, active_, timeout_.count() / 60);
+                     "rag6d: rank %d of %d: the other processes have not answered for %.1f minutes while %s (one "
+                     "died, hung or failed); aborting the run\n",
+                     rank_, size_, timeout_.count() / 60, active_);
         std::fflush(stderr);
         MPI_Abort(MPI_COMM_WORLD, 3);
       }

@@ -27,7 +27,8 @@ class ProcessGroup {
   static constexpr double kDefaultTimeoutMinutes = 10;
   void set_timeout_minutes(double minutes);
 
-  // Element-wise sums over the processes, in place. `what` names the operation in a timeout message.
+  // Element-wise sums over the processes, in place. `what` names the operation in a timeout message
+  // ("summing the gradients").
   void sum(float* values, int64_t n, const char* what);
   void sum(double* values, int64_t n, const char* what);
   // Whether every process passed the same value.

@@ -38,10 +38,12 @@ constexpr uint64_t kKeyNoiseStream = 21;  // derive_seed stream of the InfoNCE k
 Losses compute_losses(Rag6dModel& model, const TrainingBatch& batch, const TrainConfig& t) {
   const NetworkOutput out = model.forward(batch.images, batch.obj_ids);
   std::vector<Generator> noise;  // per item, from its stream position: the same in any data-parallel shard
+  std::vector<Generator*> item_noise;
   for (int64_t b = 0; b < batch.size(); ++b)
     noise.emplace_back(derive_seed(t.seed, {kKeyNoiseStream, static_cast<uint64_t>(batch.first_position + b)}));
+  for (Generator& g : noise) item_noise.push_back(&g);
   Losses l;
-  l.infonce = infonce_loss(out.queries, *model.keys, batch.obj_ids, batch.samples, t.key_noise, noise);
+  l.infonce = infonce_loss(out.queries, *model.keys, batch.obj_ids, batch.samples, t.key_noise, item_noise);
   l.mask = mask_loss(out.mask_logits, batch.masks);
   l.total = add(l.infonce, mul(l.mask, t.mask_weight));
   return l;

@@ -41,8 +41,9 @@ TEST_CASE("the tiny model overfits a fixed batch") {
   for (int step = 0; step < steps; ++step) {
     adam.zero_grad();
     const NetworkOutput out = model.forward(images, obj_ids);
-    std::vector<Generator> noise(obj_ids.size(), Generator(step));
-    const Tensor l_con = infonce_loss(out.queries, *model.keys, obj_ids, samples, 1e-3, noise);
+    Generator noise(step);
+    const std::vector<Generator*> in_sequence(obj_ids.size(), &noise);
+    const Tensor l_con = infonce_loss(out.queries, *model.keys, obj_ids, samples, 1e-3, in_sequence);
     const Tensor l_mask = mask_loss(out.mask_logits, masks);
     add(l_con, l_mask).backward();
     adam.step();

@@ -31,8 +31,9 @@ TEST_CASE("a loader batch at tiny.json's crop feeds the network and both losses"
   DataLoader loader(set.data, "train", set.models, set.instances, o);
   const TrainingBatch batch = *loader.next();
   const NetworkOutput out = model.forward(batch.images, batch.obj_ids);
-  std::vector<Generator> noise(batch.obj_ids.size(), Generator(1));
-  const Tensor l_con = infonce_loss(out.queries, *model.keys, batch.obj_ids, batch.samples, 1e-3, noise);
+  Generator noise(1);
+  const std::vector<Generator*> in_sequence(batch.obj_ids.size(), &noise);
+  const Tensor l_con = infonce_loss(out.queries, *model.keys, batch.obj_ids, batch.samples, 1e-3, in_sequence);
   const Tensor l_mask = mask_loss(out.mask_logits, batch.masks);
   add(l_con, l_mask).backward();
   INFO("InfoNCE " << l_con.item() << ", mask " << l_mask.item());

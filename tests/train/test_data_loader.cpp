@@ -1,8 +1,10 @@
 #include <catch2/catch.hpp>
 
 #include <filesystem>
+#include <memory>
 #include <set>
 
+#include "core/ops.h"
 #include "test_data.h"
 #include "train/bop_images.h"
 #include "train/data_loader.h"
@@ -170,4 +172,38 @@ TEST_CASE("a run config opens its training data: the index, held-out images and 
                                          split_validation_images(data.index.instances, 0, 5)},
                             no_validation) == nullptr);
   }
+}
+
+TEST_CASE("data-parallel shards of a batch together are the batch one process builds") {
+  CHECK(batch_shard(7, 0, 3).begin == 0);
+  CHECK(batch_shard(7, 0, 3).end == 2);
+  CHECK(batch_shard(7, 1, 3).end == 4);
+  CHECK(batch_shard(7, 2, 3).end == 7);
+  test::TinyTrainingSet& f = test::tiny_training_set();
+  DataLoader whole(f.data, "train", f.models, f.instances, options(1));
+  std::vector<std::unique_ptr<DataLoader>> shards;
+  for (int rank = 0; rank < 2; ++rank) {
+    LoaderOptions o = options(1);
+    o.rank = rank;
+    o.ranks = 2;
+    shards.push_back(std::make_unique<DataLoader>(f.data, "train", f.models, f.instances, o));
+  }
+  for (int b = 0; b < 3; ++b) {
+    INFO("batch " << b);
+    const TrainingBatch x = *whole.next(), s0 = *shards[0]->next(), s1 = *shards[1]->next();
+    REQUIRE(s0.size() == 1);  // a batch of 3: items [0, 1) and [1, 3)
+    REQUIRE(s1.size() == 2);
+    CHECK(s0.first_position == x.first_position);
+    CHECK(s1.first_position == x.first_position + 1);
+    CHECK(cat({s0.images, s1.images}, 0).to_floats() == x.images.to_floats());
+    CHECK(cat({s0.masks, s1.masks}, 0).to_floats() == x.masks.to_floats());
+    CHECK(key(s0.instances[0]) == key(x.instances[0]));
+    for (int i = 0; i < 2; ++i) {
+      CHECK(key(s1.instances[i]) == key(x.instances[i + 1]));
+      CHECK(s1.samples[i].pixels == x.samples[i + 1].pixels);
+    }
+  }
+  LoaderOptions too_many = options(1);
+  too_many.ranks = 4;
+  CHECK_THROWS_WITH(DataLoader(f.data, "train", f.models, f.instances, too_many), Catch::Contains("rank < ranks <= batch"));
 }
