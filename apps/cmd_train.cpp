@@ -38,8 +38,8 @@ int run_train(const Args& args) {
   group.set_timeout_minutes(timeout);
   share_cores(group);
   if (group.size() > 1 && group.is_root() && !std::getenv("RAG6D_QUIET"))
-    std::fprintf(stderr, "data-parallel training: %d processes (%d on this machine), %d threads each\n", group.size(),
-                 group.local_size(), num_threads());
+    std::fprintf(stderr, "data-parallel training: %d processes (%d on this machine); compute threads per process: %d\n",
+                 group.size(), group.local_size(), num_threads());
   TrainResult r;
   try {
     r = train_run(config, options);

@@ -2,6 +2,9 @@
 // Shared helpers of the gradient-check tests.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <cmath>
+
 #include "core/gradcheck.h"
 #include "core/random.h"
 
@@ -19,6 +22,15 @@ inline Tensor leaf(const Shape& shape, uint64_t seed, double lo = 0, double hi =
 inline Tensor constant(const Shape& shape, uint64_t seed) {
   Generator gen(seed);
   return randn(shape, gen, DType::F64);
+}
+
+// max |a - b| over all elements (same shapes).
+inline double max_diff(const Tensor& a, const Tensor& b) {
+  REQUIRE(a.shape() == b.shape());
+  const std::vector<double> x = a.to_doubles(), y = b.to_doubles();
+  double m = 0;
+  for (size_t i = 0; i < x.size(); ++i) m = std::max(m, std::abs(x[i] - y[i]));
+  return m;
 }
 
 }  // namespace rag6d::test

@@ -9,6 +9,7 @@ using namespace rag6d;
 using Catch::Contains;
 using test::constant;
 using test::leaf;
+using test::max_diff;
 using Inputs = std::vector<Tensor>;
 
 namespace {
@@ -16,14 +17,6 @@ namespace {
 // softmax(q k^T scale) v with the composite ops: the full score matrix, differentiable.
 Tensor naive_attention(const Tensor& q, const Tensor& k, const Tensor& v, double scale) {
   return matmul(softmax(matmul(q, k.transpose(-1, -2)) * scale, -1), v);
-}
-
-double max_diff(const Tensor& a, const Tensor& b) {
-  REQUIRE(a.shape() == b.shape());
-  const std::vector<double> x = a.to_doubles(), y = b.to_doubles();
-  double m = 0;
-  for (size_t i = 0; i < x.size(); ++i) m = std::max(m, std::abs(x[i] - y[i]));
-  return m;
 }
 
 HeadsView<const double> view_of(const Tensor& t) {

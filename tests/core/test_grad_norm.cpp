@@ -8,18 +8,10 @@ using namespace rag6d;
 using Catch::Contains;
 using test::constant;
 using test::leaf;
+using test::max_diff;
 using Inputs = std::vector<Tensor>;
 
 namespace {
-
-// max |a - b| over all elements (same shapes).
-double max_diff(const Tensor& a, const Tensor& b) {
-  REQUIRE(a.shape() == b.shape());
-  const std::vector<double> x = a.to_doubles(), y = b.to_doubles();
-  double m = 0;
-  for (size_t i = 0; i < x.size(); ++i) m = std::max(m, std::abs(x[i] - y[i]));
-  return m;
-}
 
 // Layer norm written with the composite ops, as the reference.
 Tensor naive_layer_norm(const Tensor& x, const Tensor& w, const Tensor& b, double eps) {

@@ -9,18 +9,12 @@
 
 #include "core/ops.h"
 #include "core/random.h"
+#include "grad_helpers.h"
 
 using namespace rag6d;
+using test::max_diff;
 
 namespace {
-
-double max_diff(const Tensor& a, const Tensor& b) {
-  REQUIRE(a.shape() == b.shape());
-  const std::vector<double> x = a.to_doubles(), y = b.to_doubles();
-  double m = 0;
-  for (size_t i = 0; i < x.size(); ++i) m = std::max(m, std::abs(x[i] - y[i]));
-  return m;
-}
 
 // An all-sum between two threads: each call waits for the other thread's matching call (Catch2's
 // assertions are not thread-safe, so the threads assert nothing).
