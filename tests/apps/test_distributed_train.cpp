@@ -36,13 +36,14 @@ std::string write_config(const fs::path& root, const std::string& out, int steps
   return path;
 }
 
-// mpirun with 2 processes of one thread each; as root OpenMPI needs its consent flag, and on a
-// 2-core machine --oversubscribe lets it start 2 processes whatever the core count.
+// mpirun with 2 processes of one thread each. As root OpenMPI needs its consent flag; on a 1-core
+// machine --oversubscribe lets it start 2 processes; containers often forbid the cross-process
+// memory copies of its shared-memory transport, so the test does without them.
 test::CommandResult mpirun2(const std::string& rag6d_arguments) {
   std::string line = std::string(RAG6D_MPIEXEC) + " -np 2 --oversubscribe --bind-to none";
   if (geteuid() == 0) line += " --allow-run-as-root";
-  return test::run_command("OMP_WAIT_POLICY=passive " + line + " " + RAG6D_EXE + " --threads 1 --quiet " +
-                           rag6d_arguments);
+  return test::run_command("OMP_WAIT_POLICY=passive OMPI_MCA_btl_vader_single_copy_mechanism=none " + line + " " +
+                           RAG6D_EXE + " --threads 1 --quiet " + rag6d_arguments);
 }
 
 test::CommandResult train(const std::string& config, const std::string& extra = "") {
