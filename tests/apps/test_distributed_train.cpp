@@ -126,16 +126,27 @@ TEST_CASE("mpirun -np 2 rag6d train matches one process with the same global bat
   fs::remove_all(root);
 }
 
-TEST_CASE("mpirun: a batch smaller than the process count stops every process with a message") {
+TEST_CASE("mpirun: an error on one or on every process stops them all with the message") {
   const fs::path root = test::temp_dir("distributed_error");
   nlohmann::json c = read_json_file(test::source_dir() + "/configs/tiny.json");
   c["train"] = {{"out", "run"}, {"batch", 1}};
   const std::string config = (root / "run.json").string();
   std::ofstream(config) << c.dump(1);
-  const auto r = mpirun2("train --config " + config);
-  INFO(r.output);
-  CHECK(r.status != 0);
-  CHECK_THAT(r.output, Catch::Contains("of 2: rag6d train: error: train.batch (1) is smaller than the number of processes (2)"));
+  const auto every = mpirun2("train --config " + config);
+  INFO(every.output);
+  CHECK(every.status != 0);
+  CHECK_THAT(every.output,
+             Catch::Contains("of 2: rag6d train: error: train.batch (1) is smaller than the number of processes (2)"));
+
+  // Only rank 0 looks at the run folder: rank 1 goes on until rank 0's abort ends it.
+  c["train"]["batch"] = 2;
+  std::ofstream(config) << c.dump(1);
+  fs::create_directories(root / "run");
+  std::ofstream(root / "run" / "checkpoint.safetensors") << "earlier run";
+  const auto one = mpirun2("train --config " + config);
+  INFO(one.output);
+  CHECK(one.status != 0);
+  CHECK_THAT(one.output, Catch::Contains("rank 0 of 2: rag6d train: error: ") && Catch::Contains("pass --resume"));
   fs::remove_all(root);
 }
 
