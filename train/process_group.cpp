@@ -1,5 +1,6 @@
 #include "train/process_group.h"
 
+#include <algorithm>
 #include <chrono>
 #include <climits>
 #include <condition_variable>

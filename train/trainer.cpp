@@ -194,6 +194,7 @@ TrainResult train_run(const LoadedConfig& c, const TrainOptions& options) {
         throw std::runtime_error("step " + std::to_string(step) + ": the loss is not finite (InfoNCE " +
                                  std::to_string(losses[1]) + ", mask " + std::to_string(losses[2]) +
                                  "); the last good checkpoint is " + checkpoint);
+      // Scaled by this shard's share of the batch, the gradients sum to the whole batch's.
       mul(l.total, parallel.weight()).backward();
       parallel.sum_gradients(trainable);
       const std::string bad = first_non_finite_gradient(model);
