@@ -40,6 +40,32 @@ T* gradient_buffer(bool wanted, Tensor& t, const Shape& shape, DType dtype) {
   return t.data<T>();
 }
 
+// The autograd node of a normalisation y of x with weight and bias of `channels` values that saved
+// the contiguous x and weight and the mean and rstd of each statistic: kernel(T{}, dx, dweight,
+// dbias, dy, x, weight, mean, rstd) fills the wanted gradients (a null pointer: not wanted).
+template <class Kernel>
+Tensor record_normalisation(const char* op, const Tensor& y, const Tensor& x, const Tensor& weight, const Tensor& bias,
+                            int64_t channels, const Tensor& xc, const Tensor& wc, const Tensor& mean,
+                            const Tensor& rstd, Kernel kernel) {
+  if (!needs_grad({&x, &weight, &bias})) return y;
+  SavedTensor sx(xc), sw(wc), smean(mean), srstd(rstd);
+  const bool gx = x.requires_grad(), gw = weight.defined() && weight.requires_grad(),
+             gb = bias.defined() && bias.requires_grad();
+  const Shape x_shape = x.shape(), c_shape = {channels};
+  return record(op, y, {x, weight, bias}, [=](const Tensor& g) {
+    const Tensor dy = g.contiguous();
+    Tensor dx, dw, db;
+    dispatch(dy.dtype(), [&](auto zero) {
+      using T = decltype(zero);
+      kernel(zero, gradient_buffer<T>(gx, dx, x_shape, dy.dtype()), gradient_buffer<T>(gw, dw, c_shape, dy.dtype()),
+             gradient_buffer<T>(gb, db, c_shape, dy.dtype()), static_cast<const T*>(dy.data<T>()),
+             static_cast<const T*>(sx.get(op).data<T>()), static_cast<const T*>(ptr<T>(sw.get(op))),
+             static_cast<const T*>(smean.get(op).data<T>()), static_cast<const T*>(srstd.get(op).data<T>()));
+    });
+    return Grads{dx, dw, db};
+  });
+}
+
 Tensor normalize_groups(const char* op, const Tensor& x, const Tensor& weight, const Tensor& bias, NormLayout l,
                         int64_t groups, double eps) {
   const Tensor xc = x.detach().contiguous(), wc = contiguous_or_none(weight), bc = contiguous_or_none(bias);
@@ -50,23 +76,10 @@ Tensor normalize_groups(const char* op, const Tensor& x, const Tensor& weight, c
     group_norm_forward<T>(y.data<T>(), mean.data<T>(), rstd.data<T>(), xc.data<T>(), ptr<T>(wc), ptr<T>(bc), l, groups,
                           static_cast<T>(eps));
   });
-  if (!needs_grad({&x, &weight, &bias})) return y;
-  SavedTensor sx(xc), sw(wc), smean(mean), srstd(rstd);
-  const bool gx = x.requires_grad(), gw = weight.defined() && weight.requires_grad(),
-             gb = bias.defined() && bias.requires_grad();
-  const Shape x_shape = x.shape();
-  return record(op, y, {x, weight, bias}, [=](const Tensor& g) {
-    const Tensor dy = g.contiguous();
-    Tensor dx, dw, db;
-    dispatch(dy.dtype(), [&](auto zero) {
-      using T = decltype(zero);
-      group_norm_backward<T>(gradient_buffer<T>(gx, dx, x_shape, dy.dtype()),
-                             gradient_buffer<T>(gw, dw, {l.C}, dy.dtype()),
-                             gradient_buffer<T>(gb, db, {l.C}, dy.dtype()), dy.data<T>(), sx.get(op).data<T>(),
-                             ptr<T>(sw.get(op)), smean.get(op).data<T>(), srstd.get(op).data<T>(), l, groups);
-    });
-    return Grads{dx, dw, db};
-  });
+  return record_normalisation(op, y, x, weight, bias, l.C, xc, wc, mean, rstd,
+                              [=](auto, auto* dx, auto* dw, auto* db, auto... saved) {
+                                group_norm_backward(dx, dw, db, saved..., l, groups);
+                              });
 }
 
 NormLayout channel_layout(const char* op, const Tensor& x) {
@@ -74,6 +87,17 @@ NormLayout channel_layout(const char* op, const Tensor& x) {
     throw std::invalid_argument(std::string(op) + ": expected input (N, C, ...), got " + shape_str(x.shape()));
   const int64_t n = x.size(0), c = x.size(1);
   return {n, c, n * c > 0 ? x.numel() / (n * c) : 0};
+}
+
+// The layout of a batch norm's input, after checking its per-channel tensors.
+NormLayout batch_norm_layout(const char* op, const Tensor& x, const Tensor& weight, const Tensor& bias,
+                             const Tensor& running_mean, const Tensor& running_var) {
+  const NormLayout l = channel_layout(op, x);
+  check_channel_param(op, "weight", weight, l.C, x);
+  check_channel_param(op, "bias", bias, l.C, x);
+  check_channel_param(op, "running_mean", running_mean, l.C, x);
+  check_channel_param(op, "running_var", running_var, l.C, x);
+  return l;
 }
 
 // PyTorch's update: running = (1 - momentum) running + momentum batch, with the unbiased variance.
@@ -117,11 +141,7 @@ Tensor group_norm(const Tensor& x, int groups, const Tensor& weight, const Tenso
 Tensor batch_norm(const Tensor& x, Tensor running_mean, Tensor running_var, const Tensor& weight, const Tensor& bias,
                   bool training, double momentum, double eps) {
   const char* op = "batch_norm";
-  const NormLayout l = channel_layout(op, x);
-  check_channel_param(op, "weight", weight, l.C, x);
-  check_channel_param(op, "bias", bias, l.C, x);
-  check_channel_param(op, "running_mean", running_mean, l.C, x);
-  check_channel_param(op, "running_var", running_var, l.C, x);
+  const NormLayout l = batch_norm_layout(op, x, weight, bias, running_mean, running_var);
   if (!training && !(running_mean.defined() && running_var.defined()))
     throw std::invalid_argument("batch_norm: eval mode needs running_mean and running_var");
   if (training && l.A * l.S <= 1)
@@ -147,33 +167,16 @@ Tensor batch_norm(const Tensor& x, Tensor running_mean, Tensor running_var, cons
     for (int64_t c = 0; c < l.C; ++c) rs[c] = static_cast<T>(1 / std::sqrt(v[c] + eps));
     batch_norm_forward<T>(y.data<T>(), xc.data<T>(), mean.data<T>(), rs, ptr<T>(wc), ptr<T>(bc), l);
   });
-  if (!needs_grad({&x, &weight, &bias})) return y;
-  SavedTensor sx(xc), sw(wc), smean(mean), srstd(rstd);
-  const bool gx = x.requires_grad(), gw = weight.defined() && weight.requires_grad(),
-             gb = bias.defined() && bias.requires_grad();
-  const Shape x_shape = x.shape();
-  return record(op, y, {x, weight, bias}, [=](const Tensor& g) {
-    const Tensor dy = g.contiguous();
-    Tensor dx, dw, db;
-    dispatch(dy.dtype(), [&](auto zero) {
-      using T = decltype(zero);
-      batch_norm_backward<T>(gradient_buffer<T>(gx, dx, x_shape, dy.dtype()),
-                             gradient_buffer<T>(gw, dw, {l.C}, dy.dtype()),
-                             gradient_buffer<T>(gb, db, {l.C}, dy.dtype()), dy.data<T>(), sx.get(op).data<T>(),
-                             ptr<T>(sw.get(op)), smean.get(op).data<T>(), srstd.get(op).data<T>(), l, training);
-    });
-    return Grads{dx, dw, db};
-  });
+  return record_normalisation(op, y, x, weight, bias, l.C, xc, wc, mean, rstd,
+                              [=](auto, auto* dx, auto* dw, auto* db, auto... saved) {
+                                batch_norm_backward(dx, dw, db, saved..., l, training);
+                              });
 }
 
 Tensor sync_batch_norm(const Tensor& x, Tensor running_mean, Tensor running_var, const Tensor& weight,
                        const Tensor& bias, const AllSum& all_sum, double momentum, double eps) {
   const char* op = "sync_batch_norm";
-  const NormLayout l = channel_layout(op, x);
-  check_channel_param(op, "weight", weight, l.C, x);
-  check_channel_param(op, "bias", bias, l.C, x);
-  check_channel_param(op, "running_mean", running_mean, l.C, x);
-  check_channel_param(op, "running_var", running_var, l.C, x);
+  const NormLayout l = batch_norm_layout(op, x, weight, bias, running_mean, running_var);
 
   const Tensor xc = x.detach().contiguous(), wc = contiguous_or_none(weight), bc = contiguous_or_none(bias);
   Tensor mean = Tensor::empty({l.C}, x.dtype()), rstd = Tensor::empty({l.C}, x.dtype()),
@@ -208,42 +211,28 @@ Tensor sync_batch_norm(const Tensor& x, Tensor running_mean, Tensor running_var,
     update_running_stats<T>(running_mean, running_var, m, var.data(), static_cast<int64_t>(count), momentum);
     batch_norm_forward<T>(y.data<T>(), xc.data<T>(), m, rs, ptr<T>(wc), ptr<T>(bc), l);
   });
-  if (!needs_grad({&x, &weight, &bias})) return y;
-  SavedTensor sx(xc), sw(wc), smean(mean), srstd(rstd);
-  const bool gx = x.requires_grad(), gw = weight.defined() && weight.requires_grad(),
-             gb = bias.defined() && bias.requires_grad();
-  const Shape x_shape = x.shape();
-  return record(op, y, {x, weight, bias}, [=](const Tensor& g) {
-    const Tensor dy = g.contiguous();
-    Tensor dx, dw, db;
-    dispatch(dy.dtype(), [&](auto zero) {
-      using T = decltype(zero);
-      const T *xs = sx.get(op).data<T>(), *w = ptr<T>(sw.get(op)), *m = smean.get(op).data<T>(),
-              *rs = srstd.get(op).data<T>();
-      // This part's sums of dy xhat and dy: the weight and bias gradients.
-      T* dweight = gradient_buffer<T>(true, dw, {l.C}, dy.dtype());
-      T* dbias = gradient_buffer<T>(true, db, {l.C}, dy.dtype());
-      batch_norm_backward<T>(nullptr, dweight, dbias, dy.data<T>(), xs, w, m, rs, l, false);
-      if (gx) {
-        std::vector<double> sums(2 * l.C);
-        for (int64_t c = 0; c < l.C; ++c) {
-          sums[c] = dbias[c];
-          sums[l.C + c] = dweight[c];
-        }
+  return record_normalisation(
+      op, y, x, weight, bias, l.C, xc, wc, mean, rstd,
+      [=](auto zero, auto* dx, auto* dw, auto* db, const auto* dy, const auto* xs, const auto* w, const auto* m,
+          const auto* rs) {
+        using T = decltype(zero);
+        // This part's sums of dy and dy xhat: the bias and weight gradients, and (summed over the
+        // processes) the mean terms of dx.
+        std::vector<T> sum_dy(l.C), sum_dy_xhat(l.C);
+        batch_norm_backward<T>(nullptr, sum_dy_xhat.data(), sum_dy.data(), dy, xs, w, m, rs, l, false);
+        if (dw) std::copy(sum_dy_xhat.begin(), sum_dy_xhat.end(), dw);
+        if (db) std::copy(sum_dy.begin(), sum_dy.end(), db);
+        if (!dx) return;
+        std::vector<double> sums(sum_dy.begin(), sum_dy.end());
+        sums.insert(sums.end(), sum_dy_xhat.begin(), sum_dy_xhat.end());
         all_sum(sums.data(), static_cast<int64_t>(sums.size()));
         std::vector<T> mean_dy(l.C), mean_dy_xhat(l.C);
         for (int64_t c = 0; c < l.C; ++c) {
           mean_dy[c] = static_cast<T>(sums[c] / count);
           mean_dy_xhat[c] = static_cast<T>(sums[l.C + c] / count);
         }
-        batch_norm_input_grad<T>(gradient_buffer<T>(true, dx, x_shape, dy.dtype()), dy.data<T>(), xs, w, m, rs,
-                                 mean_dy.data(), mean_dy_xhat.data(), l);
-      }
-    });
-    if (!gw) dw = Tensor();
-    if (!gb) db = Tensor();
-    return Grads{dx, dw, db};
-  });
+        batch_norm_input_grad<T>(dx, dy, xs, w, m, rs, mean_dy.data(), mean_dy_xhat.data(), l);
+      });
 }
 
 }  // namespace rag6d
