@@ -74,7 +74,8 @@ int main(int argc, char** argv) {
     const double step = median_seconds(repeat, [&] {
       const NetworkOutput out = model.forward(images, ids);
       Generator noise(1);
-      add(infonce_loss(out.queries, *model.keys, ids, samples, c.train.key_noise, noise), mask_loss(out.mask_logits, masks))
+      const std::vector<Generator*> in_sequence(ids.size(), &noise);
+      add(infonce_loss(out.queries, *model.keys, ids, samples, c.train.key_noise, in_sequence), mask_loss(out.mask_logits, masks))
           .backward();
       for (Tensor& p : model.parameters()) p.zero_grad();
     });

@@ -18,9 +18,13 @@ struct ContrastiveSamples {
   Tensor negative_coords;       // (n_neg, 3) normalised surface samples
 };
 
-// queries (B, E, H, W). key_noise: std of the Gaussian noise added to both key coordinates.
+// queries (B, E, H, W). key_noise: std of the Gaussian noise added to both key coordinates, drawn
+// for image b from *noise[b]. One generator per image makes an image's noise independent of the
+// others in its batch (data-parallel shards then draw what one process draws); the same generator
+// B times draws the images' noise in sequence.
 Tensor infonce_loss(const Tensor& queries, KeyModel& keys, const std::vector<int>& obj_ids,
-                    const std::vector<ContrastiveSamples>& samples, double key_noise, Generator& gen);
+                    const std::vector<ContrastiveSamples>& samples, double key_noise,
+                    const std::vector<Generator*>& noise);
 
 // mask_logits (B, 1, H, W), visible_masks (B, 1, H, W) in {0, 1}. L1 on the sigmoid is the paper's
 // loss; binary cross-entropy on the logits (SurfEmb's) keeps a gradient where the sigmoid saturates,

@@ -32,7 +32,8 @@ TEST_CASE("a loader batch at tiny.json's crop feeds the network and both losses"
   const TrainingBatch batch = *loader.next();
   const NetworkOutput out = model.forward(batch.images, batch.obj_ids);
   Generator noise(1);
-  const Tensor l_con = infonce_loss(out.queries, *model.keys, batch.obj_ids, batch.samples, 1e-3, noise);
+  const std::vector<Generator*> in_sequence(batch.obj_ids.size(), &noise);
+  const Tensor l_con = infonce_loss(out.queries, *model.keys, batch.obj_ids, batch.samples, 1e-3, in_sequence);
   const Tensor l_mask = mask_loss(out.mask_logits, batch.masks);
   add(l_con, l_mask).backward();
   INFO("InfoNCE " << l_con.item() << ", mask " << l_mask.item());
