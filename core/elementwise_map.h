@@ -1,10 +1,11 @@
 #pragma once
 // Internal: elementwise maps over one or two (broadcast) tensors into a new contiguous tensor.
-// Contiguous same-shape operands take a flat, OpenMP-parallel loop; others iterate strides.
+// Contiguous same-shape operands take a flat, parallel loop (core/parallel.h); others iterate strides.
 #include <stdexcept>
 #include <string>
 
 #include "core/autograd.h"
+#include "core/parallel.h"
 #include "core/strided.h"
 
 namespace rag6d {
@@ -17,8 +18,6 @@ inline void require_same_dtype(const Tensor& a, const Tensor& b, const char* op)
                                 dtype_name(b.dtype()) + ")");
 }
 
-constexpr int64_t kParallelElements = 1 << 15;
-
 // out[i] = f(a[i]) with f generic over the element type.
 template <class F>
 Tensor map_unary(const Tensor& a, F&& f) {
@@ -29,8 +28,9 @@ Tensor map_unary(const Tensor& a, F&& f) {
     if (a.is_contiguous()) {
       const T* x = a.data<T>();
       const int64_t n = a.numel();
-#pragma omp parallel for if (n > kParallelElements)
-      for (int64_t i = 0; i < n; ++i) o[i] = f(x[i]);
+      parallel_for(n, 1, [&](int64_t begin, int64_t end) {
+        for (int64_t i = begin; i < end; ++i) o[i] = f(x[i]);
+      });
     } else {
       const T* base = static_cast<const T*>(a.storage()->data);
       int64_t i = 0;
@@ -53,8 +53,9 @@ Tensor map_binary(const Tensor& a, const Tensor& b, const char* op, F&& f) {
       const T* x = a.data<T>();
       const T* y = b.data<T>();
       const int64_t n = out.numel();
-#pragma omp parallel for if (n > kParallelElements)
-      for (int64_t i = 0; i < n; ++i) o[i] = f(x[i], y[i]);
+      parallel_for(n, 1, [&](int64_t begin, int64_t end) {
+        for (int64_t i = begin; i < end; ++i) o[i] = f(x[i], y[i]);
+      });
     } else {
       NoGradGuard no_grad;  // the expanded views are internal
       const Tensor ea = a.expand(shape), eb = b.expand(shape);

@@ -1,6 +1,7 @@
 #include "core/gemm.h"
 
 #include "core/flop_counter.h"
+#include "core/sgemm.h"
 
 // GCC 12 reports false -Wmaybe-uninitialized inside Eigen's AVX-512 packet code; this TU only.
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
@@ -26,9 +27,18 @@ void with_operand(bool trans, int64_t rows, int64_t cols, const T* X, int64_t ld
 }
 }  // namespace
 
-template <class T>
-void gemm(bool trans_a, bool trans_b, int64_t M, int64_t N, int64_t K, T alpha, const T* A, int64_t lda,
-          const T* B, int64_t ldb, T beta, T* C, int64_t ldc) {
+template <>
+void gemm<float>(bool trans_a, bool trans_b, int64_t M, int64_t N, int64_t K, float alpha, const float* A, int64_t lda,
+                 const float* B, int64_t ldb, float beta, float* C, int64_t ldc) {
+  count_flops(2 * M * N * K);
+  sgemm(trans_a, trans_b, M, N, K, alpha, A, lda, B, ldb, beta, C, ldc);
+}
+
+// float64 (gradient checks, tests) goes through Eigen.
+template <>
+void gemm<double>(bool trans_a, bool trans_b, int64_t M, int64_t N, int64_t K, double alpha, const double* A,
+                  int64_t lda, const double* B, int64_t ldb, double beta, double* C, int64_t ldc) {
+  using T = double;
   count_flops(2 * M * N * K);
   Map<T> c(C, M, N, Eigen::OuterStride<>(ldc));
   if (K == 0) {
@@ -50,10 +60,5 @@ void gemm(bool trans_a, bool trans_b, int64_t M, int64_t N, int64_t K, T alpha, 
     });
   });
 }
-
-template void gemm<float>(bool, bool, int64_t, int64_t, int64_t, float, const float*, int64_t, const float*, int64_t,
-                          float, float*, int64_t);
-template void gemm<double>(bool, bool, int64_t, int64_t, int64_t, double, const double*, int64_t, const double*,
-                           int64_t, double, double*, int64_t);
 
 }  // namespace rag6d

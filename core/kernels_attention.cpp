@@ -15,6 +15,7 @@
 
 #include "core/fast_exp.h"
 #include "core/gemm.h"
+#include "core/parallel.h"
 
 namespace rag6d {
 
@@ -58,11 +59,10 @@ void attention_forward(T* out, T* lse, HeadsView<const T> q, HeadsView<const T> 
   tiles = fitted(tiles, s);
   const int64_t D = s.D, Tq = tiles.q, Tk = tiles.k, q_tiles = tile_count(s.Lq, Tq);
   const int64_t items = s.B * s.H * q_tiles;
-#pragma omp parallel if (items > 1 && s.Lq * s.Lk * D * s.B * s.H > (1 << 16))
-  {
+  // One work item is a tile of query rows of one head: 4 Tq Lk D multiply-adds.
+  parallel_for(items, 4 * Tq * s.Lk * D, [&](int64_t begin, int64_t end) {
     std::vector<T> S(Tq * Tk), acc(Tq * D), m(Tq), l(Tq);
-#pragma omp for schedule(dynamic)
-    for (int64_t item = 0; item < items; ++item) {
+    for (int64_t item = begin; item < end; ++item) {
       const int64_t bh = item / q_tiles, i0 = (item % q_tiles) * Tq, b = bh / s.H, h = bh % s.H;
       const int64_t rows = std::min(Tq, s.Lq - i0);
       const T* Q = q.head(b, h) + i0 * q.ld;
@@ -83,7 +83,7 @@ void attention_forward(T* out, T* lse, HeadsView<const T> q, HeadsView<const T> 
         lse[bh * s.Lq + i0 + r] = m[r] + std::log(l[r]);
       }
     }
-  }
+  });
 }
 
 // Heads are independent, so they are processed in parallel and each accumulates its own dQ, dK
@@ -96,11 +96,9 @@ void attention_backward(T* dq, T* dk, T* dv, HeadsView<const T> dout, const T* o
   std::fill(dq, dq + heads * s.Lq * D, T(0));
   std::fill(dk, dk + heads * s.Lk * D, T(0));
   std::fill(dv, dv + heads * s.Lk * D, T(0));
-#pragma omp parallel if (heads > 1 && s.Lq * s.Lk * D * heads > (1 << 16))
-  {
+  parallel_for(heads, 10 * s.Lq * s.Lk * D, [&](int64_t begin, int64_t end) {
     std::vector<T> P(Tq * Tk), dS(Tq * Tk), delta(s.Lq);
-#pragma omp for schedule(dynamic)
-    for (int64_t bh = 0; bh < heads; ++bh) {
+    for (int64_t bh = begin; bh < end; ++bh) {
       const int64_t b = bh / s.H, h = bh % s.H;
       const T *Q = q.head(b, h), *K = k.head(b, h), *V = v.head(b, h), *dO = dout.head(b, h);
       const T* O = out + bh * s.Lq * D;
@@ -137,7 +135,7 @@ void attention_backward(T* dq, T* dk, T* dv, HeadsView<const T> dout, const T* o
         }
       }
     }
-  }
+  });
 }
 
 #define RAG6D_ATTENTION_KERNELS(T)                                                                            \

@@ -1,10 +1,9 @@
 // Convolution as im2col + GEMM. The output columns (pixels) of every image are cut into tiles
 // whose im2col block fits in the L2 cache; a work item is one (image, group, tile). With enough
-// items they are spread over the OpenMP threads, each with its own im2col buffer and single-
-// threaded GEMMs; with few items they run in order and each GEMM uses every thread (never both).
+// items they are spread over the threads (core/parallel.h), each thread with its own im2col
+// buffer and single-threaded GEMMs; with few items they run in order and each GEMM uses every
+// thread (never both).
 // A pointwise convolution (1x1, stride 1, no padding) multiplies the image itself, without im2col.
-#include <omp.h>
-
 #include <algorithm>
 #include <vector>
 
@@ -32,18 +31,21 @@ bool spread_over_threads(int64_t items, const ConvGeometry& g) {
          (items >= 4 * threads || (items >= threads && items % threads == 0));
 }
 
-// Runs body(item, slot) for every item; slot < slots(spread) indexes per-thread scratch.
+// Runs body(chunk, item) for every item, in `chunks` contiguous chunks when spread.
 template <class Body>
-void for_items(int64_t items, bool spread, Body&& body) {
-  if (!spread) {
-    for (int64_t i = 0; i < items; ++i) body(i, 0);
-    return;
-  }
-#pragma omp parallel for schedule(static) num_threads(num_threads())
-  for (int64_t i = 0; i < items; ++i) body(i, omp_get_thread_num());
+void for_items(int64_t items, bool spread, int64_t chunks, Body&& body) {
+  parallel_chunks(items, spread ? chunks : 1, [&](int64_t chunk, int64_t begin, int64_t end) {
+    for (int64_t i = begin; i < end; ++i) body(chunk, i);
+  });
 }
 
-int64_t slots(bool spread) { return spread ? num_threads() : 1; }
+// The running thread's im2col buffer of at least `size` values, reused across calls.
+template <class T>
+T* scratch(int64_t size) {
+  thread_local std::vector<T> buffer;
+  if (static_cast<int64_t>(buffer.size()) < size) buffer.resize(size);
+  return buffer.data();
+}
 
 // ---- tiles of output columns
 
@@ -174,11 +176,10 @@ void conv2d_forward(const ConvGeometry& g, const T* image, const T* weight, cons
   const int64_t items = g.batch * g.groups * tiling.count;
   const bool spread = spread_over_threads(items, g);
   const int64_t scratch_size = g.pointwise() ? 0 : g.patch_size() * tiling.columns;
-  std::vector<T> scratch(slots(spread) * scratch_size);
   const int64_t R = g.patch_size(), Og = g.group_out_channels(), OHW = g.out_size();
-  for_items(items, spread, [&](int64_t i, int64_t slot) {
+  for_items(items, spread, 4 * num_threads(), [&](int64_t, int64_t i) {
     const Item it = item_at(g, tiling, i);
-    const Patches<T> p = patches(g, image + image_offset(g, it.n, it.group), it, scratch.data() + slot * scratch_size);
+    const Patches<T> p = patches(g, image + image_offset(g, it.n, it.group), it, scratch<T>(scratch_size));
     gemm<T>(false, false, Og, it.p1 - it.p0, R, T(1), weight + weight_offset(g, it.group), R, p.data, p.ld, T(0),
             out + out_offset(g, it.n, it.group) + it.p0, OHW);
   });
@@ -197,8 +198,7 @@ void conv2d_backward_input(const ConvGeometry& g, const T* grad_out, const T* we
   const int64_t items = g.batch * g.groups * (tiling.count / tiles_per_item);
   const bool spread = spread_over_threads(items, g);
   const int64_t scratch_size = g.pointwise() ? 0 : R * tiling.columns;
-  std::vector<T> scratch(slots(spread) * scratch_size);
-  for_items(items, spread, [&](int64_t i, int64_t slot) {
+  for_items(items, spread, 4 * num_threads(), [&](int64_t, int64_t i) {
     const Item first = item_at(g, tiling, i * tiles_per_item);
     T* dx = grad_image + image_offset(g, first.n, first.group);
     const T* w = weight + weight_offset(g, first.group);
@@ -207,7 +207,7 @@ void conv2d_backward_input(const ConvGeometry& g, const T* grad_out, const T* we
       gemm<T>(true, false, R, first.p1 - first.p0, Og, T(1), w, R, dy + first.p0, OHW, T(0), dx + first.p0, HW);
       return;
     }
-    T* dcol = scratch.data() + slot * scratch_size;
+    T* dcol = scratch<T>(scratch_size);
     std::fill_n(dx, g.group_channels() * HW, T(0));
     for (int64_t t = 0; t < tiles_per_item; ++t) {
       const Item it = item_at(g, tiling, i * tiles_per_item + t);
@@ -228,50 +228,53 @@ void conv2d_backward_weight(const ConvGeometry& g, const T* image, const T* grad
   const int64_t R = g.patch_size(), Og = g.group_out_channels(), OHW = g.out_size();
   const int64_t weight_size = g.out_channels * R;
   const int64_t scratch_size = g.pointwise() ? 0 : R * tiling.columns;
-  std::vector<T> scratch(slots(spread) * scratch_size);
-  // Spread items accumulate into one buffer per thread, summed in thread order (deterministic).
-  std::vector<T> partial(spread ? slots(spread) * weight_size : 0, T(0));
+  // Spread items accumulate into one buffer per chunk (one chunk per thread: the buffers are
+  // weight-sized), summed in chunk order, so the result does not depend on the threads.
+  const int64_t parts = spread ? num_threads() : 1;
+  std::vector<T> partial(spread ? parts * weight_size : 0, T(0));
   std::fill_n(grad_weight, weight_size, T(0));
-  for_items(items, spread, [&](int64_t i, int64_t slot) {
+  for_items(items, spread, parts, [&](int64_t chunk, int64_t i) {
     const Item it = item_at(g, tiling, i);
-    const Patches<T> p = patches(g, image + image_offset(g, it.n, it.group), it, scratch.data() + slot * scratch_size);
-    T* dw = (spread ? partial.data() + slot * weight_size : grad_weight) + weight_offset(g, it.group);
+    const Patches<T> p = patches(g, image + image_offset(g, it.n, it.group), it, scratch<T>(scratch_size));
+    T* dw = (spread ? partial.data() + chunk * weight_size : grad_weight) + weight_offset(g, it.group);
     gemm<T>(false, true, Og, R, it.p1 - it.p0, T(1), grad_out + out_offset(g, it.n, it.group) + it.p0, OHW, p.data,
             p.ld, T(1), dw, R);
   });
   if (!spread) return;
-  const int64_t parts = slots(spread);
-#pragma omp parallel for if (weight_size > (1 << 15))
-  for (int64_t j = 0; j < weight_size; ++j) {
-    T s = 0;
-    for (int64_t t = 0; t < parts; ++t) s += partial[t * weight_size + j];
-    grad_weight[j] = s;
-  }
+  parallel_for(weight_size, parts, [&](int64_t begin, int64_t end) {
+    for (int64_t j = begin; j < end; ++j) {
+      T s = 0;
+      for (int64_t t = 0; t < parts; ++t) s += partial[t * weight_size + j];
+      grad_weight[j] = s;
+    }
+  });
 }
 
 // ---- bias
 
 template <class T>
 void add_channel_bias(int64_t batch, int64_t channels, int64_t spatial, const T* bias, T* x) {
-#pragma omp parallel for if (batch * channels * spatial > (1 << 16))
-  for (int64_t nc = 0; nc < batch * channels; ++nc) {
-    const T b = bias[nc % channels];
-    T* row = x + nc * spatial;
-    for (int64_t s = 0; s < spatial; ++s) row[s] += b;
-  }
+  parallel_for(batch * channels, spatial, [&](int64_t begin, int64_t end) {
+    for (int64_t nc = begin; nc < end; ++nc) {
+      const T b = bias[nc % channels];
+      T* row = x + nc * spatial;
+      for (int64_t s = 0; s < spatial; ++s) row[s] += b;
+    }
+  });
 }
 
 template <class T>
 void channel_bias_backward(int64_t batch, int64_t channels, int64_t spatial, const T* grad, T* grad_bias) {
-#pragma omp parallel for if (batch * channels * spatial > (1 << 16))
-  for (int64_t c = 0; c < channels; ++c) {
-    double s = 0;  // many terms: accumulate float in double
-    for (int64_t n = 0; n < batch; ++n) {
-      const T* row = grad + (n * channels + c) * spatial;
-      for (int64_t j = 0; j < spatial; ++j) s += row[j];
+  parallel_for(channels, batch * spatial, [&](int64_t begin, int64_t end) {
+    for (int64_t c = begin; c < end; ++c) {
+      double s = 0;  // many terms: accumulate float in double
+      for (int64_t n = 0; n < batch; ++n) {
+        const T* row = grad + (n * channels + c) * spatial;
+        for (int64_t j = 0; j < spatial; ++j) s += row[j];
+      }
+      grad_bias[c] = static_cast<T>(s);
     }
-    grad_bias[c] = static_cast<T>(s);
-  }
+  });
 }
 
 #define RAG6D_INSTANTIATE(T)                                                                         \

@@ -5,11 +5,12 @@
 #include <cmath>
 #include <vector>
 
+#include "core/parallel.h"
+
 namespace rag6d {
 
 namespace {
 using Acc = double;
-constexpr int64_t kParallelWork = 1 << 14;
 }  // namespace
 
 // ---- group norm (and layer norm)
@@ -18,42 +19,40 @@ template <class T>
 void group_norm_forward(T* y, T* mean, T* rstd, const T* x, const T* weight, const T* bias, NormLayout l,
                         int64_t groups, T eps) {
   const int64_t per_group = l.C / groups, n = per_group * l.S, rows = l.A * groups;
-#pragma omp parallel for if (rows * n > kParallelWork)
-  for (int64_t r = 0; r < rows; ++r) {
-    const T* xr = x + r * n;  // group g of item a is one contiguous chunk of n values
-    T* yr = y + r * n;
-    Acc sum = 0;
-    for (int64_t j = 0; j < n; ++j) sum += xr[j];
-    const T m = static_cast<T>(sum / n);
-    Acc sum_sq = 0;
-    for (int64_t j = 0; j < n; ++j) sum_sq += Acc(xr[j] - m) * (xr[j] - m);
-    const T rs = static_cast<T>(1 / std::sqrt(sum_sq / n + eps));
-    const int64_t c0 = (r % groups) * per_group;
-    for (int64_t c = 0; c < per_group; ++c) {
-      const T w = weight ? weight[c0 + c] : T(1), b = bias ? bias[c0 + c] : T(0);
-      for (int64_t s = 0; s < l.S; ++s) yr[c * l.S + s] = (xr[c * l.S + s] - m) * rs * w + b;
+  parallel_for(rows, 3 * n, [&](int64_t begin, int64_t end) {
+    for (int64_t r = begin; r < end; ++r) {
+      const T* xr = x + r * n;  // group g of item a is one contiguous chunk of n values
+      T* yr = y + r * n;
+      Acc sum = 0;
+      for (int64_t j = 0; j < n; ++j) sum += xr[j];
+      const T m = static_cast<T>(sum / n);
+      Acc sum_sq = 0;
+      for (int64_t j = 0; j < n; ++j) sum_sq += Acc(xr[j] - m) * (xr[j] - m);
+      const T rs = static_cast<T>(1 / std::sqrt(sum_sq / n + eps));
+      const int64_t c0 = (r % groups) * per_group;
+      for (int64_t c = 0; c < per_group; ++c) {
+        const T w = weight ? weight[c0 + c] : T(1), b = bias ? bias[c0 + c] : T(0);
+        for (int64_t s = 0; s < l.S; ++s) yr[c * l.S + s] = (xr[c * l.S + s] - m) * rs * w + b;
+      }
+      mean[r] = m;
+      rstd[r] = rs;
     }
-    mean[r] = m;
-    rstd[r] = rs;
-  }
+  });
 }
 
 // With xhat = (x - mean) rstd and g = dy * weight:
 //   dx = rstd (g - mean(g) - xhat mean(g xhat)),  dweight = sum dy xhat,  dbias = sum dy.
-// Each thread sums dweight/dbias of its rows privately; the partial sums are added at the end.
+// Each chunk of rows sums dweight/dbias privately; the partial sums are added in chunk order.
 template <class T>
 void group_norm_backward(T* dx, T* dweight, T* dbias, const T* dy, const T* x, const T* weight, const T* mean,
                          const T* rstd, NormLayout l, int64_t groups) {
   const int64_t per_group = l.C / groups, n = per_group * l.S, rows = l.A * groups;
-  for (int64_t c = 0; c < l.C; ++c) {
-    if (dweight) dweight[c] = 0;
-    if (dbias) dbias[c] = 0;
-  }
-#pragma omp parallel if (rows * n > kParallelWork)
-  {
-    std::vector<Acc> dw(dweight ? l.C : 0), db(dbias ? l.C : 0);
-#pragma omp for
-    for (int64_t r = 0; r < rows; ++r) {
+  const int64_t chunks = chunk_count(rows, 4 * n);
+  std::vector<Acc> partial_dw(dweight ? chunks * l.C : 0), partial_db(dbias ? chunks * l.C : 0);
+  parallel_chunks(rows, chunks, [&](int64_t chunk, int64_t begin, int64_t end) {
+    Acc* dw = dweight ? partial_dw.data() + chunk * l.C : nullptr;
+    Acc* db = dbias ? partial_db.data() + chunk * l.C : nullptr;
+    for (int64_t r = begin; r < end; ++r) {
       const T* xr = x + r * n;
       const T* dyr = dy + r * n;
       const T m = mean[r], rs = rstd[r];
@@ -86,11 +85,15 @@ void group_norm_backward(T* dx, T* dweight, T* dbias, const T* dy, const T* x, c
         }
       }
     }
-#pragma omp critical
-    for (int64_t c = 0; c < l.C; ++c) {
-      if (dweight) dweight[c] += static_cast<T>(dw[c]);
-      if (dbias) dbias[c] += static_cast<T>(db[c]);
+  });
+  for (int64_t c = 0; c < l.C; ++c) {
+    Acc w = 0, b = 0;
+    for (int64_t k = 0; k < chunks; ++k) {
+      if (dweight) w += partial_dw[k * l.C + c];
+      if (dbias) b += partial_db[k * l.C + c];
     }
+    if (dweight) dweight[c] = static_cast<T>(w);
+    if (dbias) dbias[c] = static_cast<T>(b);
   }
 }
 
@@ -99,32 +102,34 @@ void group_norm_backward(T* dx, T* dweight, T* dbias, const T* dy, const T* x, c
 template <class T>
 void batch_norm_stats(T* mean, T* var, const T* x, NormLayout l) {
   const int64_t n = l.A * l.S;
-#pragma omp parallel for if (l.A * l.C * l.S > kParallelWork)
-  for (int64_t c = 0; c < l.C; ++c) {
-    Acc sum = 0;
-    for (int64_t a = 0; a < l.A; ++a)
-      for (int64_t s = 0; s < l.S; ++s) sum += x[(a * l.C + c) * l.S + s];
-    const Acc m = sum / n;
-    Acc sum_sq = 0;
-    for (int64_t a = 0; a < l.A; ++a)
-      for (int64_t s = 0; s < l.S; ++s) {
-        const Acc d = x[(a * l.C + c) * l.S + s] - m;
-        sum_sq += d * d;
-      }
-    mean[c] = static_cast<T>(m);
-    var[c] = static_cast<T>(sum_sq / n);
-  }
+  parallel_for(l.C, 2 * n, [&](int64_t begin, int64_t end) {
+    for (int64_t c = begin; c < end; ++c) {
+      Acc sum = 0;
+      for (int64_t a = 0; a < l.A; ++a)
+        for (int64_t s = 0; s < l.S; ++s) sum += x[(a * l.C + c) * l.S + s];
+      const Acc m = sum / n;
+      Acc sum_sq = 0;
+      for (int64_t a = 0; a < l.A; ++a)
+        for (int64_t s = 0; s < l.S; ++s) {
+          const Acc d = x[(a * l.C + c) * l.S + s] - m;
+          sum_sq += d * d;
+        }
+      mean[c] = static_cast<T>(m);
+      var[c] = static_cast<T>(sum_sq / n);
+    }
+  });
 }
 
 template <class T>
 void batch_norm_forward(T* y, const T* x, const T* mean, const T* rstd, const T* weight, const T* bias, NormLayout l) {
-#pragma omp parallel for if (l.A * l.C * l.S > kParallelWork)
-  for (int64_t ac = 0; ac < l.A * l.C; ++ac) {
-    const int64_t c = ac % l.C;
-    const T scale = rstd[c] * (weight ? weight[c] : T(1));
-    const T shift = (bias ? bias[c] : T(0)) - mean[c] * scale;
-    for (int64_t s = 0; s < l.S; ++s) y[ac * l.S + s] = x[ac * l.S + s] * scale + shift;
-  }
+  parallel_for(l.A * l.C, l.S, [&](int64_t begin, int64_t end) {
+    for (int64_t ac = begin; ac < end; ++ac) {
+      const int64_t c = ac % l.C;
+      const T scale = rstd[c] * (weight ? weight[c] : T(1));
+      const T shift = (bias ? bias[c] : T(0)) - mean[c] * scale;
+      for (int64_t s = 0; s < l.S; ++s) y[ac * l.S + s] = x[ac * l.S + s] * scale + shift;
+    }
+  });
 }
 
 // dweight = sum dy xhat, dbias = sum dy over (A, S). dx = weight rstd (dy - mean(dy) - xhat mean(dy xhat))
@@ -133,29 +138,30 @@ template <class T>
 void batch_norm_backward(T* dx, T* dweight, T* dbias, const T* dy, const T* x, const T* weight, const T* mean,
                          const T* rstd, NormLayout l, bool batch_stats) {
   const int64_t n = l.A * l.S;
-#pragma omp parallel for if (l.A * l.C * l.S > kParallelWork)
-  for (int64_t c = 0; c < l.C; ++c) {
-    const T m = mean[c], rs = rstd[c];
-    Acc sum_dy = 0, sum_dy_xhat = 0;
-    for (int64_t a = 0; a < l.A; ++a)
-      for (int64_t s = 0; s < l.S; ++s) {
-        const int64_t i = (a * l.C + c) * l.S + s;
-        sum_dy += dy[i];
-        sum_dy_xhat += dy[i] * ((x[i] - m) * rs);
-      }
-    if (dweight) dweight[c] = static_cast<T>(sum_dy_xhat);
-    if (dbias) dbias[c] = static_cast<T>(sum_dy);
-    if (!dx) continue;
-    const T scale = rs * (weight ? weight[c] : T(1));
-    const T mean_dy = batch_stats ? static_cast<T>(sum_dy / n) : T(0);
-    const T mean_dy_xhat = batch_stats ? static_cast<T>(sum_dy_xhat / n) : T(0);
-    for (int64_t a = 0; a < l.A; ++a)
-      for (int64_t s = 0; s < l.S; ++s) {
-        const int64_t i = (a * l.C + c) * l.S + s;
-        const T xhat = (x[i] - m) * rs;
-        dx[i] = scale * (dy[i] - mean_dy - xhat * mean_dy_xhat);
-      }
-  }
+  parallel_for(l.C, 4 * n, [&](int64_t begin, int64_t end) {
+    for (int64_t c = begin; c < end; ++c) {
+      const T m = mean[c], rs = rstd[c];
+      Acc sum_dy = 0, sum_dy_xhat = 0;
+      for (int64_t a = 0; a < l.A; ++a)
+        for (int64_t s = 0; s < l.S; ++s) {
+          const int64_t i = (a * l.C + c) * l.S + s;
+          sum_dy += dy[i];
+          sum_dy_xhat += dy[i] * ((x[i] - m) * rs);
+        }
+      if (dweight) dweight[c] = static_cast<T>(sum_dy_xhat);
+      if (dbias) dbias[c] = static_cast<T>(sum_dy);
+      if (!dx) continue;
+      const T scale = rs * (weight ? weight[c] : T(1));
+      const T mean_dy = batch_stats ? static_cast<T>(sum_dy / n) : T(0);
+      const T mean_dy_xhat = batch_stats ? static_cast<T>(sum_dy_xhat / n) : T(0);
+      for (int64_t a = 0; a < l.A; ++a)
+        for (int64_t s = 0; s < l.S; ++s) {
+          const int64_t i = (a * l.C + c) * l.S + s;
+          const T xhat = (x[i] - m) * rs;
+          dx[i] = scale * (dy[i] - mean_dy - xhat * mean_dy_xhat);
+        }
+    }
+  });
 }
 
 #define RAG6D_NORM_KERNELS(T)                                                                                    \

@@ -1,9 +1,11 @@
 // Pooling kernels: plain loops over windows, parallel over planes (each plane is independent, so
 // the scatter of the backward passes needs no synchronisation).
+#include "core/kernels_pool.h"
+
 #include <algorithm>
 #include <cmath>
 
-#include "core/kernels_pool.h"
+#include "core/parallel.h"
 
 namespace rag6d {
 
@@ -28,73 +30,71 @@ PoolAxis adaptive_pool_axis(int64_t in, int64_t out) {
   return a;
 }
 
-namespace {
-constexpr int64_t kParallelWork = 1 << 14;
-
-int64_t plane_work(const PoolGeometry& g) { return g.planes * std::max(g.out_size(), g.height * g.width); }
-}  // namespace
-
 template <class T>
 void max_pool2d_forward(const PoolGeometry& g, const T* x, T* y, int32_t* argmax) {
   const int64_t HW = g.height * g.width, OHW = g.out_size(), OW = g.cols.size();
-#pragma omp parallel for if (plane_work(g) > kParallelWork)
-  for (int64_t p = 0; p < g.planes; ++p) {
-    const T* in = x + p * HW;
-    for (int64_t oh = 0; oh < g.rows.size(); ++oh)
-      for (int64_t ow = 0; ow < OW; ++ow) {
-        int64_t best = g.rows.start[oh] * g.width + g.cols.start[ow];
-        for (int64_t ih = g.rows.start[oh]; ih < g.rows.end[oh]; ++ih)
-          for (int64_t iw = g.cols.start[ow]; iw < g.cols.end[ow]; ++iw) {
-            const T v = in[ih * g.width + iw];
-            if (v > in[best] || std::isnan(v)) best = ih * g.width + iw;
-          }
-        y[p * OHW + oh * OW + ow] = in[best];
-        argmax[p * OHW + oh * OW + ow] = static_cast<int32_t>(best);
-      }
-  }
+  parallel_for(g.planes, std::max<int64_t>(OHW * 4, HW), [&](int64_t begin, int64_t end) {
+    for (int64_t p = begin; p < end; ++p) {
+      const T* in = x + p * HW;
+      for (int64_t oh = 0; oh < g.rows.size(); ++oh)
+        for (int64_t ow = 0; ow < OW; ++ow) {
+          int64_t best = g.rows.start[oh] * g.width + g.cols.start[ow];
+          for (int64_t ih = g.rows.start[oh]; ih < g.rows.end[oh]; ++ih)
+            for (int64_t iw = g.cols.start[ow]; iw < g.cols.end[ow]; ++iw) {
+              const T v = in[ih * g.width + iw];
+              if (v > in[best] || std::isnan(v)) best = ih * g.width + iw;
+            }
+          y[p * OHW + oh * OW + ow] = in[best];
+          argmax[p * OHW + oh * OW + ow] = static_cast<int32_t>(best);
+        }
+    }
+  });
 }
 
 template <class T>
 void max_pool2d_backward(const PoolGeometry& g, const T* dy, const int32_t* argmax, T* dx) {
   const int64_t HW = g.height * g.width, OHW = g.out_size();
-#pragma omp parallel for if (plane_work(g) > kParallelWork)
-  for (int64_t p = 0; p < g.planes; ++p) {
-    T* grad = dx + p * HW;
-    std::fill_n(grad, HW, T(0));
-    for (int64_t o = 0; o < OHW; ++o) grad[argmax[p * OHW + o]] += dy[p * OHW + o];
-  }
+  parallel_for(g.planes, std::max<int64_t>(OHW * 4, HW), [&](int64_t begin, int64_t end) {
+    for (int64_t p = begin; p < end; ++p) {
+      T* grad = dx + p * HW;
+      std::fill_n(grad, HW, T(0));
+      for (int64_t o = 0; o < OHW; ++o) grad[argmax[p * OHW + o]] += dy[p * OHW + o];
+    }
+  });
 }
 
 template <class T>
 void avg_pool2d_forward(const PoolGeometry& g, const T* x, T* y) {
   const int64_t HW = g.height * g.width, OHW = g.out_size(), OW = g.cols.size();
-#pragma omp parallel for if (plane_work(g) > kParallelWork)
-  for (int64_t p = 0; p < g.planes; ++p) {
-    const T* in = x + p * HW;
-    for (int64_t oh = 0; oh < g.rows.size(); ++oh)
-      for (int64_t ow = 0; ow < OW; ++ow) {
-        T s = 0;
-        for (int64_t ih = g.rows.start[oh]; ih < g.rows.end[oh]; ++ih)
-          for (int64_t iw = g.cols.start[ow]; iw < g.cols.end[ow]; ++iw) s += in[ih * g.width + iw];
-        y[p * OHW + oh * OW + ow] = s / T(g.rows.divisor[oh] * g.cols.divisor[ow]);
-      }
-  }
+  parallel_for(g.planes, std::max<int64_t>(OHW * 4, HW), [&](int64_t begin, int64_t end) {
+    for (int64_t p = begin; p < end; ++p) {
+      const T* in = x + p * HW;
+      for (int64_t oh = 0; oh < g.rows.size(); ++oh)
+        for (int64_t ow = 0; ow < OW; ++ow) {
+          T s = 0;
+          for (int64_t ih = g.rows.start[oh]; ih < g.rows.end[oh]; ++ih)
+            for (int64_t iw = g.cols.start[ow]; iw < g.cols.end[ow]; ++iw) s += in[ih * g.width + iw];
+          y[p * OHW + oh * OW + ow] = s / T(g.rows.divisor[oh] * g.cols.divisor[ow]);
+        }
+    }
+  });
 }
 
 template <class T>
 void avg_pool2d_backward(const PoolGeometry& g, const T* dy, T* dx) {
   const int64_t HW = g.height * g.width, OHW = g.out_size(), OW = g.cols.size();
-#pragma omp parallel for if (plane_work(g) > kParallelWork)
-  for (int64_t p = 0; p < g.planes; ++p) {
-    T* grad = dx + p * HW;
-    std::fill_n(grad, HW, T(0));
-    for (int64_t oh = 0; oh < g.rows.size(); ++oh)
-      for (int64_t ow = 0; ow < OW; ++ow) {
-        const T share = dy[p * OHW + oh * OW + ow] / T(g.rows.divisor[oh] * g.cols.divisor[ow]);
-        for (int64_t ih = g.rows.start[oh]; ih < g.rows.end[oh]; ++ih)
-          for (int64_t iw = g.cols.start[ow]; iw < g.cols.end[ow]; ++iw) grad[ih * g.width + iw] += share;
-      }
-  }
+  parallel_for(g.planes, std::max<int64_t>(OHW * 4, HW), [&](int64_t begin, int64_t end) {
+    for (int64_t p = begin; p < end; ++p) {
+      T* grad = dx + p * HW;
+      std::fill_n(grad, HW, T(0));
+      for (int64_t oh = 0; oh < g.rows.size(); ++oh)
+        for (int64_t ow = 0; ow < OW; ++ow) {
+          const T share = dy[p * OHW + oh * OW + ow] / T(g.rows.divisor[oh] * g.cols.divisor[ow]);
+          for (int64_t ih = g.rows.start[oh]; ih < g.rows.end[oh]; ++ih)
+            for (int64_t iw = g.cols.start[ow]; iw < g.cols.end[ow]; ++iw) grad[ih * g.width + iw] += share;
+        }
+    }
+  });
 }
 
 #define RAG6D_INSTANTIATE(T)                                                                  \

@@ -1,15 +1,15 @@
 // Resampling kernels: separable interpolation through per-axis tap tables, and bilinear
 // grid_sample. Planes (or images) are independent, so every loop is parallel over them.
+#include "core/kernels_resample.h"
+
 #include <algorithm>
 #include <cmath>
 
-#include "core/kernels_resample.h"
+#include "core/parallel.h"
 
 namespace rag6d {
 
 namespace {
-
-constexpr int64_t kParallelWork = 1 << 15;
 
 double source_step(int64_t in, int64_t out, bool align_corners, double scale_factor) {
   if (align_corners) return out > 1 ? double(in - 1) / double(out - 1) : 0.0;
@@ -110,16 +110,14 @@ std::vector<T> weights_as(const ResampleAxis& axis) {
   return std::vector<T>(axis.weight.begin(), axis.weight.end());
 }
 
-// Runs f(plane, buffer) for every plane, with one (H, OW) buffer per thread.
+// Runs f(plane, buffer) for every plane, with one (H, OW) buffer per chunk of planes.
 template <class T, class F>
 void for_each_plane(int64_t planes, int64_t height, const ResampleAxis& rows, const ResampleAxis& cols, F&& f) {
   const int64_t buffer_size = height * cols.size();
-#pragma omp parallel if (planes * (height + rows.size()) * cols.size() > kParallelWork)
-  {
+  parallel_for(planes, (height + rows.size()) * cols.size(), [&](int64_t begin, int64_t end) {
     std::vector<T> buffer(buffer_size);
-#pragma omp for
-    for (int64_t p = 0; p < planes; ++p) f(p, buffer.data());
-  }
+    for (int64_t p = begin; p < end; ++p) f(p, buffer.data());
+  });
 }
 
 }  // namespace
@@ -202,10 +200,10 @@ void add_at(const GridSampleGeometry& g, T* plane, int64_t x, int64_t y, T v) {
 template <class T>
 void grid_sample_forward(const GridSampleGeometry& g, const T* x, const T* grid, T* y) {
   const int64_t HW = g.height * g.width, OHW = g.out_height * g.out_width, C = g.channels;
-#pragma omp parallel for if (g.batch * C * OHW > kParallelWork)
-  for (int64_t n = 0; n < g.batch; ++n)
-    for (int64_t o = 0; o < OHW; ++o) {
-      const T* gxy = grid + (n * OHW + o) * 2;
+  parallel_for(g.batch * OHW, 4 * C, [&](int64_t begin, int64_t end) {
+    for (int64_t no = begin; no < end; ++no) {
+      const int64_t n = no / OHW, o = no % OHW;
+      const T* gxy = grid + no * 2;
       const SamplePoint<T> s = locate(g, gxy[0], gxy[1]);
       for (int64_t c = 0; c < C; ++c) {
         const T* plane = x + (n * C + c) * HW;
@@ -216,42 +214,44 @@ void grid_sample_forward(const GridSampleGeometry& g, const T* x, const T* grid,
         y[(n * C + c) * OHW + o] = v;
       }
     }
+  });
 }
 
 template <class T>
 void grid_sample_backward(const GridSampleGeometry& g, const T* dy, const T* x, const T* grid, T* dx, T* dgrid) {
   const int64_t HW = g.height * g.width, OHW = g.out_height * g.out_width, C = g.channels;
   // Parallel over images only: the scatter into dx of one image crosses output positions.
-#pragma omp parallel for if (g.batch * C * OHW > kParallelWork)
-  for (int64_t n = 0; n < g.batch; ++n) {
-    if (dx) std::fill_n(dx + n * C * HW, C * HW, T(0));
-    for (int64_t o = 0; o < OHW; ++o) {
-      const T* gxy = grid + (n * OHW + o) * 2;
-      const SamplePoint<T> s = locate(g, gxy[0], gxy[1]);
-      T dfx = 0, dfy = 0;  // gradient with respect to the fractions
-      for (int64_t c = 0; s.valid && c < C; ++c) {
-        const T go = dy[(n * C + c) * OHW + o];
-        if (dx) {
-          T* plane = dx + (n * C + c) * HW;
-          add_at(g, plane, s.x0, s.y0, go * (1 - s.fx) * (1 - s.fy));
-          add_at(g, plane, s.x0 + 1, s.y0, go * s.fx * (1 - s.fy));
-          add_at(g, plane, s.x0, s.y0 + 1, go * (1 - s.fx) * s.fy);
-          add_at(g, plane, s.x0 + 1, s.y0 + 1, go * s.fx * s.fy);
+  parallel_for(g.batch, 4 * C * OHW, [&](int64_t begin, int64_t end) {
+    for (int64_t n = begin; n < end; ++n) {
+      if (dx) std::fill_n(dx + n * C * HW, C * HW, T(0));
+      for (int64_t o = 0; o < OHW; ++o) {
+        const T* gxy = grid + (n * OHW + o) * 2;
+        const SamplePoint<T> s = locate(g, gxy[0], gxy[1]);
+        T dfx = 0, dfy = 0;  // gradient with respect to the fractions
+        for (int64_t c = 0; s.valid && c < C; ++c) {
+          const T go = dy[(n * C + c) * OHW + o];
+          if (dx) {
+            T* plane = dx + (n * C + c) * HW;
+            add_at(g, plane, s.x0, s.y0, go * (1 - s.fx) * (1 - s.fy));
+            add_at(g, plane, s.x0 + 1, s.y0, go * s.fx * (1 - s.fy));
+            add_at(g, plane, s.x0, s.y0 + 1, go * (1 - s.fx) * s.fy);
+            add_at(g, plane, s.x0 + 1, s.y0 + 1, go * s.fx * s.fy);
+          }
+          if (dgrid) {
+            const T* plane = x + (n * C + c) * HW;
+            const T v00 = value_at(g, plane, s.x0, s.y0), v10 = value_at(g, plane, s.x0 + 1, s.y0);
+            const T v01 = value_at(g, plane, s.x0, s.y0 + 1), v11 = value_at(g, plane, s.x0 + 1, s.y0 + 1);
+            dfx += go * ((v10 - v00) * (1 - s.fy) + (v11 - v01) * s.fy);
+            dfy += go * ((v01 - v00) * (1 - s.fx) + (v11 - v10) * s.fx);
+          }
         }
         if (dgrid) {
-          const T* plane = x + (n * C + c) * HW;
-          const T v00 = value_at(g, plane, s.x0, s.y0), v10 = value_at(g, plane, s.x0 + 1, s.y0);
-          const T v01 = value_at(g, plane, s.x0, s.y0 + 1), v11 = value_at(g, plane, s.x0 + 1, s.y0 + 1);
-          dfx += go * ((v10 - v00) * (1 - s.fy) + (v11 - v01) * s.fy);
-          dfy += go * ((v01 - v00) * (1 - s.fx) + (v11 - v10) * s.fx);
+          dgrid[(n * OHW + o) * 2] = dfx * s.dpos_x;
+          dgrid[(n * OHW + o) * 2 + 1] = dfy * s.dpos_y;
         }
       }
-      if (dgrid) {
-        dgrid[(n * OHW + o) * 2] = dfx * s.dpos_x;
-        dgrid[(n * OHW + o) * 2 + 1] = dfy * s.dpos_y;
-      }
     }
-  }
+  });
 }
 
 #define RAG6D_INSTANTIATE(T)                                                                                   \

@@ -6,6 +6,7 @@
 
 #include "core/autograd.h"
 #include "core/ops.h"
+#include "core/parallel.h"
 #include "core/strided.h"
 
 namespace rag6d {
@@ -41,13 +42,14 @@ RowLayout row_layout(const Shape& shape, int64_t dim) {
 template <class T>
 void select_rows(T* out, const T* x, const std::vector<int64_t>& index, RowLayout l) {
   const int64_t n = static_cast<int64_t>(index.size());
-#pragma omp parallel for if (l.outer * n * l.inner > (1 << 16))
-  for (int64_t on = 0; on < l.outer * n; ++on) {
-    const int64_t o = on / n, i = on % n;
-    const T* src = x + (o * l.rows + index[i]) * l.inner;
-    T* dst = out + on * l.inner;
-    for (int64_t j = 0; j < l.inner; ++j) dst[j] = src[j];
-  }
+  parallel_for(l.outer * n, l.inner, [&](int64_t begin, int64_t end) {
+    for (int64_t on = begin; on < end; ++on) {
+      const int64_t o = on / n, i = on % n;
+      const T* src = x + (o * l.rows + index[i]) * l.inner;
+      T* dst = out + on * l.inner;
+      for (int64_t j = 0; j < l.inner; ++j) dst[j] = src[j];
+    }
+  });
 }
 
 // out (outer, rows, inner) = 0, then out[:, index[i], :] += src[:, i, :]. Repeated indices add up,
@@ -56,13 +58,14 @@ template <class T>
 void scatter_add_rows_kernel(T* out, const T* src, const std::vector<int64_t>& index, RowLayout l) {
   const int64_t n = static_cast<int64_t>(index.size());
   std::fill(out, out + l.outer * l.rows * l.inner, T(0));
-#pragma omp parallel for if (l.outer > 1 && l.outer * n * l.inner > (1 << 16))
-  for (int64_t o = 0; o < l.outer; ++o)
-    for (int64_t i = 0; i < n; ++i) {
-      const T* s = src + (o * n + i) * l.inner;
-      T* d = out + (o * l.rows + index[i]) * l.inner;
-      for (int64_t j = 0; j < l.inner; ++j) d[j] += s[j];
-    }
+  parallel_for(l.outer, n * l.inner, [&](int64_t begin, int64_t end) {
+    for (int64_t o = begin; o < end; ++o)
+      for (int64_t i = 0; i < n; ++i) {
+        const T* s = src + (o * n + i) * l.inner;
+        T* d = out + (o * l.rows + index[i]) * l.inner;
+        for (int64_t j = 0; j < l.inner; ++j) d[j] += s[j];
+      }
+  });
 }
 
 Tensor select_rows_of(const Tensor& x, int64_t dim, const std::vector<int64_t>& index) {

@@ -3,11 +3,13 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "core/autograd.h"
 #include "core/elementwise_map.h"
 #include "core/fast_exp.h"
 #include "core/ops.h"
+#include "core/parallel.h"
 #include "core/random.h"
 
 namespace rag6d {
@@ -19,19 +21,23 @@ using Grads = std::vector<Tensor>;
 // Returns sum_i (lse_i - x[i, target_i]) and stores lse_i = log sum_j exp x[i, j] per row.
 template <class T>
 double cross_entropy_forward(T* lse, const T* logits, const std::vector<int64_t>& target, int64_t N, int64_t C) {
-  double total = 0;
-#pragma omp parallel for reduction(+ : total) if (N * C > (1 << 15))
-  for (int64_t i = 0; i < N; ++i) {
-    const T* x = logits + i * C;
-    T m = x[0];
+  // Per-row losses, summed in row order afterwards: the total does not depend on the threads.
+  std::vector<double> row_loss(N);
+  parallel_for(N, 4 * C, [&](int64_t begin, int64_t end) {
+    for (int64_t i = begin; i < end; ++i) {
+      const T* x = logits + i * C;
+      T m = x[0];
 #pragma omp simd reduction(max : m)
-    for (int64_t j = 1; j < C; ++j) m = x[j] > m ? x[j] : m;
-    T sum = 0;
+      for (int64_t j = 1; j < C; ++j) m = x[j] > m ? x[j] : m;
+      T sum = 0;
 #pragma omp simd reduction(+ : sum)
-    for (int64_t j = 0; j < C; ++j) sum += fast_exp(x[j] - m);
-    lse[i] = m + std::log(sum);
-    total += lse[i] - x[target[i]];
-  }
+      for (int64_t j = 0; j < C; ++j) sum += fast_exp(x[j] - m);
+      lse[i] = m + std::log(sum);
+      row_loss[i] = lse[i] - x[target[i]];
+    }
+  });
+  double total = 0;
+  for (double l : row_loss) total += l;
   return total;
 }
 
@@ -39,15 +45,16 @@ double cross_entropy_forward(T* lse, const T* logits, const std::vector<int64_t>
 template <class T>
 void cross_entropy_backward(T* dlogits, const T* logits, const T* lse, const std::vector<int64_t>& target, int64_t N,
                             int64_t C, T scale) {
-#pragma omp parallel for if (N * C > (1 << 15))
-  for (int64_t i = 0; i < N; ++i) {
-    const T* x = logits + i * C;
-    T* d = dlogits + i * C;
-    const T lse_i = lse[i];
+  parallel_for(N, 4 * C, [&](int64_t begin, int64_t end) {
+    for (int64_t i = begin; i < end; ++i) {
+      const T* x = logits + i * C;
+      T* d = dlogits + i * C;
+      const T lse_i = lse[i];
 #pragma omp simd
-    for (int64_t j = 0; j < C; ++j) d[j] = fast_exp(x[j] - lse_i) * scale;
-    d[target[i]] -= scale;
-  }
+      for (int64_t j = 0; j < C; ++j) d[j] = fast_exp(x[j] - lse_i) * scale;
+      d[target[i]] -= scale;
+    }
+  });
 }
 
 }  // namespace

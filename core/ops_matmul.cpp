@@ -78,11 +78,12 @@ Tensor matmul_forward(const Tensor& a, const Tensor& b) {
     const T* pa = static_cast<const T*>(A.t.storage()->data);
     const T* pb = static_cast<const T*>(B.t.storage()->data);
     T* po = out.data<T>();
-    // Many small products: one per thread. Few large ones: let the GEMM use every thread.
-    const bool parallel_batches = count >= 2 * num_threads() || n * m * k < (1 << 18);
-#pragma omp parallel for if (parallel_batches && count > 1)
-    for (int64_t i = 0; i < count; ++i)
-      gemm<T>(A.trans, B.trans, n, m, k, T(1), pa + oa[i], A.ld, pb + ob[i], B.ld, T(0), po + i * n * m, m);
+    // Many small products: spread over the threads. Few large ones: let each GEMM use them all.
+    const bool spread = count >= 2 * num_threads() || n * m * k < (1 << 18);
+    parallel_for(count, spread ? n * m * k : 0, [&](int64_t begin, int64_t end) {
+      for (int64_t i = begin; i < end; ++i)
+        gemm<T>(A.trans, B.trans, n, m, k, T(1), pa + oa[i], A.ld, pb + ob[i], B.ld, T(0), po + i * n * m, m);
+    });
   });
   return out;
 }

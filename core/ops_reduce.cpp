@@ -6,8 +6,9 @@
 #include <numeric>
 
 #include "core/autograd.h"
-#include "core/ops.h"
 #include "core/elementwise_map.h"
+#include "core/ops.h"
+#include "core/parallel.h"
 
 namespace rag6d {
 
@@ -66,8 +67,9 @@ Tensor reduce_rows(const Reduction& r, RowFn&& row) {
     const T* x = r.rows.data<T>();
     T* o = out.data<T>();
     const int64_t outer = r.outer, len = r.length;
-#pragma omp parallel for if (outer * len > (1 << 16))
-    for (int64_t i = 0; i < outer; ++i) o[i] = row(x + i * len, len);
+    parallel_for(outer, len, [&](int64_t begin, int64_t end) {
+      for (int64_t i = begin; i < end; ++i) o[i] = row(x + i * len, len);
+    });
   });
   return out;
 }
@@ -139,21 +141,22 @@ namespace {
 // y = x - m - log(sum exp(x - m)) with m the row maximum, so large inputs lose no precision.
 template <class T>
 void softmax_rows(const T* x, T* y, int64_t rows, int64_t n, bool log_output) {
-#pragma omp parallel for if (rows * n > (1 << 15))
-  for (int64_t r = 0; r < rows; ++r) {
-    const T* xr = x + r * n;
-    T* yr = y + r * n;
-    const T m = n ? *std::max_element(xr, xr + n) : T(0);
-    T s = 0;
-    for (int64_t j = 0; j < n; ++j) s += std::exp(xr[j] - m);
-    if (log_output) {
-      const T log_s = std::log(s);
-      for (int64_t j = 0; j < n; ++j) yr[j] = xr[j] - m - log_s;
-    } else {
-      const T inv = 1 / s;
-      for (int64_t j = 0; j < n; ++j) yr[j] = std::exp(xr[j] - m) * inv;
+  parallel_for(rows, 8 * n, [&](int64_t begin, int64_t end) {  // exp: several times a copy
+    for (int64_t r = begin; r < end; ++r) {
+      const T* xr = x + r * n;
+      T* yr = y + r * n;
+      const T m = n ? *std::max_element(xr, xr + n) : T(0);
+      T s = 0;
+      for (int64_t j = 0; j < n; ++j) s += std::exp(xr[j] - m);
+      if (log_output) {
+        const T log_s = std::log(s);
+        for (int64_t j = 0; j < n; ++j) yr[j] = xr[j] - m - log_s;
+      } else {
+        const T inv = 1 / s;
+        for (int64_t j = 0; j < n; ++j) yr[j] = std::exp(xr[j] - m) * inv;
+      }
     }
-  }
+  });
 }
 
 Tensor softmax_impl(const Tensor& a, int64_t dim, bool log_output) {

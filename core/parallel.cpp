@@ -2,13 +2,23 @@
 
 #include <omp.h>
 
+#include <atomic>
+#include <condition_variable>
 #include <cstdlib>
-#include <string>
+#include <exception>
+#include <memory>
+#include <mutex>
 #include <thread>
+#include <vector>
+
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
 
 namespace rag6d {
 
 namespace {
+
 int from_environment() {
   for (const char* name : {"RAG6D_THREADS", "OMP_NUM_THREADS"}) {
     if (const char* v = std::getenv(name)) {
@@ -20,22 +30,157 @@ int from_environment() {
   return hw ? static_cast<int>(hw) : 1;
 }
 
-int& thread_setting() {
-  static int n = [] {
-    const int t = from_environment();
-    omp_set_num_threads(t);
-    omp_set_max_active_levels(1);  // never nest: kernels parallelise at one level only
-    return t;
-  }();
-  return n;
+void cpu_relax() {
+#if defined(__x86_64__)
+  _mm_pause();
+#endif
 }
+
+thread_local bool t_in_chunk = false;  // this thread is running a chunk (or is a worker)
+thread_local int t_worker = 0;
+
+// One parallel loop: chunks are claimed from `next`; `done` counts the finished ones.
+struct Job {
+  detail::ChunkFn fn;
+  void* body;
+  int64_t n, chunks;
+  std::atomic<int64_t> next{0}, done{0};
+  std::atomic<bool> failed{false};
+  std::exception_ptr error;  // the first exception of a chunk, rethrown by the caller
+
+  void work() {
+    for (int64_t c; (c = next.fetch_add(1, std::memory_order_relaxed)) < chunks;) {
+      try {
+        fn(body, c, n * c / chunks, n * (c + 1) / chunks);
+      } catch (...) {
+        if (!failed.exchange(true)) error = std::current_exception();
+      }
+      done.fetch_add(1, std::memory_order_release);
+    }
+  }
+};
+
+class Pool {
+ public:
+  explicit Pool(int workers) {
+    for (int i = 0; i < workers; ++i) threads_.emplace_back([this, i] { worker(i + 1); });
+  }
+  ~Pool() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    wake_.notify_all();
+    for (std::thread& t : threads_) t.join();
+  }
+
+  // Runs the job with the workers when the pool is free; returns false when another thread holds it.
+  bool run(const std::shared_ptr<Job>& job) {
+    std::unique_lock<std::mutex> owner(busy_, std::try_to_lock);
+    if (!owner.owns_lock()) return false;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      job_ = job;
+      generation_.fetch_add(1, std::memory_order_release);
+    }
+    wake_.notify_all();
+    t_in_chunk = true;
+    job->work();
+    t_in_chunk = false;
+    // Wait only for chunks already claimed. A worker that wakes later may still take a reference
+    // to the job (hence shared ownership) but finds no chunk left and never calls the body.
+    for (int spins = 0; job->done.load(std::memory_order_acquire) < job->chunks; ++spins) {
+      if (spins < 4096)
+        cpu_relax();
+      else
+        std::this_thread::yield();
+    }
+    std::lock_guard<std::mutex> lock(mutex_);
+    job_.reset();
+    return true;
+  }
+
+ private:
+  void worker(int index) {
+    t_in_chunk = true;  // nested parallel calls from a chunk run serially
+    t_worker = index;
+    uint64_t seen = 0;
+    for (;;) {
+      // Spin briefly for the next job (kernels come in quick succession), then sleep.
+      for (int spins = 0; spins < 2000 && generation_.load(std::memory_order_acquire) == seen; ++spins) cpu_relax();
+      std::shared_ptr<Job> job;
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        wake_.wait(lock, [&] { return stop_ || generation_.load(std::memory_order_relaxed) != seen; });
+        if (stop_) return;
+        seen = generation_.load(std::memory_order_relaxed);
+        job = job_;
+      }
+      if (job) job->work();
+    }
+  }
+
+  std::vector<std::thread> threads_;
+  std::mutex busy_;   // held by the thread whose job runs
+  std::mutex mutex_;  // guards job_ and stop_
+  std::condition_variable wake_;
+  std::atomic<uint64_t> generation_{0};
+  std::shared_ptr<Job> job_;
+  bool stop_ = false;
+};
+
+std::mutex g_setting_mutex;
+int g_threads = 0;       // 0: not read from the environment yet
+Pool* g_pool = nullptr;  // never destroyed at exit: kernels may run during static destruction
+
+int& thread_setting() {
+  static const bool once = [] {
+    g_threads = from_environment();
+    omp_set_num_threads(g_threads);  // for the OpenMP code outside the kernels (pose, evaluation)
+    omp_set_max_active_levels(1);
+    return true;
+  }();
+  (void)once;
+  return g_threads;
+}
+
+Pool& pool() {
+  std::lock_guard<std::mutex> lock(g_setting_mutex);
+  if (!g_pool) g_pool = new Pool(thread_setting() - 1);
+  return *g_pool;
+}
+
 }  // namespace
 
 int num_threads() { return thread_setting(); }
 
 void set_num_threads(int n) {
+  std::lock_guard<std::mutex> lock(g_setting_mutex);
   thread_setting() = n > 0 ? n : 1;
-  omp_set_num_threads(thread_setting());
+  omp_set_num_threads(g_threads);
+  delete g_pool;  // rebuilt with the new size on next use
+  g_pool = nullptr;
 }
+
+int worker_index() { return t_worker; }
+
+namespace detail {
+
+bool in_parallel_region() { return t_in_chunk || omp_in_parallel(); }
+
+void run_chunks(int64_t n, int64_t chunks, ChunkFn fn, void* body) {
+  auto job = std::make_shared<Job>();
+  job->fn = fn;
+  job->body = body;
+  job->n = n;
+  job->chunks = chunks;
+  if (!pool().run(job)) {
+    for (int64_t c = 0; c < chunks; ++c) fn(body, c, n * c / chunks, n * (c + 1) / chunks);
+    return;
+  }
+  if (job->error) std::rethrow_exception(job->error);
+}
+
+}  // namespace detail
 
 }  // namespace rag6d

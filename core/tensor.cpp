@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "core/autograd.h"
+#include "core/buffer_cache.h"
 #include "core/strided.h"
 
 namespace rag6d {
@@ -34,12 +35,8 @@ int64_t wrap_dim(int64_t dim, int64_t rank, const char* op) {
   return wrapped;
 }
 
-Storage::Storage(size_t n) : bytes(n) {
-  const size_t rounded = (n + 63) / 64 * 64;
-  data = rounded ? std::aligned_alloc(64, rounded) : nullptr;
-  if (rounded && !data) throw std::bad_alloc();
-}
-Storage::~Storage() { std::free(data); }
+Storage::Storage(size_t n) : data(allocate_buffer(n)), bytes(n) {}
+Storage::~Storage() { release_buffer(data, bytes); }
 
 Shape contiguous_strides(const Shape& shape) {
   Shape strides(shape.size());

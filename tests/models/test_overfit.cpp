@@ -35,7 +35,9 @@ TEST_CASE("the tiny model overfits a fixed batch") {
     masks.slice(0, b, b + 1).slice(2, 10 + 8 * b, 40).slice(3, 5, 30).fill_(1);
   }
 
-  nn::Adam adam({{model.parameters(), 2e-3}});
+  // At 2e-3 the loss spikes back up now and then (Siren keys, omega_0 = 30), so whether the last
+  // step sits in a spike depended on the GEMM's rounding; 1e-3 converges steadily.
+  nn::Adam adam({{model.parameters(), 1e-3}});
   double first_infonce = 0, last_infonce = 0, first_mask = 0, last_mask = 0;
   const int steps = 120;
   for (int step = 0; step < steps; ++step) {

@@ -1,0 +1,226 @@
+#include "core/sgemm.h"
+
+#include <immintrin.h>
+
+#include <algorithm>
+#include <array>
+#include <utility>
+#include <vector>
+
+#include "core/parallel.h"
+
+namespace rag6d {
+
+namespace {
+
+// ---- SIMD vectors of W floats, and the micro-tile height MR that fits the register file
+// (MR x 2 accumulators + 2 B vectors + 1 broadcast A value).
+#if defined(__AVX512F__)
+constexpr int W = 16, MR = 12;
+using Vec = __m512;
+inline Vec vzero() { return _mm512_setzero_ps(); }
+inline Vec vload(const float* p) { return _mm512_loadu_ps(p); }
+inline void vstore(float* p, Vec v) { _mm512_storeu_ps(p, v); }
+inline Vec vset1(float x) { return _mm512_set1_ps(x); }
+inline Vec vfma(Vec a, Vec b, Vec c) { return _mm512_fmadd_ps(a, b, c); }
+inline Vec vmul(Vec a, Vec b) { return _mm512_mul_ps(a, b); }
+#elif defined(__AVX2__) && defined(__FMA__)
+constexpr int W = 8, MR = 6;
+using Vec = __m256;
+inline Vec vzero() { return _mm256_setzero_ps(); }
+inline Vec vload(const float* p) { return _mm256_loadu_ps(p); }
+inline void vstore(float* p, Vec v) { _mm256_storeu_ps(p, v); }
+inline Vec vset1(float x) { return _mm256_set1_ps(x); }
+inline Vec vfma(Vec a, Vec b, Vec c) { return _mm256_fmadd_ps(a, b, c); }
+inline Vec vmul(Vec a, Vec b) { return _mm256_mul_ps(a, b); }
+#else  // portable build: 4-wide vectors the compiler maps to SSE
+constexpr int W = 4, MR = 4;
+typedef float Vec __attribute__((vector_size(16)));
+inline Vec vzero() { return Vec{0, 0, 0, 0}; }
+inline Vec vload(const float* p) { return Vec{p[0], p[1], p[2], p[3]}; }
+inline void vstore(float* p, Vec v) { std::copy_n(&v[0], 4, p); }
+inline Vec vset1(float x) { return Vec{x, x, x, x}; }
+inline Vec vfma(Vec a, Vec b, Vec c) { return a * b + c; }
+inline Vec vmul(Vec a, Vec b) { return a * b; }
+#endif
+constexpr int NR = 2 * W;
+
+// Blocking: a packed B sliver (KC x NR) stays in L1, a packed A block (MC x KC) in L2.
+constexpr int64_t KC = 256;
+constexpr int64_t MC = 40 * MR;
+constexpr int64_t NC = 4096;
+// Below this many multiply-adds a product runs on the calling thread only.
+constexpr int64_t kParallelMacs = int64_t(1) << 21;
+
+// ---- the micro-kernel: C (R x cols) = alpha * Ap Bp + beta * C, Ap a sliver of kc x MR values
+// (R used), Bp one of kc x NR values (V vectors used), cols <= V * W. beta = 0 never reads C.
+template <int R, int V>
+void micro_kernel(int64_t kc, const float* Ap, const float* Bp, float* C, int64_t ldc, float alpha, float beta,
+                  int64_t cols) {
+  Vec acc[R][V];
+#pragma GCC unroll 16
+  for (int i = 0; i < R; ++i)
+#pragma GCC unroll 2
+    for (int v = 0; v < V; ++v) acc[i][v] = vzero();
+  for (int64_t k = 0; k < kc; ++k, Ap += MR, Bp += NR) {
+    Vec b[V];
+#pragma GCC unroll 2
+    for (int v = 0; v < V; ++v) b[v] = vload(Bp + v * W);
+#pragma GCC unroll 16
+    for (int i = 0; i < R; ++i) {
+      const Vec a = vset1(Ap[i]);
+#pragma GCC unroll 2
+      for (int v = 0; v < V; ++v) acc[i][v] = vfma(a, b[v], acc[i][v]);
+    }
+  }
+  const Vec va = vset1(alpha), vb = vset1(beta);
+  if (cols == V * W) {
+#pragma GCC unroll 16
+    for (int i = 0; i < R; ++i)
+#pragma GCC unroll 2
+      for (int v = 0; v < V; ++v) {
+        float* c = C + i * ldc + v * W;
+        const Vec scaled = vmul(va, acc[i][v]);
+        vstore(c, beta == 0.0f ? scaled : vfma(vb, vload(c), scaled));
+      }
+    return;
+  }
+  alignas(64) float row[V * W];
+  for (int i = 0; i < R; ++i) {
+    for (int v = 0; v < V; ++v) vstore(row + v * W, acc[i][v]);
+    float* c = C + i * ldc;
+    if (beta == 0.0f)
+      for (int64_t j = 0; j < cols; ++j) c[j] = alpha * row[j];
+    else
+      for (int64_t j = 0; j < cols; ++j) c[j] = alpha * row[j] + beta * c[j];
+  }
+}
+
+using MicroKernel = void (*)(int64_t, const float*, const float*, float*, int64_t, float, float, int64_t);
+
+// kernels[rows - 1][vectors - 1]: one instance per edge shape.
+template <int... R>
+constexpr std::array<std::array<MicroKernel, 2>, MR> kernel_table(std::integer_sequence<int, R...>) {
+  return {{{&micro_kernel<R + 1, 1>, &micro_kernel<R + 1, 2>}...}};
+}
+constexpr auto kKernels = kernel_table(std::make_integer_sequence<int, MR>{});
+
+// ---- packing
+
+// A row-major matrix, or the transpose of one.
+struct Operand {
+  const float* p;
+  int64_t ld;
+  bool trans;
+};
+
+// Ap[k * MR + i] = op(A)(row0 + i, k0 + k) for i < rows (the kernel reads no further).
+void pack_a(const Operand& a, int64_t row0, int64_t rows, int64_t k0, int64_t kc, float* Ap) {
+  if (a.trans) {
+    for (int64_t k = 0; k < kc; ++k) std::copy_n(a.p + (k0 + k) * a.ld + row0, rows, Ap + k * MR);
+    return;
+  }
+  // k outer: the rows are read as `rows` sequential streams, which the prefetchers follow.
+  const float* src = a.p + row0 * a.ld + k0;
+  for (int64_t k = 0; k < kc; ++k)
+    for (int64_t i = 0; i < rows; ++i) Ap[k * MR + i] = src[i * a.ld + k];
+}
+
+// Bp[k * NR + j] = op(B)(k0 + k, col0 + j) for j < cols, zero up to NR.
+void pack_b(const Operand& b, int64_t k0, int64_t kc, int64_t col0, int64_t cols, float* Bp) {
+  if (b.trans) {
+    const float* src = b.p + col0 * b.ld + k0;  // k outer, as in pack_a
+    for (int64_t k = 0; k < kc; ++k)
+      for (int64_t j = 0; j < cols; ++j) Bp[k * NR + j] = src[j * b.ld + k];
+  } else {
+    for (int64_t k = 0; k < kc; ++k) std::copy_n(b.p + (k0 + k) * b.ld + col0, cols, Bp + k * NR);
+  }
+  if (cols < NR)
+    for (int64_t k = 0; k < kc; ++k) std::fill(Bp + k * NR + cols, Bp + (k + 1) * NR, 0.0f);
+}
+
+// ---- the blocked driver
+
+int64_t slivers(int64_t n, int64_t width) { return (n + width - 1) / width; }
+
+struct Problem {
+  int64_t M, N, K;
+  float alpha;
+  Operand a, b;
+  float beta;
+  float* C;
+  int64_t ldc;
+};
+
+// C[rows, cols) of one task: for every K block, packs its A block and B panel into the running
+// thread's buffers and multiplies them sliver by sliver. Tasks write disjoint parts of C, so they
+// need no synchronisation, and each element of C sums its K blocks in the same order whichever
+// thread runs it. (A task repacks B for its rows only: 1/MC of the multiply-adds.)
+void run_task(const Problem& p, int64_t row0, int64_t rows, int64_t col0, int64_t cols) {
+  thread_local std::vector<float> a_buffer, b_buffer;  // grown once, reused by later products
+  const int64_t kc_max = std::min(KC, p.K);
+  const size_t a_size = kc_max * slivers(rows, MR) * MR, b_size = kc_max * slivers(cols, NR) * NR;
+  if (a_buffer.size() < a_size) a_buffer.resize(a_size);
+  if (b_buffer.size() < b_size) b_buffer.resize(b_size);
+  float *Ap = a_buffer.data(), *Bp = b_buffer.data();
+  const int64_t a_count = slivers(rows, MR), b_count = slivers(cols, NR);
+  for (int64_t pc = 0; pc < p.K; pc += KC) {
+    const int64_t kc = std::min(KC, p.K - pc);
+    const float beta = pc == 0 ? p.beta : 1.0f;  // later K blocks add to the first
+    for (int64_t s = 0; s < b_count; ++s)
+      pack_b(p.b, pc, kc, col0 + s * NR, std::min<int64_t>(NR, cols - s * NR), Bp + s * kc * NR);
+    for (int64_t s = 0; s < a_count; ++s)
+      pack_a(p.a, row0 + s * MR, std::min<int64_t>(MR, rows - s * MR), pc, kc, Ap + s * kc * MR);
+    // B-sliver-major, so that one B sliver stays in L1 while the A block streams from L2.
+    for (int64_t jr = 0; jr < b_count; ++jr)
+      for (int64_t ir = 0; ir < a_count; ++ir) {
+        const int64_t r = std::min<int64_t>(MR, rows - ir * MR), c = std::min<int64_t>(NR, cols - jr * NR);
+        kKernels[r - 1][c > W](kc, Ap + ir * kc * MR, Bp + jr * kc * NR,
+                               p.C + (row0 + ir * MR) * p.ldc + col0 + jr * NR, p.ldc, p.alpha, beta, c);
+      }
+  }
+}
+
+// Splits C into row blocks of MC and column groups: NC wide on one thread; with several, narrow
+// enough (but at least 4 slivers) for about four tasks per thread.
+void run_blocks(const Problem& p) {
+  const int64_t row_blocks = slivers(p.M, MC);
+  const int threads = num_threads();
+  int64_t group = NC;
+  if (threads > 1 && p.M * p.N * p.K >= kParallelMacs) {
+    const int64_t groups_wanted = slivers(4 * threads, row_blocks);
+    group = std::clamp<int64_t>(slivers(slivers(p.N, groups_wanted), NR) * NR, 4 * NR, NC);
+  }
+  const int64_t col_groups = slivers(p.N, group), tasks = row_blocks * col_groups;
+  const int64_t chunks = p.M * p.N * p.K >= kParallelMacs ? tasks : 1;
+  parallel_chunks(tasks, chunks, [&](int64_t, int64_t begin, int64_t end) {
+    for (int64_t t = begin; t < end; ++t) {
+      const int64_t row0 = (t / col_groups) * MC, col0 = (t % col_groups) * group;
+      run_task(p, row0, std::min(MC, p.M - row0), col0, std::min(group, p.N - col0));
+    }
+  });
+}
+
+void scale_c(int64_t M, int64_t N, float beta, float* C, int64_t ldc) {
+  for (int64_t i = 0; i < M; ++i) {
+    float* c = C + i * ldc;
+    if (beta == 0.0f)
+      std::fill_n(c, N, 0.0f);
+    else
+      for (int64_t j = 0; j < N; ++j) c[j] *= beta;
+  }
+}
+
+}  // namespace
+
+void sgemm(bool trans_a, bool trans_b, int64_t M, int64_t N, int64_t K, float alpha, const float* A, int64_t lda,
+           const float* B, int64_t ldb, float beta, float* C, int64_t ldc) {
+  if (M <= 0 || N <= 0) return;
+  if (K <= 0 || alpha == 0.0f) {
+    if (beta != 1.0f) scale_c(M, N, beta, C, ldc);
+    return;
+  }
+  run_blocks(Problem{M, N, K, alpha, {A, lda, trans_a}, {B, ldb, trans_b}, beta, C, ldc});
+}
+
+}  // namespace rag6d

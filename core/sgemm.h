@@ -1,0 +1,17 @@
+#pragma once
+// Internal: the float32 GEMM behind core/gemm.h, BLIS-style. op(B) is packed in panels of KC rows
+// x NC columns (slivers of NR columns), op(A) in blocks of MC rows x KC (slivers of MR rows), and
+// a register-blocked MR x NR micro-kernel (two SIMD vectors wide) multiplies one sliver pair with
+// the accumulators in registers. Edge slivers run a micro-kernel instance of exactly their size,
+// so a thin product (M = 1, N = 3) does no padded work. Packing buffers are per calling thread and
+// reused, so steady-state calls do not allocate. Large products are cut into tasks (row blocks x
+// column groups of C) run on the thread pool (core/parallel.h); small ones, and calls from inside
+// a parallel chunk, run on the calling thread, because handing work over costs more than they do.
+#include <cstdint>
+
+namespace rag6d {
+
+void sgemm(bool trans_a, bool trans_b, int64_t M, int64_t N, int64_t K, float alpha, const float* A, int64_t lda,
+           const float* B, int64_t ldb, float beta, float* C, int64_t ldc);
+
+}  // namespace rag6d

@@ -1,0 +1,79 @@
+// The float32 GEMM (core/sgemm.cpp) against a float64 reference: every transpose combination,
+// edge slivers in M and N, several K blocks, alpha/beta, strided operands and the threaded path.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "core/gemm.h"
+#include "core/random.h"
+
+using namespace rag6d;
+
+namespace {
+
+struct Case {
+  int64_t M, N, K;
+  bool trans_a, trans_b;
+  float alpha, beta;
+};
+
+std::vector<float> random_values(int64_t n, uint64_t seed) {
+  Generator gen(seed);
+  std::vector<float> v(n);
+  for (float& x : v) x = static_cast<float>(gen.uniform(-1, 1));
+  return v;
+}
+
+// Runs one case with leading dimensions 3 larger than needed and checks every element of C
+// (and that the padding between rows is untouched).
+void check_case(const Case& c) {
+  INFO("M " << c.M << " N " << c.N << " K " << c.K << " trans " << c.trans_a << c.trans_b << " alpha " << c.alpha
+            << " beta " << c.beta);
+  const int64_t a_rows = c.trans_a ? c.K : c.M, a_cols = c.trans_a ? c.M : c.K;
+  const int64_t b_rows = c.trans_b ? c.N : c.K, b_cols = c.trans_b ? c.K : c.N;
+  const int64_t lda = a_cols + 3, ldb = b_cols + 3, ldc = c.N + 3;
+  const std::vector<float> A = random_values(a_rows * lda, 1), B = random_values(b_rows * ldb, 2);
+  std::vector<float> C = random_values(c.M * ldc, 3);
+  if (c.beta == 0.0f)  // beta = 0 must not read C
+    for (int64_t i = 0; i < c.M; ++i) std::fill_n(C.begin() + i * ldc, c.N, std::numeric_limits<float>::quiet_NaN());
+  const std::vector<float> C0 = C;
+  gemm<float>(c.trans_a, c.trans_b, c.M, c.N, c.K, c.alpha, A.data(), lda, B.data(), ldb, c.beta, C.data(), ldc);
+  double worst = 0;
+  for (int64_t i = 0; i < c.M; ++i) {
+    for (int64_t j = 0; j < c.N; ++j) {
+      double ref = 0;
+      for (int64_t k = 0; k < c.K; ++k)
+        ref +=
+            double(c.trans_a ? A[k * lda + i] : A[i * lda + k]) * double(c.trans_b ? B[j * ldb + k] : B[k * ldb + j]);
+      ref = c.alpha * ref + (c.beta == 0.0f ? 0.0 : c.beta * double(C0[i * ldc + j]));
+      worst = std::max(worst, std::abs(ref - C[i * ldc + j]) / std::sqrt(double(c.K) + 1));
+    }
+    for (int64_t j = c.N; j < ldc; ++j) REQUIRE(C[i * ldc + j] == C0[i * ldc + j]);
+  }
+  CHECK(worst < 1e-5);
+}
+
+}  // namespace
+
+TEST_CASE("float32 gemm matches a float64 reference on edge shapes and every transpose") {
+  for (bool ta : {false, true})
+    for (bool tb : {false, true})
+      for (const Case& c : std::vector<Case>{{1, 1, 1, ta, tb, 1, 0},
+                                             {1, 3, 5, ta, tb, 1, 0},
+                                             {13, 17, 7, ta, tb, 1, 0},
+                                             {12, 32, 16, ta, tb, 0.5f, 1},
+                                             {25, 47, 300, ta, tb, 1, 0},      // two K blocks
+                                             {500, 9, 20, ta, tb, -2, 0.25f},  // two M blocks
+                                             {3, 4100, 2, ta, tb, 1, 1},       // two N blocks
+                                             {140, 130, 129, ta, tb, 1, 0}})   // threaded
+        check_case(c);
+}
+
+TEST_CASE("float32 gemm with K = 0 scales C by beta") {
+  std::vector<float> C = {1, 2, 3, 4};
+  gemm<float>(false, false, 2, 2, 0, 1.0f, nullptr, 1, nullptr, 2, 0.5f, C.data(), 2);
+  CHECK(C == std::vector<float>{0.5f, 1, 1.5f, 2});
+  gemm<float>(false, false, 2, 2, 0, 1.0f, nullptr, 1, nullptr, 2, 0.0f, C.data(), 2);
+  CHECK(C == std::vector<float>{0, 0, 0, 0});
+}
