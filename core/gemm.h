@@ -1,9 +1,9 @@
 #pragma once
 // Internal: the one GEMM entry point every kernel uses (matmul, conv im2col, attention blocks).
 // C (M x N, row-major, leading dimension ldc) = alpha * op(A) op(B) + beta * C, where op(X) is X or
-// X^T and each operand is row-major with the given leading dimension. Implemented with Eigen::Map
-// (core/gemm.cpp) so that Eigen stays out of headers. Eigen threads the product over all cores
-// when called outside a parallel region and runs single-threaded inside one (no nesting).
+// X^T and each operand is row-major with the given leading dimension. float32 runs on core/sgemm
+// (threaded on the pool of core/parallel.h outside a parallel chunk, single-threaded inside one);
+// float64, for gradient checks, on Eigen::Map (core/gemm.cpp, so that Eigen stays out of headers).
 #include <cstdint>
 
 namespace rag6d {
