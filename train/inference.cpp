@@ -69,15 +69,6 @@ QueryImage query_image(const NetworkOutput& out) {
   return query;
 }
 
-PoseEstimationConfig pose_config(const InferConfig& c) {
-  PoseEstimationConfig p;
-  p.hypotheses.count = c.hypotheses;
-  p.hypotheses.max_kept = c.scored;
-  p.hypotheses.alpha = c.alpha;
-  p.down_sample = c.downsample;
-  p.refine = c.refine;
-  return p;
-}
 
 // Writes an overlay of the estimates (green) and, when known, the GT poses (blue) of one image.
 std::string write_overlay(const std::string& dir, int scene_id, int im_id, const cv::Mat& bgr, const Intrinsics& K,
@@ -173,6 +164,16 @@ InstancePose estimate_in_box(const InstanceContext& ctx, const cv::Mat& bgr, con
 }
 
 }  // namespace
+
+PoseEstimationConfig pose_config(const InferConfig& c) {
+  PoseEstimationConfig p;
+  p.hypotheses.count = c.hypotheses;
+  p.hypotheses.max_kept = c.scored;
+  p.hypotheses.alpha = c.alpha;
+  p.down_sample = c.downsample;
+  p.refine = c.refine;
+  return p;
+}
 
 InferenceReport run_inference(const LoadedConfig& c, const InferenceOptions& o) {
   const auto start = Clock::now();

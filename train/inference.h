@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "pose/estimate_pose.h"
 #include "train/run_config.h"
 
 namespace rag6d {
@@ -34,5 +35,8 @@ struct InferenceReport {
 };
 
 InferenceReport run_inference(const LoadedConfig& config, const InferenceOptions& options);
+
+// The pose module's settings of an infer section.
+PoseEstimationConfig pose_config(const InferConfig& infer);
 
 }  // namespace rag6d
