@@ -13,13 +13,25 @@ endif()
 option(RAG6D_PORTABLE "Build portable binaries (no -march=native)" OFF)
 option(RAG6D_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(RAG6D_BUILD_TESTS "Build the Catch2 test suite" ON)
+option(RAG6D_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only; implies RAG6D_SANITIZE)" OFF)
 
 # Flags for our own targets only; no -ffast-math anywhere (kernels rely on IEEE semantics for NaN checks).
 add_library(rag6d_flags INTERFACE)
 target_compile_options(rag6d_flags INTERFACE -Wall -Wextra -Wno-unused-parameter
   $<$<CONFIG:Release>:-O3> $<$<AND:$<CONFIG:Release>,$<NOT:$<BOOL:${RAG6D_PORTABLE}>>>:-march=native>)
+if(RAG6D_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "rag6d: RAG6D_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++-14")
+  endif()
+  set(RAG6D_SANITIZE ON)
+  # Coverage feedback for the fuzzer in all our code; the fuzz targets add the libFuzzer main.
+  target_compile_options(rag6d_flags INTERFACE -fsanitize=fuzzer-no-link)
+  target_link_options(rag6d_flags INTERFACE -fsanitize=fuzzer-no-link)
+endif()
 if(RAG6D_SANITIZE)
-  target_compile_options(rag6d_flags INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -g)
+  # Undefined behaviour aborts (no recovery) so that a test or fuzz input that triggers it fails.
+  target_compile_options(rag6d_flags INTERFACE -fsanitize=address,undefined -fno-sanitize-recover=all
+    -fno-omit-frame-pointer -g)
   target_link_options(rag6d_flags INTERFACE -fsanitize=address,undefined)
 endif()
 
@@ -42,4 +54,7 @@ add_subdirectory(bench)
 if(RAG6D_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(RAG6D_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

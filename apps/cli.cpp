@@ -1,5 +1,6 @@
 #include "apps/cli.h"
 
+#include <cmath>
 #include <sstream>
 
 namespace rag6d::cli {
@@ -39,7 +40,8 @@ double Args::get_double(const std::string& name) const {
   } catch (const std::exception&) {
     used = 0;
   }
-  if (used == 0 || used != v.size()) throw UsageError("--" + name + " expects a number, got '" + v + "'");
+  if (used == 0 || used != v.size() || !std::isfinite(result))
+    throw UsageError("--" + name + " expects a finite number, got '" + v + "'");
   return result;
 }
 

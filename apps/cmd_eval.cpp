@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/commands.h"
+#include "core/atomic_file.h"
 #include "train/evaluation.h"
 #include "train/json_file.h"
 
@@ -82,6 +83,7 @@ int run_eval(const Args& args) {
   const auto start = std::chrono::steady_clock::now();
   const BopDataset dataset(args.get("dataset"));
   const std::string split = args.get("split");
+  check_output_file(args.get("out"));
   EvaluationSettings settings;
   try {
     settings.errors = parse_error_types(args.get("errors"));

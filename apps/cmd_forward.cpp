@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include "apps/commands.h"
+#include "core/atomic_file.h"
 #include "core/autograd.h"
 #include "core/safetensors.h"
 #include "core/strict_json.h"
@@ -59,6 +60,7 @@ int run_forward(const Args& args) {
   const std::string module_path = args.get("module");
   const EncoderBlock block = parse_block(module_path);
   const Tensor x = read_input(args.get("input"));
+  check_output_file(args.get("output"));
   auto encoder = build_encoder(block, module_path);
   encoder->eval();
 

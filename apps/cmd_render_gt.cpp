@@ -11,6 +11,7 @@
 #include <ostream>
 
 #include "apps/commands.h"
+#include "core/atomic_file.h"
 #include "render/pose_overlay.h"
 #include "render/renderer.h"
 #include "train/bop_dataset.h"
@@ -40,6 +41,7 @@ int run(const Args& args) {
   const std::string ext = std::filesystem::path(args.get("out")).extension().string();
   if (ext != ".png" && ext != ".jpg" && ext != ".jpeg")
     throw UsageError("--out must name a .png or .jpg file, got '" + args.get("out") + "'");
+  check_output_file(args.get("out"));
   const bop::BopDataset dataset(args.get("dataset"));
   const std::string split = args.get("split");
   const int scene = args.get_int("scene"), image = args.get_int("image");

@@ -15,6 +15,7 @@ extern const Command cmd_render_gt;
 extern const Command cmd_model_info;
 extern const Command cmd_forward;
 extern const Command cmd_demo;
+extern const Command cmd_check;
 
 // The registry, in the order --help lists them.
 const std::vector<const Command*>& all_commands();

@@ -14,7 +14,7 @@ namespace rag6d::cli {
 const std::vector<const Command*>& all_commands() {
   static const std::vector<const Command*> commands = {&cmd_objects, &cmd_synth,      &cmd_gt_info, &cmd_kb, &cmd_train, &cmd_infer,
                                                       &cmd_eval,    &cmd_demo, &cmd_forward,    &cmd_model_info,
-                                                      &cmd_render_gt};
+                                                      &cmd_render_gt, &cmd_check};
   return commands;
 }
 
@@ -61,7 +61,7 @@ int main(int argc, char** argv) {
       setenv("RAG6D_QUIET", "1", 1);
     } else if (a == "--threads" && i + 1 < args.size()) {
       const std::string n = args[++i];
-      if (n.empty() || n.find_first_not_of("0123456789") != std::string::npos || std::stoi(n) < 1) {
+      if (n.empty() || n.size() > 6 || n.find_first_not_of("0123456789") != std::string::npos || std::stoi(n) < 1) {
         std::cerr << "rag6d: error: --threads expects a positive integer, got '" << n << "'\n";
         return 2;
       }

@@ -1,5 +1,6 @@
 #include "core/atomic_file.h"
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -11,13 +12,38 @@
 
 namespace rag6d {
 
+namespace {
+
+std::string temp_path_of(const std::string& path) { return path + ".tmp." + std::to_string(::getpid()); }
+
+// The checks that need no file to be created: the path is not a folder and its folder exists.
+void check_output_location(const std::string& path) {
+  namespace fs = std::filesystem;
+  const fs::path target(path);
+  std::error_code ec;
+  if (fs::is_directory(target, ec)) throw std::runtime_error(path + ": is a folder, expected a file path");
+  const fs::path folder = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  if (!fs::exists(folder, ec)) throw std::runtime_error(path + ": folder " + folder.string() + " does not exist");
+  if (!fs::is_directory(folder, ec)) throw std::runtime_error(path + ": " + folder.string() + " is not a folder");
+}
+
+}  // namespace
+
+void check_output_file(const std::string& path) {
+  check_output_location(path);
+  // A probe file tells what permission bits cannot: read-only mounts, and root on any folder.
+  const std::string probe = temp_path_of(path);
+  if (!std::ofstream(probe, std::ios::binary | std::ios::trunc))
+    throw std::runtime_error(path + ": cannot write there (" + std::strerror(errno) + ")");
+  std::error_code ignored;
+  std::filesystem::remove(probe, ignored);
+}
+
 void write_file_atomically(const std::string& path, const std::function<void(std::ostream&)>& write) {
   namespace fs = std::filesystem;
   const fs::path target(path);
-  if (fs::is_directory(target)) throw std::runtime_error(path + ": is a directory, expected a file path");
-  const fs::path folder = target.has_parent_path() ? target.parent_path() : fs::path(".");
-  if (!fs::is_directory(folder)) throw std::runtime_error(path + ": folder " + folder.string() + " does not exist");
-  const std::string temp = path + ".tmp." + std::to_string(::getpid());
+  check_output_location(path);
+  const std::string temp = temp_path_of(path);
   try {
     {
       std::ofstream out(temp, std::ios::binary | std::ios::trunc);
@@ -36,6 +62,22 @@ void write_file_atomically(const std::string& path, const std::function<void(std
 
 void write_text_atomically(const std::string& path, const std::string& text) {
   write_file_atomically(path, [&](std::ostream& out) { out << text; });
+}
+
+void remove_stale_temporaries(const std::string& path) {
+  namespace fs = std::filesystem;
+  const fs::path target(path);
+  const fs::path folder = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  const std::string prefix = target.filename().string() + ".tmp.";
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(folder, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind(prefix, 0) != 0) continue;
+    const std::string pid = name.substr(prefix.size());
+    if (pid.empty() || pid.size() > 9 || pid.find_first_not_of("0123456789") != std::string::npos) continue;
+    if (::kill(static_cast<pid_t>(std::stol(pid)), 0) == 0 || errno != ESRCH) continue;  // its writer still runs
+    fs::remove(entry.path(), ec);
+  }
 }
 
 }  // namespace rag6d

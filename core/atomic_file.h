@@ -8,9 +8,18 @@
 
 namespace rag6d {
 
+// Throws std::runtime_error naming the path unless a file can be written there: the path is not a
+// folder and its folder exists and accepts new files. Commands call it before long work, so that a
+// wrong --out fails at once rather than after hours of computing.
+void check_output_file(const std::string& path);
+
 // Calls write(stream) on a temporary file, then renames it to `path`. Throws std::runtime_error
 // naming the path when the folder is not writable or the write fails.
 void write_file_atomically(const std::string& path, const std::function<void(std::ostream&)>& write);
 void write_text_atomically(const std::string& path, const std::string& text);
+
+// Removes the temporary files that writers of `path` killed before their rename left behind
+// (those of processes that no longer run), e.g. before a large checkpoint is written again.
+void remove_stale_temporaries(const std::string& path);
 
 }  // namespace rag6d

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/atomic_file.h"
+#include "core/input_file.h"
 
 namespace rag6d {
 
@@ -58,7 +59,8 @@ FileDType parse_dtype(const std::string& path, const std::string& name, const js
   fail(path, "tensor '" + name + "': unsupported dtype '" + s + "' (expected F32, F64, F16 or BF16)");
 }
 
-// Shape entries must be non-negative integers whose product fits the addressable size.
+// Shape entries must be non-negative integers whose product, in bytes of the widest dtype, fits 62 bits
+// (so that numel * dtype size never wraps around and matches a small data_offsets range).
 Shape parse_shape(const std::string& path, const std::string& name, const json& value) {
   if (!value.is_array()) fail(path, "tensor '" + name + "': shape is not an array");
   Shape shape;
@@ -66,7 +68,7 @@ Shape parse_shape(const std::string& path, const std::string& name, const json& 
   for (const json& d : value) {
     if (!d.is_number_unsigned()) fail(path, "tensor '" + name + "': shape " + value.dump() + " has a non-natural size");
     const uint64_t s = d.get<uint64_t>();
-    if (s != 0 && numel > (uint64_t(1) << 62) / s)
+    if (s != 0 && numel > (uint64_t(1) << 59) / s)
       fail(path, "tensor '" + name + "': shape " + value.dump() + " is too large");
     numel *= s;
     shape.push_back(static_cast<int64_t>(s));
@@ -202,6 +204,11 @@ Tensor read_tensor(std::ifstream& in, const std::string& path, const Entry& e, u
 }  // namespace
 
 std::map<std::string, Tensor> load_safetensors(const std::string& path, SafetensorsMetadata* metadata) {
+  try {
+    check_input_file(path);
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(std::string("safetensors: ") + e.what());
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) fail(path, "cannot open for reading");
   std::error_code ec;

@@ -1,7 +1,6 @@
 #include "core/strict_json.h"
 
-#include <fstream>
-#include <sstream>
+#include "core/input_file.h"
 
 namespace rag6d {
 
@@ -50,15 +49,17 @@ nlohmann::json validate_against(const nlohmann::json& given, const nlohmann::jso
 }
 
 nlohmann::json read_json_file(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError(path + ": cannot open file");
-  std::stringstream text;
-  text << in.rdbuf();
+  std::string s;
   try {
-    return nlohmann::json::parse(text.str());
+    s = read_input_file(path);
+  } catch (const std::runtime_error& e) {
+    throw ConfigError(e.what());
+  }
+  if (s.find_first_not_of(" \t\r\n") == std::string::npos) throw ConfigError(path + ": the file is empty, expected JSON");
+  try {
+    return nlohmann::json::parse(s);
   } catch (const nlohmann::json::parse_error& e) {
     // e.byte is the offset of the error; turn it into line:column.
-    const std::string s = text.str();
     int line = 1, column = 1;
     for (size_t i = 0; i + 1 < e.byte && i < s.size(); ++i) {
       if (s[i] == '\n') {

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "core/input_file.h"
 #include "render/mesh_readers.h"
 
 namespace rag6d {
@@ -47,7 +48,7 @@ std::string lower_extension(const std::string& path) {
 }  // namespace
 
 Mesh load_mesh(const std::string& path) {
-  if (!std::filesystem::is_regular_file(path)) throw std::runtime_error(path + ": no such mesh file");
+  check_input_file(path);
   const std::string ext = lower_extension(path);
   Mesh mesh = ext == ".ply"                      ? detail::read_ply(path)
               : (ext == ".gltf" || ext == ".glb") ? detail::read_gltf(path)

@@ -5,14 +5,15 @@
 // Files with per-face "texcoord" lists are the exception: each face corner becomes a vertex.
 #include <opencv2/imgcodecs.hpp>
 
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
 
+#include "core/input_file.h"
 #include "render/mesh_readers.h"
 
 namespace rag6d::detail {
@@ -131,6 +132,8 @@ PlyHeader parse_header(const std::string& path, const std::string& data) {
       if (!(in >> element.name >> count) || count < 0)
         fail(path, where + "expected 'element <name> <count>', got '" + line + "'");
       element.count = static_cast<size_t>(count);
+      for (const PlyElement& e : header.elements)
+        if (e.name == element.name) fail(path, where + "element '" + element.name + "' appears twice");
       header.elements.push_back(element);
     } else if (keyword == "property") {
       if (header.elements.empty()) fail(path, where + "property before any element");
@@ -242,7 +245,7 @@ std::string describe(const PlyElement& e, size_t row, const PlyProperty& p) {
 std::vector<double> read_list(PlyBody& body, const PlyElement& e, size_t row, const PlyProperty& p,
                               const std::string& path) {
   const double count = body.next(p.count_type, describe(e, row, p) + " (list length)");
-  if (count < 0 || count != static_cast<double>(static_cast<long long>(count)) || count > 1e6)
+  if (!(count >= 0 && count <= 1e6) || count != std::floor(count))
     fail(path, describe(e, row, p) + ": invalid list length " + std::to_string(count));
   std::vector<double> items(static_cast<size_t>(count));
   for (auto& item : items) item = body.next(p.type, describe(e, row, p));
@@ -271,7 +274,10 @@ void read_vertices(PlyBody& body, const PlyElement& e, const std::string& path, 
       if (e.properties[p].is_list) read_list(body, e, i, e.properties[p], path);  // not ours: skipped
       else row[p] = body.next(e.properties[p].type, describe(e, i, e.properties[p]));
     }
-    mesh->vertices[i] = Eigen::Vector3d(row[x], row[y], row[z]).cast<float>();
+    const Eigen::Vector3d position(row[x], row[y], row[z]);
+    if (!(position.array().abs() <= std::numeric_limits<float>::max()).all())
+      fail(path, "vertex " + std::to_string(i) + " has a coordinate that is not a finite float");
+    mesh->vertices[i] = position.cast<float>();
     if (has_normals) mesh->normals[i] = Eigen::Vector3d(row[nx], row[ny], row[nz]).cast<float>();
     if (has_colors) mesh->colors[i] = (Eigen::Vector3d(row[r], row[g], row[b]) / cs).cast<float>();
     if (has_uvs) mesh->uvs[i] = Eigen::Vector2d(row[u], row[v]).cast<float>();
@@ -317,9 +323,9 @@ void read_faces(PlyBody& body, const PlyElement& e, const std::string& path, Mes
     }
     if (ids.size() < 3) fail(path, "face " + std::to_string(i) + " has " + std::to_string(ids.size()) + " vertices (need 3 or more)");
     for (double id : ids)
-      if (id < 0 || id >= n_vertices)
-        fail(path, "face " + std::to_string(i) + " refers to vertex " + std::to_string(static_cast<long long>(id)) +
-                       " but there are " + std::to_string(mesh->vertices.size()) + " vertices");
+      if (!(id >= 0 && id < n_vertices) || id != std::floor(id))
+        fail(path, "face " + std::to_string(i) + " refers to vertex " + std::to_string(id) + " but there are " +
+                       std::to_string(mesh->vertices.size()) + " vertices");
     if (texcoords >= 0 && uvs.size() != 2 * ids.size())
       fail(path, "face " + std::to_string(i) + " has " + std::to_string(uvs.size()) + " texcoord values for " +
                      std::to_string(ids.size()) + " corners (expected two per corner)");
@@ -348,19 +354,30 @@ void load_texture(const std::string& path, const std::string& texture_file, Mesh
   mesh->texture_path = std::filesystem::absolute(texture).string();
 }
 
-std::string read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) fail(path, "cannot open the file");
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  return buffer.str();
+// The body must hold every row the header announces (each value takes at least one byte, ascii or
+// binary), so that an absurd element count fails here instead of allocating for it.
+void check_element_counts(const std::string& path, const PlyHeader& header, size_t body_bytes) {
+  uint64_t needed = 0;
+  for (const PlyElement& e : header.elements) {
+    if (e.count == 0) continue;
+    if (e.properties.empty()) fail(path, "element '" + e.name + "' has " + std::to_string(e.count) + " rows but no properties");
+    uint64_t row_bytes = 0;
+    for (const PlyProperty& p : e.properties)
+      row_bytes += header.format == PlyFormat::Ascii ? 1 : type_size(p.is_list ? p.count_type : p.type);
+    if (e.count > (body_bytes - needed) / row_bytes)
+      fail(path, "element '" + e.name + "' announces " + std::to_string(e.count) + " rows, more than the " +
+                     std::to_string(body_bytes) + " bytes after the header can hold (truncated?)");
+    needed += e.count * row_bytes;
+  }
 }
 
 }  // namespace
 
 Mesh read_ply(const std::string& path) {
-  const std::string data = read_file(path);
+  const std::string data = read_input_file(path);
+  if (data.empty()) fail(path, "the file is empty, expected a PLY model");
   const PlyHeader header = parse_header(path, data);
+  check_element_counts(path, header, data.size() - header.body_offset);
   PlyBody body(path, data, header);
   Mesh mesh;
   bool saw_vertices = false;

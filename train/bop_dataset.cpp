@@ -17,7 +17,8 @@ std::string six_digits(int id) {
 
 BopDataset::BopDataset(std::string root) : root_(std::move(root)) {
   while (root_.size() > 1 && root_.back() == '/') root_.pop_back();
-  if (!fs::is_directory(root_)) throw std::runtime_error(root_ + ": the dataset folder does not exist");
+  if (!fs::exists(root_)) throw std::runtime_error(root_ + ": the dataset folder does not exist");
+  if (!fs::is_directory(root_)) throw std::runtime_error(root_ + ": is a file, expected the dataset folder");
 }
 
 std::string BopDataset::eval_models_dir() const {
@@ -35,7 +36,7 @@ std::vector<int> BopDataset::scene_ids(const std::string& split) const {
   std::vector<int> ids;
   for (const auto& entry : fs::directory_iterator(dir)) {
     const std::string name = entry.path().filename().string();
-    if (entry.is_directory() && !name.empty() && name.find_first_not_of("0123456789") == std::string::npos)
+    if (entry.is_directory() && !name.empty() && name.size() <= 9 && name.find_first_not_of("0123456789") == std::string::npos)
       ids.push_back(std::stoi(name));
   }
   std::sort(ids.begin(), ids.end());

@@ -3,11 +3,11 @@
 #include <charconv>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <sstream>
 #include <stdexcept>
 
+#include "core/input_file.h"
 #include "train/json_file.h"
 
 namespace rag6d::bop {
@@ -94,8 +94,7 @@ std::string format_number(double v) {
 }  // namespace
 
 std::vector<PoseEstimate> read_results(const std::string& path, const ResultsCheck& check) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open file");
+  std::istringstream in(read_input_file(path));
   std::string text;
   int line = 0;
   if (!std::getline(in, text)) throw std::runtime_error(path + ":1: the file is empty (expected the header " + kHeader + ")");

@@ -2,6 +2,7 @@
 
 #include <stdexcept>
 
+#include "core/atomic_file.h"
 #include "core/safetensors.h"
 #include "nn/state_dict.h"
 
@@ -34,6 +35,7 @@ void save_checkpoint(const std::string& path, const nn::Module& model, const nn:
   for (const auto& [name, t] : model.state_dict()) tensors[kModel + name] = t;
   if (optimizer)
     for (const auto& [name, t] : optimizer->state_dict()) tensors[kOptimizer + name] = t;
+  remove_stale_temporaries(path);  // of saves interrupted by a kill: they would pile up, each as large as this one
   save_safetensors(path, tensors,
                    {{"format", kFormat},
                     {"step", std::to_string(info.step)},

@@ -8,6 +8,7 @@
 #include <map>
 #include <set>
 
+#include "core/atomic_file.h"
 #include "core/autograd.h"
 #include "core/progress_bar.h"
 #include "pose/estimate_pose.h"
@@ -101,26 +102,30 @@ struct Box {
 
 InferenceReport run_inference(const LoadedConfig& c, const InferenceOptions& o) {
   const auto start = Clock::now();
+  // The given files are read, and the output checked, before the network is built: bad input fails at once.
+  read_checkpoint_info(o.checkpoint);
+  check_output_file(o.out);
+  const bop::BopDataset dataset(c.resolve(c.config.dataset.root));
+  const std::vector<bop::TestTarget> targets =
+      bop::read_targets(o.targets.empty() ? dataset.targets_path() : o.targets);
+  std::map<std::pair<int, int>, std::vector<bop::Detection>> detections;
+  if (!o.detections.empty())
+    for (const auto& d : bop::read_detections(o.detections)) detections[{d.scene_id, d.image_id}].push_back(d);
+
   RunModel run = build_run_model(c);
   Rag6dModel& model = *run.model;
   load_checkpoint(o.checkpoint, model, nullptr);
   model.eval();
 
-  const bop::BopDataset dataset(c.resolve(c.config.dataset.root));
   const std::vector<int> ids = run_object_ids(c);
   const std::map<int, ObjectModel> objects = load_object_models(run_models_dir(c), ids);
   const bop::ModelsInfo info = bop::read_models_info(run_models_dir(c) + "/models_info.json");
   std::map<int, ObjectKeys> keys;
   for (int id : ids) keys[id] = object_keys(model, id, objects.at(id), info.at(id).diameter, c.config.infer.surface_points);
 
-  const std::vector<bop::TestTarget> targets =
-      bop::read_targets(o.targets.empty() ? dataset.targets_path() : o.targets);
   std::map<std::pair<int, int>, std::vector<bop::TestTarget>> by_image;
   for (const auto& t : targets)
     if (std::find(ids.begin(), ids.end(), t.obj_id) != ids.end()) by_image[{t.scene_id, t.im_id}].push_back(t);
-  std::map<std::pair<int, int>, std::vector<bop::Detection>> detections;
-  if (!o.detections.empty())
-    for (const auto& d : bop::read_detections(o.detections)) detections[{d.scene_id, d.image_id}].push_back(d);
 
   InferenceReport report;
   report.gt_boxes = o.detections.empty();

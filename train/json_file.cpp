@@ -3,7 +3,9 @@
 #include "core/atomic_file.h"
 #include "core/strict_json.h"
 
+#include <cmath>
 #include <cstdio>
+#include <limits>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -55,13 +57,18 @@ void JsonAt::expect_array() const {
 }
 
 int JsonAt::as_int() const {
-  if (value_->is_number_integer()) return value_->get<int>();
-  // The toolkit writes some ids as floats ("obj_id": 1.0); accept those that are whole numbers.
-  if (value_->is_number_float()) {
+  constexpr int64_t lo = std::numeric_limits<int>::min(), hi = std::numeric_limits<int>::max();
+  if (value_->is_number_unsigned()) {
+    if (value_->get<uint64_t>() <= static_cast<uint64_t>(hi)) return static_cast<int>(value_->get<uint64_t>());
+  } else if (value_->is_number_integer()) {
+    const int64_t v = value_->get<int64_t>();
+    if (v >= lo && v <= hi) return static_cast<int>(v);
+  } else if (value_->is_number_float()) {
+    // The toolkit writes some ids as floats ("obj_id": 1.0); accept those that are whole numbers.
     const double d = value_->get<double>();
-    if (d == static_cast<double>(static_cast<int>(d))) return static_cast<int>(d);
+    if (d >= lo && d <= hi && d == std::floor(d)) return static_cast<int>(d);
   }
-  fail("an integer");
+  fail("an integer (32-bit)");
 }
 
 double JsonAt::as_double() const {

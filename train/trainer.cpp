@@ -12,6 +12,7 @@
 #include "core/ops.h"
 #include "core/progress_bar.h"
 #include "models/losses.h"
+#include "nn/non_finite.h"
 #include "nn/optim.h"
 #include "train/checkpoint.h"
 #include "train/loss_curve.h"
@@ -41,17 +42,11 @@ Losses compute_losses(Rag6dModel& model, const TrainingBatch& batch, const Train
   return l;
 }
 
-bool finite(const Tensor& t) {
-  for (double v : t.to_doubles())
-    if (!std::isfinite(v)) return false;
-  return true;
-}
-
-// The name of the first parameter whose gradient has a NaN or inf, or "".
-std::string first_non_finite_gradient(const nn::Module& model) {
-  for (const auto& [name, p] : model.named_parameters())
-    if (p.grad().defined() && !finite(p.grad())) return name;
-  return "";
+// What a stop for a NaN or inf leaves: the checkpoint of the last good step, if one was written.
+std::string kept_checkpoint(const std::string& checkpoint) {
+  return fs::exists(checkpoint) ? "; the last good checkpoint is " + checkpoint + " (step " +
+                                      std::to_string(read_checkpoint_info(checkpoint).step) + ")"
+                                : "; no checkpoint was written yet";
 }
 
 // The log lines of earlier runs up to `step`, so a resumed run does not repeat the steps a
@@ -144,6 +139,11 @@ TrainResult train_run(const LoadedConfig& c, const TrainOptions& options) {
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
   const CheckpointInfo base{0, nlohmann::json(c.config).dump(), "per-step seeds from train.seed", 0};
   auto save = [&](int64_t step, double loss) {
+    // Finite gradients can still step a parameter to inf (a huge lr): never save such a model.
+    const std::string bad = nn::first_non_finite_parameter(model);
+    if (!bad.empty())
+      throw std::runtime_error("step " + std::to_string(step - 1) + ": the parameter " + bad + " is not finite" +
+                               kept_checkpoint(checkpoint));
     CheckpointInfo info = base;
     info.step = step;
     info.loss = loss;
@@ -168,14 +168,15 @@ TrainResult train_run(const LoadedConfig& c, const TrainOptions& options) {
       const Losses l = compute_losses(model, *batch, t, step);
       const double loss = l.total.item();
       if (!std::isfinite(loss))
-        throw std::runtime_error("step " + std::to_string(step) + ": the loss is not finite (InfoNCE " +
-                                 std::to_string(l.infonce.item()) + ", mask " + std::to_string(l.mask.item()) +
-                                 "); the last good checkpoint is " + checkpoint);
+        throw std::runtime_error("step " + std::to_string(step) + ": the " +
+                                 (std::isfinite(l.infonce.item()) ? "mask" : "InfoNCE") + " loss is not finite (InfoNCE " +
+                                 std::to_string(l.infonce.item()) + ", mask " + std::to_string(l.mask.item()) + ")" +
+                                 kept_checkpoint(checkpoint));
       l.total.backward();
-      const std::string bad = first_non_finite_gradient(model);
+      const std::string bad = nn::first_non_finite_gradient(model);
       if (!bad.empty())
-        throw std::runtime_error("step " + std::to_string(step) + ": the gradient of " + bad +
-                                 " is not finite; the last good checkpoint is " + checkpoint);
+        throw std::runtime_error("step " + std::to_string(step) + ": the gradient of " + bad + " is not finite" +
+                                 kept_checkpoint(checkpoint));
       if (t.grad_clip > 0) nn::clip_grad_norm(trainable, t.grad_clip);
       adam.step();
       result.last_loss = loss;

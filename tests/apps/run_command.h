@@ -3,7 +3,9 @@
 #include <array>
 #include <cstdio>
 #include <string>
+#include <csignal>
 #include <sys/wait.h>
+#include <unistd.h>
 
 namespace rag6d::test {
 
@@ -23,6 +25,24 @@ inline CommandResult run_rag6d(const std::string& arguments) {
   const int raw = pclose(pipe);
   result.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
   return result;
+}
+
+// Starts the program in the background (output discarded) and returns its pid, for tests that kill it.
+inline pid_t spawn_rag6d(const std::string& arguments) {
+  const std::string line = "exec " + std::string(RAG6D_EXE) + " " + arguments + " >/dev/null 2>&1";
+  const pid_t pid = fork();
+  if (pid == 0) {
+    execl("/bin/sh", "sh", "-c", line.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  return pid;
+}
+
+// SIGKILL, as the OOM killer or a pulled plug would end it; waits for it to be gone.
+inline void kill_rag6d(pid_t pid) {
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
 }
 
 }  // namespace rag6d::test

@@ -35,6 +35,6 @@ TEST_CASE("atomic writes replace the file only when complete") {
   CHECK(std::distance(fs::directory_iterator(dir), fs::directory_iterator()) == 1);
 
   CHECK_THROWS_WITH(write_text_atomically((dir / "missing" / "x.txt").string(), "x"), Catch::Contains("does not exist"));
-  CHECK_THROWS_WITH(write_text_atomically(dir.string(), "x"), Catch::Contains("is a directory"));
+  CHECK_THROWS_WITH(write_text_atomically(dir.string(), "x"), Catch::Contains("is a folder"));
   fs::remove_all(dir);
 }

@@ -112,7 +112,7 @@ TEST_CASE("safetensors rejects corrupt files naming the file and the fault") {
   auto expect_error = [&](const std::string& what) {
     REQUIRE_THROWS_WITH(load_safetensors(path), Contains(path) && Contains(what));
   };
-  SECTION("missing file") { REQUIRE_THROWS_WITH(load_safetensors(path), Contains(path) && Contains("cannot open")); }
+  SECTION("missing file") { REQUIRE_THROWS_WITH(load_safetensors(path), Contains(path) && Contains("no such file")); }
   SECTION("shorter than the header length field") {
     write_raw(path, 3, "", "");
     std::filesystem::resize_file(path, 5);
@@ -186,5 +186,16 @@ TEST_CASE("save_safetensors leaves an existing file intact when it fails") {
   REQUIRE_THROWS_WITH(save_safetensors((dir / "no_such_dir" / "x.safetensors").string(), {{"w", ones({2})}}),
                       Contains("does not exist"));
   CHECK(std::distance(fs::directory_iterator(dir), fs::directory_iterator()) == 1);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("safetensors: a shape whose byte size wraps around 64 bits is refused") {
+  const fs::path dir = test::temp_dir("safetensors_wrap");
+  const fs::path path = dir / "wrap.safetensors";
+  // 2^61 F64 elements are 2^64 bytes, which wraps to 0 and would match empty data_offsets.
+  write_raw(path, R"({"w":{"dtype":"F64","shape":[2305843009213693952],"data_offsets":[0,0]}})", "");
+  CHECK_THROWS_WITH(load_safetensors(path.string()), Contains(path.string()) && Contains("is too large"));
+  fs::create_directories(dir / "folder.safetensors");
+  CHECK_THROWS_WITH(load_safetensors((dir / "folder.safetensors").string()), Contains("is a folder"));
   fs::remove_all(dir);
 }

@@ -49,6 +49,6 @@ TEST_CASE("read_json_file reports the line and column of a syntax error") {
   const std::string path = (dir / "bad.json").string();
   std::ofstream(path) << "{\n  \"a\": 1,\n  \"b\": ]\n}\n";
   CHECK_THROWS_WITH(read_json_file(path), Catch::StartsWith(path + ":3:"));
-  CHECK_THROWS_WITH(read_json_file((dir / "missing.json").string()), Catch::Contains("cannot open"));
+  CHECK_THROWS_WITH(read_json_file((dir / "missing.json").string()), Catch::Contains("no such file"));
   std::filesystem::remove_all(dir);
 }

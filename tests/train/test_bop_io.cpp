@@ -112,7 +112,7 @@ TEST_CASE("scene files: errors name the file and the key path") {
   CHECK_THROWS_WITH(read_scene_gt(path), Catch::Contains("expected an integer id as key, got \"x3\""));
   write_file(path, R"({"3": [)");
   CHECK_THROWS_WITH(read_scene_gt(path), Catch::StartsWith(path + ":") && Catch::Contains("invalid JSON"));
-  CHECK_THROWS_WITH(read_scene_gt((dir / "missing.json").string()), Catch::Contains("cannot open file"));
+  CHECK_THROWS_WITH(read_scene_gt((dir / "missing.json").string()), Catch::Contains("no such file"));
   std::filesystem::remove_all(dir);
 }
 

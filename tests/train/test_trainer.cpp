@@ -2,9 +2,12 @@
 
 #include <fstream>
 
+#include "core/safetensors.h"
 #include "core/strict_json.h"
 #include "models/encoders.h"
+#include "nn/non_finite.h"
 #include "test_data.h"
+#include "train/checkpoint.h"
 #include "train/knowledge_bases.h"
 #include "train/test_datasets.h"
 #include "train/trainer.h"
@@ -62,5 +65,46 @@ TEST_CASE("training writes checkpoints that resume to the same next-step loss") 
   const std::vector<double> resumed = logged_losses(tiny_run(root, "resumed", 4));
   REQUIRE(resumed.size() == 4);
   for (int i = 0; i < 4; ++i) CHECK(resumed[i] == Approx(reference[i]).epsilon(1e-5));
+  fs::remove_all(root);
+}
+
+TEST_CASE("a diverging run stops at the first non-finite value, naming the step, and keeps a good checkpoint") {
+  setenv("RAG6D_QUIET", "1", 1);
+  const fs::path root = test::temp_dir("trainer_nan");
+  test::write_tiny_train_split(root, 1, 3);
+  const LoadedConfig sane = tiny_run(root, "diverging", 20);
+  nlohmann::json c = read_json_file(sane.path);
+  c["train"]["lr"] = 1e30;  // Adam steps every weight by about lr: the network overflows within a few steps
+  c["train"]["checkpoint_every"] = 1;
+  std::ofstream(sane.path) << c.dump(1);
+  const LoadedConfig diverging = load_run_config(sane.path);
+  build_run_knowledge_bases(diverging, *make_vit(diverging.config.model.vit, diverging.base_dir), false);
+
+  std::string message;
+  try {
+    train_run(diverging, {});
+  } catch (const std::runtime_error& e) {
+    message = e.what();
+  }
+  INFO(message);
+  REQUIRE(message.rfind("step ", 0) == 0);
+  CHECK_THAT(message, Catch::Contains("is not finite"));
+  const int64_t failed_at = std::stoll(message.substr(5));
+  REQUIRE(failed_at < 20);
+  const std::string checkpoint = run_checkpoint_path(diverging);
+  if (failed_at == 0) {
+    CHECK_THAT(message, Catch::EndsWith("no checkpoint was written yet"));
+    CHECK_FALSE(fs::exists(checkpoint));
+  } else {
+    // The checkpoint is the model before the failing step, and every value in it is finite.
+    const CheckpointInfo info = read_checkpoint_info(checkpoint);
+    CHECK(info.step <= failed_at);
+    CHECK_THAT(message, Catch::EndsWith("the last good checkpoint is " + checkpoint + " (step " +
+                                        std::to_string(info.step) + ")"));
+    for (const auto& [name, t] : load_safetensors(checkpoint)) {
+      INFO(name);
+      CHECK(nn::all_finite(t));
+    }
+  }
   fs::remove_all(root);
 }
