@@ -1,5 +1,6 @@
 #include "core/atomic_file.h"
 
+#include <fcntl.h>
 #include <signal.h>
 #include <unistd.h>
 
@@ -27,6 +28,15 @@ void check_output_location(const std::string& path) {
   if (!fs::is_directory(folder, ec)) throw std::runtime_error(path + ": " + folder.string() + " is not a folder");
 }
 
+// A kill cannot lose written data (it is in the page cache), a power cut can: the content must be
+// on disk before the rename makes it the file, or the rename could survive a crash the data did not.
+void sync_to_disk(const std::string& temp, const std::string& path) {
+  const int fd = ::open(temp.c_str(), O_RDONLY);
+  const bool synced = fd >= 0 && ::fsync(fd) == 0;
+  if (fd >= 0) ::close(fd);
+  if (!synced) throw std::runtime_error(path + ": cannot flush to disk (" + std::strerror(errno) + ")");
+}
+
 }  // namespace
 
 void check_output_file(const std::string& path) {
@@ -52,6 +62,7 @@ void write_file_atomically(const std::string& path, const std::function<void(std
       out.flush();
       if (!out) throw std::runtime_error(path + ": write failed (" + std::strerror(errno) + ")");
     }
+    sync_to_disk(temp, path);
     fs::rename(temp, target);
   } catch (...) {
     std::error_code ignored;

@@ -1,7 +1,8 @@
 #pragma once
 // Writing outputs so that readers never see half a file: the content goes to a temporary file in
 // the same folder, which is flushed and renamed over the target only when complete. An exception
-// (or a kill) before the rename leaves the previous file, or none, and no partial one.
+// (or a kill) before the rename leaves the previous file, or none, and no partial one; the content
+// is flushed to disk (fsync) before the rename, so a power cut does not leave an empty file either.
 #include <functional>
 #include <iosfwd>
 #include <string>

@@ -21,8 +21,10 @@ if [ ${#targets[@]} -eq 0 ]; then
   done
 fi
 
-cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER="$cxx" -DRAG6D_FUZZ=ON >/dev/null
-cmake --build "$build" -j2 --target $(printf 'fuzz_%s ' "${targets[@]}")
+if [ -z "${RAG6D_FUZZ_SKIP_BUILD:-}" ]; then  # set it to run programs built earlier, e.g. while others build
+  cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER="$cxx" -DRAG6D_FUZZ=ON >/dev/null
+  cmake --build "$build" -j2 --target $(printf 'fuzz_%s ' "${targets[@]}")
+fi
 
 # Abort on the first UBSan report, with a stack; leaks count as failures too.
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
@@ -31,9 +33,9 @@ export OMP_NUM_THREADS=1 RAG6D_QUIET=1
 failed=()
 for target in "${targets[@]}"; do
   out="$build/fuzz/$target"
-  mkdir -p "$out/corpus"
+  mkdir -p "$out/corpus" "$out/tmp"
   echo "== fuzz_$target: ${seconds} s"
-  if "$build/tests/fuzz/fuzz_$target" "$out/corpus" "$root/tests/fuzz/corpus/$target" \
+  if TMPDIR="$out/tmp" "$build/tests/fuzz/fuzz_$target" "$out/corpus" "$root/tests/fuzz/corpus/$target" \
       -dict="$root/tests/fuzz/bop.dict" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
       -max_len=65536 -artifact_prefix="$out/" -print_final_stats=1 >"$out/log.txt" 2>&1; then
     grep -E '^stat::number_of_executed_units|^#[0-9]+.*DONE' "$out/log.txt" | tail -2 || true

@@ -151,3 +151,14 @@ TEST_CASE("bad input: objects, synth, gt-info, render-gt, check, demo") {
   check_bad_files("check --dataset {}", bad_folders());
   check_fails_naming("demo --out " + in.unwritable, in.unwritable);
 }
+
+TEST_CASE("bad input: a config whose output folders cannot be created (kb.out, train.out)") {
+  const Inputs& in = inputs();
+  nlohmann::json c = read_json_file(in.config);
+  c["kb"]["out"] = "plain/kb";
+  c["train"] = {{"out", "plain/run"}};
+  const std::string config = (in.root / "unwritable_outputs.json").string();
+  std::ofstream(config) << c.dump();
+  check_fails_naming("kb --config " + config, in.plain + "/kb");
+  check_fails_naming("train --config " + config, in.plain + "/run");
+}

@@ -19,9 +19,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Polls `ready` every 20 ms for up to a minute.
+// Polls `ready` every 20 ms for up to three minutes (sanitizer builds are slow).
 bool wait_for(const std::function<bool()>& ready) {
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(1);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(3);
   while (std::chrono::steady_clock::now() < deadline) {
     if (ready()) return true;
     std::this_thread::sleep_for(std::chrono::milliseconds(20));

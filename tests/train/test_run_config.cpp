@@ -33,6 +33,8 @@ TEST_CASE("config errors name the file and the key") {
   CHECK_THROWS_WITH(load_run_config(path), Catch::Contains("multiple of the patch"));
   write(R"({"model": {"variant": "surfemb", "keys": {"geometry": {"out": 7}}}})");
   CHECK_THROWS_WITH(load_run_config(path), Catch::Contains("model.keys.geometry.out"));
+  write(R"({"train": {"grad_clip": -1}})");
+  CHECK_THROWS_WITH(load_run_config(path), Catch::Contains(path + ": train.grad_clip: must not be negative"));
   write(R"({"eval": {"errors": ["add"]}})");
   CHECK_THROWS_WITH(load_run_config(path), Catch::Contains("unknown error 'add'"));
   std::filesystem::remove_all(dir);
