@@ -90,7 +90,7 @@ PY
 [ -z "$(find "$work/run" -name '*.tmp.*')" ] || { echo "crash_safety: temporaries left in the run folder"; exit 1; }
 
 echo "== (b) rag6d synth: $rounds random SIGKILLs mid-run, rag6d check after each, then the rerun completes"
-synth=(synth --models "$work/data/models" --out "$work/synth" --scenes 16 --images 3 --width 160 --height 120
+synth=(synth --models "$work/data/models" --out "$work/synth" --scenes 40 --images 4 --width 320 --height 240
   --objects-per-image 3)
 for round in $(seq 1 "$rounds"); do
   ms="$(run_and_kill 3000 "${synth[@]}")"
