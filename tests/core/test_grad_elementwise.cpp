@@ -47,8 +47,9 @@ TEST_CASE("gradcheck: binary elementwise ops with broadcasting") {
       {"pow", [](const Tensor& a, const Tensor& b) { return pow(a, b); }},
       {"maximum", [](const Tensor& a, const Tensor& b) { return maximum(a, b); }},
   };
-  for (const auto& [name, f] : ops) {
+  for (const auto& [name, op] : ops) {
     INFO(name);
+    const auto& f = op;  // C++17 lambdas cannot capture a structured binding (clang refuses)
     auto fn = [&](const std::vector<Tensor>& in) { return f(in[0], in[1]); };
     CHECK_GRADS(fn, {leaf({2, 3}, 1, 0.5, 2), leaf({2, 3}, 2, 0.5, 2)});
     CHECK_GRADS(fn, {leaf({2, 1, 4}, 3, 0.5, 2), leaf({3, 1}, 4, 0.5, 2)});  // both broadcast
