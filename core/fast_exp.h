@@ -12,7 +12,8 @@ namespace rag6d {
 inline float fast_exp(float x) {
   // Below -87.3 the result is under the smallest normal float: return 0.
   const bool underflow = x<-87.33654f, overflow = x> 88.0f, nan = x != x;
-  const float xc = underflow ? 0.0f : (overflow ? 0.0f : x);
+  // NaN is replaced too: converting a NaN n to int below would be undefined behaviour (UBSan).
+  const float xc = (underflow || overflow || nan) ? 0.0f : x;
   // n = round(x / ln 2) by the 1.5 * 2^23 trick (exact without -ffast-math; std::floor does not vectorise).
   const float n = (xc * 1.44269504088896341f + 12582912.0f) - 12582912.0f;
   const float f = (xc - n * 0.693359375f) - n * -2.12194440e-4f;
