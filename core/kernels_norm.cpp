@@ -167,15 +167,16 @@ void batch_norm_backward(T* dx, T* dweight, T* dbias, const T* dy, const T* x, c
 template <class T>
 void batch_norm_input_grad(T* dx, const T* dy, const T* x, const T* weight, const T* mean, const T* rstd,
                            const T* mean_dy, const T* mean_dy_xhat, NormLayout l) {
-#pragma omp parallel for if (l.A * l.C * l.S > kParallelWork)
-  for (int64_t ac = 0; ac < l.A * l.C; ++ac) {
-    const int64_t c = ac % l.C;
-    const T m = mean[c], rs = rstd[c], scale = rs * (weight ? weight[c] : T(1));
-    for (int64_t s = 0; s < l.S; ++s) {
-      const int64_t i = ac * l.S + s;
-      dx[i] = scale * (dy[i] - mean_dy[c] - (x[i] - m) * rs * mean_dy_xhat[c]);
+  parallel_for(l.A * l.C, 2 * l.S, [&](int64_t begin, int64_t end) {
+    for (int64_t ac = begin; ac < end; ++ac) {
+      const int64_t c = ac % l.C;
+      const T m = mean[c], rs = rstd[c], scale = rs * (weight ? weight[c] : T(1));
+      for (int64_t s = 0; s < l.S; ++s) {
+        const int64_t i = ac * l.S + s;
+        dx[i] = scale * (dy[i] - mean_dy[c] - (x[i] - m) * rs * mean_dy_xhat[c]);
+      }
     }
-  }
+  });
 }
 
 #define RAG6D_NORM_KERNELS(T)                                                                                    \
