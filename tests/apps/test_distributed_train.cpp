@@ -75,7 +75,10 @@ std::vector<double> logged_losses(const fs::path& run) {
   std::vector<double> losses;
   std::ifstream in(run / "log.jsonl");
   std::string line;
-  while (std::getline(in, line)) losses.push_back(nlohmann::json::parse(line).at("loss").get<double>());
+  while (std::getline(in, line)) {
+    const nlohmann::json j = nlohmann::json::parse(line);
+    if (j.contains("loss")) losses.push_back(j["loss"].get<double>());  // not the data lines
+  }
   return losses;
 }
 
