@@ -47,8 +47,10 @@ int run_demo(const Args& args) {
   nlohmann::json c = read_json_file(std::string(RAG6D_SOURCE_DIR) + "/configs/tiny.json");
   c["dataset"] = {{"root", "data"}, {"min_px_count_visib", 256}};
   c["kb"]["out"] = "kb";
+  // BCE: the paper's L1 mask loss settles on the all-background mask in a few minutes of training,
+  // leaving the pose module no pixels (docs/design-decisions.md).
   c["train"] = {{"out", "run"}, {"batch", 8}, {"steps", 100000}, {"n_pos", 256}, {"n_neg", 256}, {"lr", 1e-3},
-                {"checkpoint_every", 50}, {"log_every", 5}};
+                {"mask_loss", "bce"}, {"checkpoint_every", 50}, {"log_every", 5}};
   c["infer"] = {{"hypotheses", 2000}, {"scored", 200}, {"surface_points", 5000}, {"downsample", 1}};
   std::ofstream(config) << c.dump(2) << "\n";
 
