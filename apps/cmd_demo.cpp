@@ -3,9 +3,9 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 
 #include "apps/commands.h"
+#include "core/atomic_file.h"
 #include "core/strict_json.h"
 
 namespace rag6d::cli {
@@ -52,7 +52,7 @@ int run_demo(const Args& args) {
   c["train"] = {{"out", "run"}, {"batch", 8}, {"steps", 100000}, {"n_pos", 256}, {"n_neg", 256}, {"lr", 1e-3},
                 {"mask_loss", "bce"}, {"checkpoint_every", 50}, {"log_every", 5}};
   c["infer"] = {{"hypotheses", 2000}, {"scored", 200}, {"surface_points", 5000}, {"downsample", 1}};
-  std::ofstream(config) << c.dump(2) << "\n";
+  write_text_atomically(config, c.dump(2) + "\n");
 
   run_step(cmd_kb, {{"config", config}});
   const bool resume = fs::exists(out / "run" / "checkpoint.safetensors");
