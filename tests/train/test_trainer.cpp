@@ -29,25 +29,22 @@ LoadedConfig tiny_run(const fs::path& root, const std::string& out, int steps) {
   return load_run_config(path);
 }
 
+// The log lines that have `key`.
+std::vector<nlohmann::json> log_entries(const LoadedConfig& c, const std::string& key) {
+  std::vector<nlohmann::json> entries;
+  std::ifstream in(run_log_path(c));
+  std::string line;
+  while (std::getline(in, line)) {
+    auto j = nlohmann::json::parse(line);
+    if (j.contains(key)) entries.push_back(std::move(j));
+  }
+  return entries;
+}
+
 std::vector<double> logged_losses(const LoadedConfig& c) {
   std::vector<double> losses;
-  std::ifstream in(run_log_path(c));
-  std::string line;
-  while (std::getline(in, line)) {
-    const auto j = nlohmann::json::parse(line);
-    if (j.contains("loss")) losses.push_back(j["loss"].get<double>());
-  }
+  for (const auto& j : log_entries(c, "loss")) losses.push_back(j["loss"].get<double>());
   return losses;
-}
-std::vector<nlohmann::json> data_lines(const LoadedConfig& c) {
-  std::vector<nlohmann::json> lines;
-  std::ifstream in(run_log_path(c));
-  std::string line;
-  while (std::getline(in, line)) {
-    const auto j = nlohmann::json::parse(line);
-    if (j.contains("data")) lines.push_back(j);
-  }
-  return lines;
 }
 }  // namespace
 
@@ -77,7 +74,7 @@ TEST_CASE("training writes checkpoints that resume to the same next-step loss") 
   for (int i = 0; i < 4; ++i) CHECK(resumed[i] == Approx(reference[i]).epsilon(1e-5));
 
   // Each start logs what it trains on, with the instances the filters skipped.
-  const std::vector<nlohmann::json> data = data_lines(tiny_run(root, "resumed", 4));
+  const std::vector<nlohmann::json> data = log_entries(tiny_run(root, "resumed", 4), "data");
   REQUIRE(data.size() == 2);
   CHECK(data[0]["step"] == 0);
   CHECK(data[1]["step"] == 2);
