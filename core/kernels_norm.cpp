@@ -11,6 +11,32 @@ namespace rag6d {
 
 namespace {
 using Acc = double;
+
+// The sum of term(j) for j < n, kept in kLanes interleaved partial sums that are added in a fixed
+// order at the end: the result does not depend on the machine, and the independent sums let the
+// compiler vectorise what one running sum would make a serial chain of dependent adds.
+constexpr int kLanes = 16;
+template <class F>
+Acc lane_sum(int64_t n, F term) {
+  Acc lanes[kLanes] = {};
+  int64_t j = 0;
+  for (; j + kLanes <= n; j += kLanes)
+    for (int k = 0; k < kLanes; ++k) lanes[k] += term(j + k);
+  for (int k = 0; j < n; ++j, ++k) lanes[k] += term(j);
+  Acc sum = 0;
+  for (Acc lane : lanes) sum += lane;
+  return sum;
+}
+
+// weight[c] or 1, bias[c] or 0.
+template <class T>
+T weight_at(const T* weight, int64_t c) {
+  return weight ? weight[c] : T(1);
+}
+template <class T>
+T bias_at(const T* bias, int64_t c) {
+  return bias ? bias[c] : T(0);
+}
 }  // namespace
 
 // ---- group norm (and layer norm)
@@ -23,16 +49,21 @@ void group_norm_forward(T* y, T* mean, T* rstd, const T* x, const T* weight, con
     for (int64_t r = begin; r < end; ++r) {
       const T* xr = x + r * n;  // group g of item a is one contiguous chunk of n values
       T* yr = y + r * n;
-      Acc sum = 0;
-      for (int64_t j = 0; j < n; ++j) sum += xr[j];
-      const T m = static_cast<T>(sum / n);
-      Acc sum_sq = 0;
-      for (int64_t j = 0; j < n; ++j) sum_sq += Acc(xr[j] - m) * (xr[j] - m);
+      const T m = static_cast<T>(lane_sum(n, [&](int64_t j) { return Acc(xr[j]); }) / n);
+      const Acc sum_sq = lane_sum(n, [&](int64_t j) {
+        const T d = xr[j] - m;
+        return Acc(d * d);
+      });
       const T rs = static_cast<T>(1 / std::sqrt(sum_sq / n + eps));
       const int64_t c0 = (r % groups) * per_group;
-      for (int64_t c = 0; c < per_group; ++c) {
-        const T w = weight ? weight[c0 + c] : T(1), b = bias ? bias[c0 + c] : T(0);
-        for (int64_t s = 0; s < l.S; ++s) yr[c * l.S + s] = (xr[c * l.S + s] - m) * rs * w + b;
+      if (l.S == 1) {  // layer norm: one weight per value
+        for (int64_t c = 0; c < per_group; ++c)
+          yr[c] = (xr[c] - m) * rs * weight_at(weight, c0 + c) + bias_at(bias, c0 + c);
+      } else {
+        for (int64_t c = 0; c < per_group; ++c) {
+          const T scale = rs * weight_at(weight, c0 + c), shift = bias_at(bias, c0 + c) - m * scale;
+          for (int64_t s = 0; s < l.S; ++s) yr[c * l.S + s] = xr[c * l.S + s] * scale + shift;
+        }
       }
       mean[r] = m;
       rstd[r] = rs;
@@ -46,7 +77,7 @@ void group_norm_forward(T* y, T* mean, T* rstd, const T* x, const T* weight, con
 template <class T>
 void group_norm_backward(T* dx, T* dweight, T* dbias, const T* dy, const T* x, const T* weight, const T* mean,
                          const T* rstd, NormLayout l, int64_t groups) {
-  const int64_t per_group = l.C / groups, n = per_group * l.S, rows = l.A * groups;
+  const int64_t per_group = l.C / groups, n = per_group * l.S, rows = l.A * groups, S = l.S;
   const int64_t chunks = chunk_count(rows, 4 * n);
   std::vector<Acc> partial_dw(dweight ? chunks * l.C : 0), partial_db(dbias ? chunks * l.C : 0);
   parallel_chunks(rows, chunks, [&](int64_t chunk, int64_t begin, int64_t end) {
@@ -57,33 +88,39 @@ void group_norm_backward(T* dx, T* dweight, T* dbias, const T* dy, const T* x, c
       const T* dyr = dy + r * n;
       const T m = mean[r], rs = rstd[r];
       const int64_t c0 = (r % groups) * per_group;
-      Acc sum_g = 0, sum_g_xhat = 0;
-      for (int64_t c = 0; c < per_group; ++c) {
-        const T w = weight ? weight[c0 + c] : T(1);
-        Acc dw_c = 0, db_c = 0;
-        for (int64_t s = 0; s < l.S; ++s) {
-          const int64_t j = c * l.S + s;
-          const T xhat = (xr[j] - m) * rs;
-          sum_g += dyr[j] * w;
-          sum_g_xhat += dyr[j] * w * xhat;
-          dw_c += dyr[j] * xhat;
-          db_c += dyr[j];
-        }
-        if (dweight) dw[c0 + c] += dw_c;
-        if (dbias) db[c0 + c] += db_c;
-      }
-      if (dx) {
-        const T mean_g = static_cast<T>(sum_g / n), mean_g_xhat = static_cast<T>(sum_g_xhat / n);
-        T* dxr = dx + r * n;
+      const auto xhat = [&](int64_t j) { return (xr[j] - m) * rs; };
+      Acc sum_g, sum_g_xhat;
+      if (S == 1) {  // layer norm: one weight per value, in loops the compiler vectorises
+        if (dw)
+          for (int64_t c = 0; c < per_group; ++c) dw[c0 + c] += Acc(dyr[c] * xhat(c));
+        if (db)
+          for (int64_t c = 0; c < per_group; ++c) db[c0 + c] += Acc(dyr[c]);
+        sum_g = lane_sum(n, [&](int64_t j) { return Acc(dyr[j] * weight_at(weight, c0 + j)); });
+        sum_g_xhat = lane_sum(n, [&](int64_t j) { return Acc(dyr[j] * weight_at(weight, c0 + j) * xhat(j)); });
+      } else {
+        sum_g = sum_g_xhat = 0;
         for (int64_t c = 0; c < per_group; ++c) {
-          const T w = weight ? weight[c0 + c] : T(1);
-          for (int64_t s = 0; s < l.S; ++s) {
-            const int64_t j = c * l.S + s;
-            const T xhat = (xr[j] - m) * rs;
-            dxr[j] = rs * (dyr[j] * w - mean_g - xhat * mean_g_xhat);
-          }
+          const T* dyc = dyr + c * S;
+          const Acc dy_sum = lane_sum(S, [&](int64_t s) { return Acc(dyc[s]); });
+          const Acc dy_xhat = lane_sum(S, [&](int64_t s) { return Acc(dyc[s] * xhat(c * S + s)); });
+          if (dw) dw[c0 + c] += dy_xhat;
+          if (db) db[c0 + c] += dy_sum;
+          const T w = weight_at(weight, c0 + c);
+          sum_g += w * dy_sum;
+          sum_g_xhat += w * dy_xhat;
         }
       }
+      if (!dx) continue;
+      const T mean_g = static_cast<T>(sum_g / n), mean_g_xhat = static_cast<T>(sum_g_xhat / n);
+      T* dxr = dx + r * n;
+      if (S == 1)
+        for (int64_t j = 0; j < n; ++j)
+          dxr[j] = rs * (dyr[j] * weight_at(weight, c0 + j) - mean_g - xhat(j) * mean_g_xhat);
+      else
+        for (int64_t c = 0; c < per_group; ++c) {
+          const T w = weight_at(weight, c0 + c);
+          for (int64_t s = c * S; s < (c + 1) * S; ++s) dxr[s] = rs * (dyr[s] * w - mean_g - xhat(s) * mean_g_xhat);
+        }
     }
   });
   for (int64_t c = 0; c < l.C; ++c) {
