@@ -5,28 +5,13 @@
 #include <cmath>
 #include <vector>
 
+#include "core/lane_sum.h"
 #include "core/parallel.h"
 
 namespace rag6d {
 
 namespace {
 using Acc = double;
-
-// The sum of term(j) for j < n, kept in kLanes interleaved partial sums that are added in a fixed
-// order at the end: the result does not depend on the machine, and the independent sums let the
-// compiler vectorise what one running sum would make a serial chain of dependent adds.
-constexpr int kLanes = 16;
-template <class F>
-Acc lane_sum(int64_t n, F term) {
-  Acc lanes[kLanes] = {};
-  int64_t j = 0;
-  for (; j + kLanes <= n; j += kLanes)
-    for (int k = 0; k < kLanes; ++k) lanes[k] += term(j + k);
-  for (int k = 0; j < n; ++j, ++k) lanes[k] += term(j);
-  Acc sum = 0;
-  for (Acc lane : lanes) sum += lane;
-  return sum;
-}
 
 // weight[c] or 1, bias[c] or 0.
 template <class T>
@@ -49,8 +34,8 @@ void group_norm_forward(T* y, T* mean, T* rstd, const T* x, const T* weight, con
     for (int64_t r = begin; r < end; ++r) {
       const T* xr = x + r * n;  // group g of item a is one contiguous chunk of n values
       T* yr = y + r * n;
-      const T m = static_cast<T>(lane_sum(n, [&](int64_t j) { return Acc(xr[j]); }) / n);
-      const Acc sum_sq = lane_sum(n, [&](int64_t j) {
+      const T m = static_cast<T>(lane_sum<Acc>(n, [&](int64_t j) { return Acc(xr[j]); }) / n);
+      const Acc sum_sq = lane_sum<Acc>(n, [&](int64_t j) {
         const T d = xr[j] - m;
         return Acc(d * d);
       });
@@ -95,14 +80,14 @@ void group_norm_backward(T* dx, T* dweight, T* dbias, const T* dy, const T* x, c
           for (int64_t c = 0; c < per_group; ++c) dw[c0 + c] += Acc(dyr[c] * xhat(c));
         if (db)
           for (int64_t c = 0; c < per_group; ++c) db[c0 + c] += Acc(dyr[c]);
-        sum_g = lane_sum(n, [&](int64_t j) { return Acc(dyr[j] * weight_at(weight, c0 + j)); });
-        sum_g_xhat = lane_sum(n, [&](int64_t j) { return Acc(dyr[j] * weight_at(weight, c0 + j) * xhat(j)); });
+        sum_g = lane_sum<Acc>(n, [&](int64_t j) { return Acc(dyr[j] * weight_at(weight, c0 + j)); });
+        sum_g_xhat = lane_sum<Acc>(n, [&](int64_t j) { return Acc(dyr[j] * weight_at(weight, c0 + j) * xhat(j)); });
       } else {
         sum_g = sum_g_xhat = 0;
         for (int64_t c = 0; c < per_group; ++c) {
           const T* dyc = dyr + c * S;
-          const Acc dy_sum = lane_sum(S, [&](int64_t s) { return Acc(dyc[s]); });
-          const Acc dy_xhat = lane_sum(S, [&](int64_t s) { return Acc(dyc[s] * xhat(c * S + s)); });
+          const Acc dy_sum = lane_sum<Acc>(S, [&](int64_t s) { return Acc(dyc[s]); });
+          const Acc dy_xhat = lane_sum<Acc>(S, [&](int64_t s) { return Acc(dyc[s] * xhat(c * S + s)); });
           if (dw) dw[c0 + c] += dy_xhat;
           if (db) db[c0 + c] += dy_sum;
           const T w = weight_at(weight, c0 + c);

@@ -4,6 +4,8 @@
 
 #include "core/autograd.h"
 #include "core/elementwise_map.h"
+#include "core/fast_exp.h"
+#include "core/fast_sincos.h"
 #include "core/ops.h"
 
 namespace rag6d {
@@ -147,16 +149,16 @@ Tensor abs(const Tensor& a) {
                   [](auto x) { return decltype(x)(x > 0 ? 1 : (x < 0 ? -1 : 0)); }, true);
 }
 Tensor sin(const Tensor& a) {
-  return unary_op("sin", a, [](auto x) { return std::sin(x); }, [](auto x) { return std::cos(x); }, true);
+  return unary_op("sin", a, [](auto x) { return fast_sin(x); }, [](auto x) { return fast_cos(x); }, true);
 }
 Tensor cos(const Tensor& a) {
-  return unary_op("cos", a, [](auto x) { return std::cos(x); }, [](auto x) { return -std::sin(x); }, true);
+  return unary_op("cos", a, [](auto x) { return fast_cos(x); }, [](auto x) { return -fast_sin(x); }, true);
 }
 Tensor tanh(const Tensor& a) {
   return unary_op("tanh", a, [](auto x) { return std::tanh(x); }, [](auto y) { return 1 - y * y; }, false);
 }
 Tensor sigmoid(const Tensor& a) {
-  return unary_op("sigmoid", a, [](auto x) { return 1 / (1 + std::exp(-x)); }, [](auto y) { return y * (1 - y); },
+  return unary_op("sigmoid", a, [](auto x) { return 1 / (1 + fast_exp(-x)); }, [](auto y) { return y * (1 - y); },
                   false);
 }
 Tensor relu(const Tensor& a) {

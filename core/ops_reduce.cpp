@@ -7,6 +7,7 @@
 
 #include "core/autograd.h"
 #include "core/elementwise_map.h"
+#include "core/lane_sum.h"
 #include "core/ops.h"
 #include "core/parallel.h"
 
@@ -17,14 +18,18 @@ namespace {
 using Grads = std::vector<Tensor>;
 
 struct Reduction {
-  Tensor rows;        // contiguous (outer, R) view of the input, reduced dims last
+  Tensor rows;        // contiguous (outer, R) view of the input, reduced dims last (see `leading`)
+  bool leading = false;  // the reduced dims lead a contiguous input: rows is the input, (R, outer)
   int64_t outer = 1;  // number of rows
   int64_t length = 1; // R
   Shape keep_shape;   // output shape with reduced dims kept as 1
   Shape out_shape;    // output shape as requested (keepdim or not)
 };
 
-Reduction prepare(const Tensor& a, std::vector<int64_t> dims, bool keepdim, const char* op) {
+// With keep_leading, reduced dims that lead a contiguous input (a bias gradient (N, C) -> (C)) are
+// left in place rather than transposed last by a copy of the whole input.
+Reduction prepare(const Tensor& a, std::vector<int64_t> dims, bool keepdim, const char* op,
+                  bool keep_leading = false) {
   const int64_t rank = a.dim();
   if (dims.empty()) {
     dims.resize(rank);
@@ -54,7 +59,10 @@ Reduction prepare(const Tensor& a, std::vector<int64_t> dims, bool keepdim, cons
   for (int64_t d = 0; d < rank; ++d)
     if (!reduced[d] || keepdim) r.out_shape.push_back(r.keep_shape[d]);
   NoGradGuard no_grad;
-  r.rows = a.permute(order).contiguous();
+  const int64_t reduced_count = std::count(reduced.begin(), reduced.end(), true);
+  r.leading = keep_leading && a.is_contiguous() && reduced_count < rank &&
+              std::all_of(reduced.begin(), reduced.begin() + reduced_count, [](bool b) { return b; });
+  r.rows = r.leading ? a : a.permute(order).contiguous();
   return r;
 }
 
@@ -74,6 +82,26 @@ Tensor reduce_rows(const Reduction& r, RowFn&& row) {
   return out;
 }
 
+// The sum over the R leading rows of a (R, outer) input: rows are added one after another into the
+// output, a loop over contiguous columns that vectorises; threads take disjoint column blocks.
+Tensor sum_leading_rows(const Reduction& r) {
+  Tensor out = Tensor::empty(r.out_shape, r.rows.dtype());
+  dispatch(r.rows.dtype(), [&](auto zero) {
+    using T = decltype(zero);
+    const T* x = r.rows.data<T>();
+    T* o = out.data<T>();
+    const int64_t rows = r.length, cols = r.outer;
+    parallel_for(cols, rows, [&](int64_t begin, int64_t end) {
+      std::fill(o + begin, o + end, T(0));
+      for (int64_t i = 0; i < rows; ++i) {
+        const T* xi = x + i * cols;
+        for (int64_t j = begin; j < end; ++j) o[j] += xi[j];
+      }
+    });
+  });
+  return out;
+}
+
 // Broadcasts a reduced tensor (any keepdim) back to the input's shape.
 Tensor expand_back(const Tensor& reduced, const Shape& keep_shape, const Shape& in_shape) {
   return reduced.reshape(keep_shape).expand(in_shape);
@@ -82,12 +110,10 @@ Tensor expand_back(const Tensor& reduced, const Shape& keep_shape, const Shape& 
 }  // namespace
 
 Tensor sum(const Tensor& a, const std::vector<int64_t>& dims, bool keepdim) {
-  Reduction r = prepare(a, dims, keepdim, "sum");
-  Tensor out = reduce_rows(r, [](const auto* x, int64_t n) {
+  Reduction r = prepare(a, dims, keepdim, "sum", /*keep_leading=*/true);
+  Tensor out = r.leading ? sum_leading_rows(r) : reduce_rows(r, [](const auto* x, int64_t n) {
     using T = std::remove_const_t<std::remove_pointer_t<decltype(x)>>;
-    T s = 0;
-    for (int64_t j = 0; j < n; ++j) s += x[j];
-    return s;
+    return lane_sum<T>(n, [x](int64_t j) { return x[j]; });
   });
   const Shape keep = r.keep_shape, in = a.shape();
   return record("sum", out, {a}, [keep, in](const Tensor& g) { return Grads{expand_back(g, keep, in)}; });

@@ -11,6 +11,7 @@ TEST_CASE("gradcheck: sum, mean, amax, logsumexp over dims") {
     INFO("keepdim " << keepdim);
     CHECK_GRADS([&](const std::vector<Tensor>& in) { return sum(in[0], {1}, keepdim); }, {leaf({2, 3, 4}, 1)});
     CHECK_GRADS([&](const std::vector<Tensor>& in) { return sum(in[0], {0, 2}, keepdim); }, {leaf({2, 3, 4}, 2)});
+    CHECK_GRADS([&](const std::vector<Tensor>& in) { return sum(in[0], {0, 1}, keepdim); }, {leaf({2, 3, 4}, 8)});
     CHECK_GRADS([&](const std::vector<Tensor>& in) { return mean(in[0], {-1}, keepdim); }, {leaf({2, 3, 4}, 3)});
     CHECK_GRADS([&](const std::vector<Tensor>& in) { return amax(in[0], {1}, keepdim); }, {leaf({2, 5, 3}, 4)});
     CHECK_GRADS([&](const std::vector<Tensor>& in) { return logsumexp(in[0], {1, 2}, keepdim); },
@@ -18,6 +19,16 @@ TEST_CASE("gradcheck: sum, mean, amax, logsumexp over dims") {
   }
   CHECK_GRADS([](const std::vector<Tensor>& in) { return sum(in[0]); }, {leaf({3, 4}, 6)});
   CHECK_GRADS([](const std::vector<Tensor>& in) { return mean(in[0].permute({1, 0}), {0}); }, {leaf({3, 4}, 7)});
+}
+
+TEST_CASE("sum over the leading dims of a contiguous input (summed in place) equals the transposed reduction") {
+  Generator gen(9);
+  const Tensor x = randn({70, 3, 33}, gen);  // float32, 3 x 33 columns over 70 rows
+  const Tensor in_place = sum(x, {0});
+  const Tensor moved = sum(x.permute({1, 2, 0}), {2});  // not contiguous: reduced as rows
+  CHECK(in_place.shape() == Shape{3, 33});
+  CHECK(test::max_diff(in_place, moved) < 1e-4);
+  CHECK(test::max_diff(sum(x, {0, 1}), sum(x.permute({2, 0, 1}), {1, 2})) < 1e-4);
 }
 
 TEST_CASE("gradcheck: softmax and log_softmax") {
