@@ -1,5 +1,8 @@
 #include "core/gemm.h"
 
+#include <algorithm>
+#include <vector>
+
 #include "core/flop_counter.h"
 #include "core/sgemm.h"
 
@@ -59,6 +62,23 @@ void gemm<double>(bool trans_a, bool trans_b, int64_t M, int64_t N, int64_t K, d
       }
     });
   });
+}
+
+template <>
+void gemm_rows_b<float>(bool trans_a, bool trans_b, int64_t M, int64_t N, int64_t K, float alpha, const float* A,
+                        int64_t lda, const float* const* b_rows, float beta, float* C, int64_t ldc) {
+  count_flops(2 * M * N * K);
+  sgemm_rows_b(trans_a, trans_b, M, N, K, alpha, A, lda, b_rows, beta, C, ldc);
+}
+
+// float64: the rows are gathered into a dense B first (tests only, so the copy does not matter).
+template <>
+void gemm_rows_b<double>(bool trans_a, bool trans_b, int64_t M, int64_t N, int64_t K, double alpha, const double* A,
+                         int64_t lda, const double* const* b_rows, double beta, double* C, int64_t ldc) {
+  const int64_t rows = trans_b ? N : K, cols = trans_b ? K : N;
+  std::vector<double> dense(static_cast<size_t>(rows * cols));
+  for (int64_t i = 0; i < rows; ++i) std::copy_n(b_rows[i], cols, dense.data() + i * cols);
+  gemm<double>(trans_a, trans_b, M, N, K, alpha, A, lda, dense.data(), cols, beta, C, ldc);
 }
 
 }  // namespace rag6d

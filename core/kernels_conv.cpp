@@ -3,7 +3,8 @@
 // items they are spread over the threads (core/parallel.h), each thread with its own im2col
 // buffer and single-threaded GEMMs; with few items they run in order and each GEMM uses every
 // thread (never both).
-// A pointwise convolution (1x1, stride 1, no padding) multiplies the image itself, without im2col.
+// A pointwise convolution (1x1, stride 1, no padding) multiplies the image itself, without im2col;
+// other stride-1 convolutions use an implicit im2col (below) that copies the image once, padded.
 #include <algorithm>
 #include <vector>
 
@@ -39,8 +40,8 @@ void for_items(int64_t items, bool spread, int64_t chunks, Body&& body) {
   });
 }
 
-// The running thread's im2col buffer of at least `size` values, reused across calls.
-template <class T>
+// The running thread's buffer number Slot of at least `size` values, reused across calls.
+template <class T, int Slot = 0>
 T* scratch(int64_t size) {
   thread_local std::vector<T> buffer;
   if (static_cast<int64_t>(buffer.size()) < size) buffer.resize(size);
@@ -166,12 +167,146 @@ int64_t weight_offset(const ConvGeometry& g, int64_t group) {
   return group * g.group_out_channels() * g.patch_size();
 }
 
+
+// ---- stride 1: implicit im2col
+// With stride 1, the im2col row of channel c and tap (kh, kw) is the zero-padded image shifted by
+// the tap: on the padded grid (width Wp), output pixel (oh, ow) reads padded pixel
+// (oh + kh dh, ow + kw dw), so that row is the padded plane read from offset kh dh Wp + kw dw on,
+// at the grid's columns q = oh Wp + ow. The GEMM reads these rows in place (gemm_rows_b) and the
+// columns with ow >= OW are dropped afterwards: the image is copied once instead of KH KW times.
+
+// Stride 1, and every output pixel's taps inside the padded image (a conv_transpose2d with
+// output_padding has a larger image than its output reads).
+bool implicit_applies(const ConvGeometry& g) {
+  return g.stride_h == 1 && g.stride_w == 1 && !g.pointwise() &&
+         g.out_height + g.dilation_h * (g.kernel_h - 1) <= g.height + 2 * g.pad_h &&
+         g.out_width + g.dilation_w * (g.kernel_w - 1) <= g.width + 2 * g.pad_w;
+}
+
+struct PaddedGrid {
+  int64_t height, width;  // of the padded planes
+  int64_t columns;        // q < columns covers every output pixel; (OH - 1) Wp + OW stays inside a plane
+  int64_t plane() const { return height * width; }
+};
+
+PaddedGrid padded_grid(const ConvGeometry& g) {
+  const int64_t Wp = g.width + 2 * g.pad_w;
+  return {g.height + 2 * g.pad_h, Wp, (g.out_height - 1) * Wp + g.out_width};
+}
+
+// The zero-padded planes (Cg, Hp, Wp) of one group of one image: the image itself when unpadded.
+template <class T>
+const T* padded_planes(const ConvGeometry& g, const PaddedGrid& grid, const T* image_group, T* buffer) {
+  if (g.pad_h == 0 && g.pad_w == 0) return image_group;
+  std::fill_n(buffer, g.group_channels() * grid.plane(), T(0));
+  for (int64_t c = 0; c < g.group_channels(); ++c)
+    for (int64_t h = 0; h < g.height; ++h)
+      std::copy_n(image_group + (c * g.height + h) * g.width, g.width,
+                  buffer + c * grid.plane() + (h + g.pad_h) * grid.width + g.pad_w);
+  return buffer;
+}
+
+// rows[(c KH + kh) KW + kw] = the implicit im2col row of channel c and tap (kh, kw).
+template <class T>
+void tap_rows(const ConvGeometry& g, const PaddedGrid& grid, const T* planes, const T** rows) {
+  for (int64_t c = 0; c < g.group_channels(); ++c)
+    for (int64_t kh = 0; kh < g.kernel_h; ++kh)
+      for (int64_t kw = 0; kw < g.kernel_w; ++kw)
+        *rows++ = planes + c * grid.plane() + kh * g.dilation_h * grid.width + kw * g.dilation_w;
+}
+
+// The implicit im2col rows of one (image, group) in the running thread's buffers.
+template <class T>
+const T* const* implicit_patches(const ConvGeometry& g, const PaddedGrid& grid, const T* image_group) {
+  const T* planes = padded_planes(g, grid, image_group, scratch<T, 0>(g.group_channels() * grid.plane()));
+  const T** rows = scratch<const T*, 0>(g.patch_size());
+  tap_rows(g, grid, planes, rows);
+  return rows;
+}
+
+// out (Og, OH, OW) = conv(image, weight) of one (image, group): the GEMM on the padded grid into
+// a buffer, then the output pixels out of it.
+template <class T>
+void implicit_forward_item(const ConvGeometry& g, const PaddedGrid& grid, const T* image_group, const T* weight_group,
+                           T* out_group) {
+  const int64_t R = g.patch_size(), Og = g.group_out_channels(), Q = grid.columns;
+  T* on_grid = scratch<T, 1>(Og * Q);
+  gemm_rows_b<T>(false, false, Og, Q, R, T(1), weight_group, R, implicit_patches(g, grid, image_group), T(0), on_grid,
+                 Q);
+  for (int64_t o = 0; o < Og; ++o)
+    for (int64_t oh = 0; oh < g.out_height; ++oh)
+      std::copy_n(on_grid + o * Q + oh * grid.width, g.out_width, out_group + (o * g.out_height + oh) * g.out_width);
+}
+
+template <class T>
+void implicit_forward(const ConvGeometry& g, const T* image, const T* weight, T* out) {
+  const PaddedGrid grid = padded_grid(g);
+  const int64_t items = g.batch * g.groups;
+  for_items(items, spread_over_threads(items, g), 4 * num_threads(), [&](int64_t, int64_t i) {
+    const int64_t n = i / g.groups, group = i % g.groups;
+    implicit_forward_item(g, grid, image + image_offset(g, n, group), weight + weight_offset(g, group),
+                          out + out_offset(g, n, group));
+  });
+}
+
+// The input gradient of a stride-1 convolution is the convolution of grad_out, padded by
+// dilation (kernel - 1) - pad, with the kernel flipped and its channel axes swapped per group.
+ConvGeometry adjoint_geometry(const ConvGeometry& g) {
+  ConvGeometry a = g;
+  a.channels = g.out_channels;
+  a.height = g.out_height;
+  a.width = g.out_width;
+  a.out_channels = g.channels;
+  a.out_height = g.height;
+  a.out_width = g.width;
+  a.pad_h = g.dilation_h * (g.kernel_h - 1) - g.pad_h;
+  a.pad_w = g.dilation_w * (g.kernel_w - 1) - g.pad_w;
+  return a;
+}
+
+bool adjoint_is_implicit(const ConvGeometry& g) {
+  return g.stride_h == 1 && g.stride_w == 1 && g.pad_h <= g.dilation_h * (g.kernel_h - 1) &&
+         g.pad_w <= g.dilation_w * (g.kernel_w - 1) && implicit_applies(adjoint_geometry(g));
+}
+
+// weight (O, Cg, KH, KW) -> flipped (C, Og, KH, KW): flipped[g Cg + c][o][kh][kw] = weight[g Og + o][c][-kh][-kw].
+template <class T>
+std::vector<T> adjoint_weight(const ConvGeometry& g, const T* weight) {
+  const int64_t Cg = g.group_channels(), Og = g.group_out_channels(), taps = g.kernel_h * g.kernel_w;
+  std::vector<T> flipped(static_cast<size_t>(g.out_channels * g.patch_size()));
+  for (int64_t group = 0; group < g.groups; ++group)
+    for (int64_t o = 0; o < Og; ++o)
+      for (int64_t c = 0; c < Cg; ++c)
+        for (int64_t t = 0; t < taps; ++t)
+          flipped[(((group * Cg + c) * Og + o) * taps) + taps - 1 - t] = weight[((group * Og + o) * Cg + c) * taps + t];
+  return flipped;
+}
+
+// grad W[group] += grad_out (Og, Q on the padded grid, zero off the output pixels) x rows^T.
+template <class T>
+void implicit_weight_item(const ConvGeometry& g, const PaddedGrid& grid, const T* image_group, const T* grad_out_group,
+                          T* grad_weight_group) {
+  const int64_t R = g.patch_size(), Og = g.group_out_channels(), Q = grid.columns;
+  T* dy = scratch<T, 1>(Og * Q);
+  std::fill_n(dy, Og * Q, T(0));
+  for (int64_t o = 0; o < Og; ++o)
+    for (int64_t oh = 0; oh < g.out_height; ++oh)
+      std::copy_n(grad_out_group + (o * g.out_height + oh) * g.out_width, g.out_width, dy + o * Q + oh * grid.width);
+  gemm_rows_b<T>(false, true, Og, R, Q, T(1), dy, Q, implicit_patches(g, grid, image_group), T(1), grad_weight_group,
+                 R);
+}
+
 }  // namespace
 
 // ---- forward: out[n, group] (Og, OHW) = W[group] (Og, R) x patches (R, OHW)
 
 template <class T>
 void conv2d_forward(const ConvGeometry& g, const T* image, const T* weight, const T* bias, T* out) {
+  if (implicit_applies(g)) {
+    implicit_forward(g, image, weight, out);
+    if (bias) add_channel_bias(g.batch, g.out_channels, g.out_size(), bias, out);
+    return;
+  }
   const Tiling tiling = tile_columns<T>(g);
   const int64_t items = g.batch * g.groups * tiling.count;
   const bool spread = spread_over_threads(items, g);
@@ -190,6 +325,10 @@ void conv2d_forward(const ConvGeometry& g, const T* image, const T* weight, cons
 
 template <class T>
 void conv2d_backward_input(const ConvGeometry& g, const T* grad_out, const T* weight, T* grad_image) {
+  if (adjoint_is_implicit(g)) {
+    implicit_forward(adjoint_geometry(g), grad_out, adjoint_weight(g, weight).data(), grad_image);
+    return;
+  }
   const Tiling tiling = tile_columns<T>(g);
   const int64_t R = g.patch_size(), Og = g.group_out_channels(), OHW = g.out_size(), HW = g.image_size();
   // Pointwise tiles write disjoint pixels; otherwise the tiles of an image overlap through col2im
@@ -222,23 +361,31 @@ void conv2d_backward_input(const ConvGeometry& g, const T* grad_out, const T* we
 
 template <class T>
 void conv2d_backward_weight(const ConvGeometry& g, const T* image, const T* grad_out, T* grad_weight) {
-  const Tiling tiling = tile_columns<T>(g);
+  const bool implicit = implicit_applies(g);  // one item per (image, group), else per im2col tile
+  const Tiling tiling = implicit ? Tiling{} : tile_columns<T>(g);
+  const PaddedGrid grid = implicit ? padded_grid(g) : PaddedGrid{};
   const int64_t items = g.batch * g.groups * tiling.count;
   const bool spread = spread_over_threads(items, g);
   const int64_t R = g.patch_size(), Og = g.group_out_channels(), OHW = g.out_size();
   const int64_t weight_size = g.out_channels * R;
-  const int64_t scratch_size = g.pointwise() ? 0 : R * tiling.columns;
+  const int64_t scratch_size = g.pointwise() || implicit ? 0 : R * tiling.columns;
   // Spread items accumulate into one buffer per chunk (one chunk per thread: the buffers are
   // weight-sized), summed in chunk order, so the result does not depend on the threads.
   const int64_t parts = spread ? num_threads() : 1;
   std::vector<T> partial(spread ? parts * weight_size : 0, T(0));
   std::fill_n(grad_weight, weight_size, T(0));
   for_items(items, spread, parts, [&](int64_t chunk, int64_t i) {
+    T* dw = spread ? partial.data() + chunk * weight_size : grad_weight;
+    if (implicit) {
+      const int64_t n = i / g.groups, group = i % g.groups;
+      implicit_weight_item(g, grid, image + image_offset(g, n, group), grad_out + out_offset(g, n, group),
+                           dw + weight_offset(g, group));
+      return;
+    }
     const Item it = item_at(g, tiling, i);
     const Patches<T> p = patches(g, image + image_offset(g, it.n, it.group), it, scratch<T>(scratch_size));
-    T* dw = (spread ? partial.data() + chunk * weight_size : grad_weight) + weight_offset(g, it.group);
     gemm<T>(false, true, Og, R, it.p1 - it.p0, T(1), grad_out + out_offset(g, it.n, it.group) + it.p0, OHW, p.data,
-            p.ld, T(1), dw, R);
+            p.ld, T(1), dw + weight_offset(g, it.group), R);
   });
   if (!spread) return;
   parallel_for(weight_size, parts, [&](int64_t begin, int64_t end) {

@@ -107,33 +107,90 @@ constexpr auto kKernels = kernel_table(std::make_integer_sequence<int, MR>{});
 
 // ---- packing
 
-// A row-major matrix, or the transpose of one.
+// A row-major matrix, or the transpose of one. Its stored rows are evenly spaced (p + i * ld), or
+// given one by one (rows[i]: an implicit im2col, see sgemm_rows_b).
 struct Operand {
   const float* p;
   int64_t ld;
   bool trans;
+  const float* const* rows = nullptr;
+
+  const float* row(int64_t i) const { return rows ? rows[i] : p + i * ld; }
 };
 
 // Ap[k * MR + i] = op(A)(row0 + i, k0 + k) for i < rows (the kernel reads no further).
 void pack_a(const Operand& a, int64_t row0, int64_t rows, int64_t k0, int64_t kc, float* Ap) {
   if (a.trans) {
-    for (int64_t k = 0; k < kc; ++k) std::copy_n(a.p + (k0 + k) * a.ld + row0, rows, Ap + k * MR);
+    for (int64_t k = 0; k < kc; ++k) std::copy_n(a.row(k0 + k) + row0, rows, Ap + k * MR);
     return;
   }
   // k outer: the rows are read as `rows` sequential streams, which the prefetchers follow.
-  const float* src = a.p + row0 * a.ld + k0;
+  std::array<const float*, MR> src;
+  for (int64_t i = 0; i < rows; ++i) src[i] = a.row(row0 + i) + k0;
   for (int64_t k = 0; k < kc; ++k)
-    for (int64_t i = 0; i < rows; ++i) Ap[k * MR + i] = src[i * a.ld + k];
+    for (int64_t i = 0; i < rows; ++i) Ap[k * MR + i] = src[i][k];
 }
+
+#if defined(__AVX512F__)
+// GCC 12 reports a false -Wmaybe-uninitialized inside its unpack intrinsics (their undefined
+// pass-through operand).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+// Transposes the 16 x 16 matrix of rows r[0..15] in place: interleave 32-bit, then 64-bit
+// elements within 128-bit lanes, then move the lanes (two lane shuffles).
+inline void transpose16(Vec r[16]) {
+  Vec t[16];
+  for (int i = 0; i < 8; ++i) {
+    t[2 * i] = _mm512_unpacklo_ps(r[2 * i], r[2 * i + 1]);
+    t[2 * i + 1] = _mm512_unpackhi_ps(r[2 * i], r[2 * i + 1]);
+  }
+  const auto pd = [](Vec v) { return _mm512_castps_pd(v); };
+  for (int i = 0; i < 4; ++i) {  // r[4i + m], lane L: column 4L + m of rows 4i .. 4i + 3
+    r[4 * i] = _mm512_castpd_ps(_mm512_unpacklo_pd(pd(t[4 * i]), pd(t[4 * i + 2])));
+    r[4 * i + 1] = _mm512_castpd_ps(_mm512_unpackhi_pd(pd(t[4 * i]), pd(t[4 * i + 2])));
+    r[4 * i + 2] = _mm512_castpd_ps(_mm512_unpacklo_pd(pd(t[4 * i + 1]), pd(t[4 * i + 3])));
+    r[4 * i + 3] = _mm512_castpd_ps(_mm512_unpackhi_pd(pd(t[4 * i + 1]), pd(t[4 * i + 3])));
+  }
+  for (int m = 0; m < 4; ++m) {
+    const Vec s0 = _mm512_shuffle_f32x4(r[m], r[4 + m], 0x88), s1 = _mm512_shuffle_f32x4(r[m], r[4 + m], 0xdd);
+    const Vec s2 = _mm512_shuffle_f32x4(r[8 + m], r[12 + m], 0x88), s3 = _mm512_shuffle_f32x4(r[8 + m], r[12 + m], 0xdd);
+    t[m] = _mm512_shuffle_f32x4(s0, s2, 0x88);
+    t[4 + m] = _mm512_shuffle_f32x4(s1, s3, 0x88);
+    t[8 + m] = _mm512_shuffle_f32x4(s0, s2, 0xdd);
+    t[12 + m] = _mm512_shuffle_f32x4(s1, s3, 0xdd);
+  }
+  for (int i = 0; i < 16; ++i) r[i] = t[i];
+}
+#pragma GCC diagnostic pop
+#endif
 
 // Bp[k * NR + j] = op(B)(k0 + k, col0 + j) for j < cols, zero up to NR.
 void pack_b(const Operand& b, int64_t k0, int64_t kc, int64_t col0, int64_t cols, float* Bp) {
   if (b.trans) {
-    const float* src = b.p + col0 * b.ld + k0;  // k outer, as in pack_a
-    for (int64_t k = 0; k < kc; ++k)
-      for (int64_t j = 0; j < cols; ++j) Bp[k * NR + j] = src[j * b.ld + k];
+    std::array<const float*, NR> src;  // k outer, as in pack_a
+    for (int64_t j = 0; j < cols; ++j) src[j] = b.row(col0 + j) + k0;
+    int64_t k = 0;
+#if defined(__AVX512F__)
+    // A full sliver: 16 x 16 blocks transposed in registers rather than one float at a time.
+    if (cols == NR)
+      for (; k + W <= kc; k += W)
+        for (int half = 0; half < 2; ++half) {
+          Vec block[W];
+          for (int j = 0; j < W; ++j) block[j] = vload(src[half * W + j] + k);
+          transpose16(block);
+          for (int i = 0; i < W; ++i) vstore(Bp + (k + i) * NR + half * W, block[i]);
+        }
+#endif
+    for (; k < kc; ++k)
+      for (int64_t j = 0; j < cols; ++j) Bp[k * NR + j] = src[j][k];
+  } else if (cols == NR) {  // two vector moves per row: a memmove call costs more than they do
+    for (int64_t k = 0; k < kc; ++k) {
+      const float* src = b.row(k0 + k) + col0;
+      vstore(Bp + k * NR, vload(src));
+      vstore(Bp + k * NR + W, vload(src + W));
+    }
   } else {
-    for (int64_t k = 0; k < kc; ++k) std::copy_n(b.p + (k0 + k) * b.ld + col0, cols, Bp + k * NR);
+    for (int64_t k = 0; k < kc; ++k) std::copy_n(b.row(k0 + k) + col0, cols, Bp + k * NR);
   }
   if (cols < NR)
     for (int64_t k = 0; k < kc; ++k) std::fill(Bp + k * NR + cols, Bp + (k + 1) * NR, 0.0f);
@@ -211,16 +268,25 @@ void scale_c(int64_t M, int64_t N, float beta, float* C, int64_t ldc) {
   }
 }
 
+void run(const Problem& p) {
+  if (p.M <= 0 || p.N <= 0) return;
+  if (p.K <= 0 || p.alpha == 0.0f) {
+    if (p.beta != 1.0f) scale_c(p.M, p.N, p.beta, p.C, p.ldc);
+    return;
+  }
+  run_blocks(p);
+}
+
 }  // namespace
 
 void sgemm(bool trans_a, bool trans_b, int64_t M, int64_t N, int64_t K, float alpha, const float* A, int64_t lda,
            const float* B, int64_t ldb, float beta, float* C, int64_t ldc) {
-  if (M <= 0 || N <= 0) return;
-  if (K <= 0 || alpha == 0.0f) {
-    if (beta != 1.0f) scale_c(M, N, beta, C, ldc);
-    return;
-  }
-  run_blocks(Problem{M, N, K, alpha, {A, lda, trans_a}, {B, ldb, trans_b}, beta, C, ldc});
+  run(Problem{M, N, K, alpha, {A, lda, trans_a}, {B, ldb, trans_b}, beta, C, ldc});
+}
+
+void sgemm_rows_b(bool trans_a, bool trans_b, int64_t M, int64_t N, int64_t K, float alpha, const float* A,
+                  int64_t lda, const float* const* b_rows, float beta, float* C, int64_t ldc) {
+  run(Problem{M, N, K, alpha, {A, lda, trans_a}, {nullptr, 0, trans_b, b_rows}, beta, C, ldc});
 }
 
 }  // namespace rag6d

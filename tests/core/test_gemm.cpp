@@ -77,3 +77,40 @@ TEST_CASE("float32 gemm with K = 0 scales C by beta") {
   gemm<float>(false, false, 2, 2, 0, 1.0f, nullptr, 1, nullptr, 2, 0.0f, C.data(), 2);
   CHECK(C == std::vector<float>{0, 0, 0, 0});
 }
+
+TEST_CASE("gemm_rows_b with B's rows scattered in memory equals gemm on the same B stored densely") {
+  for (bool ta : {false, true})
+    for (bool tb : {false, true})
+      for (const Case& c : std::vector<Case>{{5, 7, 3, ta, tb, 1, 0}, {30, 64, 40, ta, tb, 1, 1}, {13, 100, 300, ta, tb, 2, 0}}) {
+        INFO("M " << c.M << " N " << c.N << " K " << c.K << " trans " << ta << tb);
+        const int64_t rows = tb ? c.N : c.K, cols = tb ? c.K : c.N;
+        const std::vector<float> A = random_values(c.M * c.K, 1), B = random_values(rows * cols, 2);
+        // Row i of the scattered copy lives at slot (rows - 1 - i), with a gap of 5 floats between slots.
+        std::vector<float> scattered(rows * (cols + 5), std::numeric_limits<float>::quiet_NaN());
+        std::vector<const float*> row_ptrs(rows);
+        for (int64_t i = 0; i < rows; ++i) {
+          float* slot = scattered.data() + (rows - 1 - i) * (cols + 5);
+          std::copy_n(B.data() + i * cols, cols, slot);
+          row_ptrs[i] = slot;
+        }
+        for (bool is_double : {false, true}) {
+          INFO("float64 " << is_double);
+          std::vector<float> dense_c(c.M * c.N, 0.5f), rows_c(c.M * c.N, 0.5f);
+          const int64_t lda = ta ? c.M : c.K;
+          if (!is_double) {
+            gemm<float>(ta, tb, c.M, c.N, c.K, c.alpha, A.data(), lda, B.data(), cols, c.beta, dense_c.data(), c.N);
+            gemm_rows_b<float>(ta, tb, c.M, c.N, c.K, c.alpha, A.data(), lda, row_ptrs.data(), c.beta, rows_c.data(), c.N);
+            CHECK(rows_c == dense_c);  // the same packed values, so the same arithmetic
+          } else {
+            const std::vector<double> A64(A.begin(), A.end()), B64(B.begin(), B.end());
+            std::vector<double> scattered64(scattered.begin(), scattered.end()), dense64(c.M * c.N, 0.5), rows64(c.M * c.N, 0.5);
+            std::vector<const double*> ptrs64(rows);
+            for (int64_t i = 0; i < rows; ++i) ptrs64[i] = scattered64.data() + (row_ptrs[i] - scattered.data());
+            gemm<double>(ta, tb, c.M, c.N, c.K, c.alpha, A64.data(), lda, B64.data(), cols, c.beta, dense64.data(), c.N);
+            gemm_rows_b<double>(ta, tb, c.M, c.N, c.K, c.alpha, A64.data(), lda, ptrs64.data(), c.beta, rows64.data(),
+                                c.N);
+            CHECK(rows64 == dense64);
+          }
+        }
+      }
+}
