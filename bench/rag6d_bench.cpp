@@ -33,11 +33,12 @@ struct Flags {
   int threads = 0, repeat = 5, batch = 0;
 };
 
+constexpr const char* kUsage =
+    "usage: rag6d-bench --cases FILE [--threads N] [--repeat R] [--only NAME,...]\n"
+    "       rag6d-bench --step CONFIG [--threads N] [--repeat R] [--batch B]\n";
+
 [[noreturn]] void usage(const std::string& error) {
-  std::fprintf(stderr,
-               "rag6d-bench: %s\nusage: rag6d-bench --cases FILE [--threads N] [--repeat R] [--only NAME,...]\n"
-               "       rag6d-bench --step CONFIG [--threads N] [--repeat R] [--batch B]\n",
-               error.c_str());
+  std::fprintf(stderr, "rag6d-bench: %s\n%s", error.c_str(), kUsage);
   std::exit(2);
 }
 
@@ -52,6 +53,10 @@ Flags parse(int argc, char** argv) {
   Flags f;
   for (int i = 1; i < argc; ++i) {
     const std::string flag = argv[i];
+    if (flag == "--help" || flag == "-h") {
+      std::printf("%s", kUsage);
+      std::exit(0);
+    }
     if (i + 1 >= argc) usage(flag + " needs a value");
     const char* value = argv[++i];
     if (flag == "--cases") f.cases = value;
