@@ -3,7 +3,6 @@
 #include <cctype>
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
 #include <iostream>
 
 #include <nlohmann/json.hpp>
@@ -18,11 +17,6 @@ namespace rag6d::cli {
 namespace {
 
 using namespace rag6d::bop;
-
-int threads_from_environment() {
-  const char* env = std::getenv("RAG6D_THREADS");
-  return env ? std::atoi(env) : 0;
-}
 
 nlohmann::ordered_json scores_json(const EvaluationReport& report, const std::map<std::string, std::string>& skipped) {
   nlohmann::ordered_json j;
@@ -90,7 +84,6 @@ int run_eval(const Args& args) {
   } catch (const std::invalid_argument& e) {
     throw UsageError(std::string("--errors: ") + e.what());
   }
-  settings.threads = threads_from_environment();
 
   EvaluationData data = load_evaluation_data(dataset, split, args.get("results"), args.get("targets"), settings.errors);
 

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "core/parallel.h"
 #include "pose/vsd.h"
 #include "train/evaluation.h"
 
@@ -26,7 +27,7 @@ int main(int argc, char** argv) {
   }
   const BopDataset dataset(argv[1]);
   EvaluationSettings settings;
-  settings.threads = argc > 3 ? std::atoi(argv[3]) : 0;
+  if (argc > 3) rag6d::set_num_threads(std::atoi(argv[3]));
 
   auto start = std::chrono::steady_clock::now();
   EvaluationData data = load_evaluation_data(dataset, "test", argv[2], "", settings.errors);

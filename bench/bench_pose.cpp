@@ -2,13 +2,12 @@
 // scored) on a 74 x 74 query image with M = 20000 keys, and OpenCV's PnP-RANSAC on the dense
 // arg-max correspondences of the same inputs. Inputs are the synthetic box scene of the tests
 // (50% outlier pixels). Usage: bench_pose [embedding_dim=64] [repeats=3]
-#include <omp.h>
-
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
 
+#include "core/parallel.h"
 #include "pose/estimate_pose.h"
 #include "pose/pnp_ransac.h"
 #include "tests/pose/synthetic_scene.h"
@@ -36,7 +35,7 @@ int main(int argc, char** argv) {
   options.embedding_dim = dim;
   const test::SyntheticScene scene = test::make_scene(options);
   const Intrinsics& camera = scene.camera;
-  std::printf("threads %d, image %d x %d, M = %d keys, E = %d, 10000 hypotheses, 1000 scored\n", omp_get_max_threads(),
+  std::printf("threads %d, image %d x %d, M = %d keys, E = %d, 10000 hypotheses, 1000 scored\n", rag6d::num_threads(),
               camera.width, camera.height, scene.object.size(), dim);
 
   for (int r = 0; r < repeats; ++r) {

@@ -9,9 +9,6 @@ endmacro()
 find_package(Eigen3 3.3 QUIET NO_MODULE)
 rag6d_require(Eigen3_FOUND libeigen3-dev)
 
-find_package(OpenMP QUIET)
-rag6d_require(OpenMP_CXX_FOUND "libgomp1 (part of g++)")
-
 find_package(nlohmann_json 3 QUIET)
 rag6d_require(nlohmann_json_FOUND nlohmann-json3-dev)
 

@@ -1,7 +1,5 @@
 #include "core/parallel.h"
 
-#include <omp.h>
-
 #include <atomic>
 #include <condition_variable>
 #include <cstdlib>
@@ -136,8 +134,6 @@ Pool* g_pool = nullptr;  // never destroyed at exit: kernels may run during stat
 int& thread_setting() {
   static const bool once = [] {
     g_threads = from_environment();
-    omp_set_num_threads(g_threads);  // for the OpenMP code outside the kernels (pose, evaluation)
-    omp_set_max_active_levels(1);
     return true;
   }();
   (void)once;
@@ -157,7 +153,6 @@ int num_threads() { return thread_setting(); }
 void set_num_threads(int n) {
   std::lock_guard<std::mutex> lock(g_setting_mutex);
   thread_setting() = n > 0 ? n : 1;
-  omp_set_num_threads(g_threads);
   delete g_pool;  // rebuilt with the new size on next use
   g_pool = nullptr;
 }
@@ -166,7 +161,7 @@ int worker_index() { return t_worker; }
 
 namespace detail {
 
-bool in_parallel_region() { return t_in_chunk || omp_in_parallel(); }
+bool in_parallel_region() { return t_in_chunk; }
 
 void run_chunks(int64_t n, int64_t chunks, ChunkFn fn, void* body) {
   auto job = std::make_shared<Job>();

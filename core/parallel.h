@@ -8,8 +8,8 @@
 // does all chunks itself). An OpenMP team, by contrast, waits at every region's end for all its
 // threads, which made small parallel ops many times slower than single-threaded ones under load.
 //
-// Nested calls (from inside a chunk, or from an OpenMP region) run on the calling thread, and so
-// do calls while another thread is using the pool: kernels parallelise at one level only.
+// Nested calls (from inside a chunk) run on the calling thread, and so do calls while another
+// thread is using the pool: kernels parallelise at one level only.
 #include <cstdint>
 #include <type_traits>
 

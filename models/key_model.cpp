@@ -6,6 +6,7 @@
 
 #include "core/autograd.h"
 #include "core/ops.h"
+#include "core/parallel.h"
 
 namespace rag6d {
 
@@ -62,8 +63,8 @@ std::vector<int64_t> KeyModel::nearest_kb_points(int obj_id, const Tensor& point
   const std::vector<float> q = points.to_floats(), kb = o.points.to_floats();
   const int64_t M = points.size(0), N = o.points.size(0);
   std::vector<int64_t> nearest(M);
-#pragma omp parallel for if (M * N > (1 << 16))
-  for (int64_t i = 0; i < M; ++i) {
+  // The nearest KB point of query i (brute force: the KB has a few thousand points).
+  const auto nearest_to = [&](int64_t i) {
     float best = std::numeric_limits<float>::max();
     int64_t best_j = 0;
     for (int64_t j = 0; j < N; ++j) {
@@ -74,8 +75,11 @@ std::vector<int64_t> KeyModel::nearest_kb_points(int obj_id, const Tensor& point
         best_j = j;
       }
     }
-    nearest[i] = best_j;
-  }
+    return best_j;
+  };
+  parallel_for(M, N, [&](int64_t begin, int64_t end) {
+    for (int64_t i = begin; i < end; ++i) nearest[i] = nearest_to(i);
+  });
   return nearest;
 }
 

@@ -5,6 +5,7 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 
+#include "core/parallel.h"
 #include "pose/correspondence_sampling.h"
 
 namespace rag6d {
@@ -73,8 +74,8 @@ HypothesisSet generate_hypotheses(const CorrespondenceDistribution& distribution
 
   std::vector<Pose> poses(config.count);
   std::vector<Outcome> outcomes(config.count);
-#pragma omp parallel for schedule(dynamic, 64)
-  for (int h = 0; h < config.count; ++h) {
+  // One hypothesis per draw of four correspondences, solved independently (chunks of 64 on the pool).
+  const auto solve = [&](int64_t h) {
     Sample s;
     for (int i = 0; i < 4; ++i) {
       const Correspondence& c = drawn[4 * h + i];
@@ -94,7 +95,10 @@ HypothesisSet generate_hypotheses(const CorrespondenceDistribution& distribution
       else
         outcome = faces_camera(s, poses[h]) ? Outcome::valid : Outcome::facing_away;
     }
-  }
+  };
+  parallel_chunks(config.count, (config.count + 63) / 64, [&](int64_t, int64_t begin, int64_t end) {
+    for (int64_t h = begin; h < end; ++h) solve(h);
+  });
 
   HypothesisSet set;
   set.counts.sampled = config.count;

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <limits>
 
+#include "core/parallel.h"
+
 namespace rag6d {
 
 PoseScorer::PoseScorer(const CorrespondenceDistribution& distribution, const ObjectKeys& object,
@@ -36,12 +38,12 @@ double PoseScorer::score(const Pose& pose, PointZBuffer& scratch) const {
 
 std::vector<double> PoseScorer::score_all(const std::vector<Pose>& poses) const {
   std::vector<double> scores(poses.size());
-#pragma omp parallel
-  {
-    PointZBuffer scratch;
-#pragma omp for schedule(dynamic, 16)
-    for (long i = 0; i < long(poses.size()); ++i) scores[i] = score(poses[i], scratch);
-  }
+  std::vector<PointZBuffer> scratch(num_threads());  // one per thread of the pool
+  const int64_t n = static_cast<int64_t>(poses.size());
+  parallel_chunks(n, (n + 15) / 16, [&](int64_t, int64_t begin, int64_t end) {
+    PointZBuffer& buffer = scratch[worker_index()];
+    for (int64_t i = begin; i < end; ++i) scores[i] = score(poses[i], buffer);
+  });
   return scores;
 }
 

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "core/parallel.h"
+
 namespace rag6d {
 
 void for_each_logit_tile(const RowMatrixXf& queries, const std::vector<int>& pixels, const RowMatrixXf& keys,
@@ -12,9 +14,8 @@ void for_each_logit_tile(const RowMatrixXf& queries, const std::vector<int>& pix
   const int n = static_cast<int>(pixels.size());
   const int m = static_cast<int>(keys.rows());
   const int blocks = (n + kBlockRows - 1) / kBlockRows;
-#pragma omp parallel for schedule(dynamic)
-  for (int b = 0; b < blocks; ++b) {
-    const int first_row = b * kBlockRows;
+  parallel_chunks(blocks, blocks, [&](int64_t, int64_t b, int64_t) {  // one block per chunk
+    const int first_row = static_cast<int>(b) * kBlockRows;
     const int rows = std::min(kBlockRows, n - first_row);
     RowMatrixXf block(rows, queries.cols());
     for (int i = 0; i < rows; ++i) block.row(i) = scale * queries.row(pixels[first_row + i]);
@@ -25,7 +26,7 @@ void for_each_logit_tile(const RowMatrixXf& queries, const std::vector<int>& pix
       logits.noalias() = block * keys.middleRows(k0, cols).transpose();
       visit(LogitTile{first_row, k0, logits});
     }
-  }
+  });
 }
 
 }  // namespace rag6d

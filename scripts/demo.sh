@@ -4,4 +4,4 @@
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 "$root/scripts/build.sh"
-OMP_WAIT_POLICY="${OMP_WAIT_POLICY:-passive}" "${RAG6D_BUILD_DIR:-$root/build}/apps/rag6d" demo "$@"
+"${RAG6D_BUILD_DIR:-$root/build}/apps/rag6d" demo "$@"

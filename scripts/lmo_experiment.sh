@@ -13,7 +13,6 @@ minutes="${2:-60}"
 lmo="$(cd "${RAG6D_SHARED_DATA:-$root/../shared/data}/lmo" && pwd)"
 rag6d="${RAG6D_BUILD_DIR:-$root/build}/apps/rag6d"
 [ -x "$rag6d" ] || "$root/scripts/build.sh"
-export OMP_WAIT_POLICY=passive
 
 # Synthetic training and test scenes of the real LM-O models at LM-O's camera.
 "$rag6d" synth --models "$lmo/models" --out "$out/data" --scenes 24 --images 40 --objects-per-image 6 --seed 1

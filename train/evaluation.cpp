@@ -8,8 +8,7 @@
 #include <stdexcept>
 #include <tuple>
 
-#include <omp.h>
-
+#include "core/parallel.h"
 #include "pose/pose_error.h"
 #include "pose/symmetry.h"
 #include "pose/vsd.h"
@@ -218,20 +217,13 @@ class ErrorComputer {
   std::map<std::tuple<int, int, int>, std::vector<const PoseEstimate*>> by_target_;
 };
 
-std::vector<ImageErrors> compute_errors(const std::vector<TargetImage>& images, const ErrorComputer& computer, int threads) {
+// One chunk per image on the thread pool (whichever thread is free takes the next image).
+std::vector<ImageErrors> compute_errors(const std::vector<TargetImage>& images, const ErrorComputer& computer) {
   std::vector<ImageErrors> out(images.size());
-  std::string first_error;
-  const int n = static_cast<int>(images.size());
-#pragma omp parallel for schedule(dynamic) num_threads(threads > 0 ? threads : omp_get_max_threads())
-  for (int i = 0; i < n; ++i) {
-    try {
-      out[i] = computer.image(images[i]);
-    } catch (const std::exception& e) {
-#pragma omp critical
-      if (first_error.empty()) first_error = e.what();
-    }
-  }
-  if (!first_error.empty()) throw std::runtime_error(first_error);
+  const int64_t n = static_cast<int64_t>(images.size());
+  parallel_chunks(n, n, [&](int64_t, int64_t begin, int64_t end) {
+    for (int64_t i = begin; i < end; ++i) out[i] = computer.image(images[i]);
+  });
   return out;
 }
 
@@ -269,7 +261,7 @@ EvaluationReport evaluate_bop19(const EvaluationData& data, const EvaluationSett
   if (settings.errors.empty()) throw std::invalid_argument("evaluate_bop19: no pose error selected");
   const std::vector<TargetImage> targets = organise_targets(data.targets);
   const ErrorComputer computer(data, settings);
-  const std::vector<ImageErrors> images = compute_errors(targets, computer, settings.threads);
+  const std::vector<ImageErrors> images = compute_errors(targets, computer);
 
   EvaluationReport report;
   report.images = static_cast<int>(images.size());

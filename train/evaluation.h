@@ -47,7 +47,6 @@ struct EvaluationSettings {
   std::vector<double> vsd_thresholds = bop19_fractions();
   std::vector<double> mssd_thresholds = bop19_fractions();  // fractions of the diameter
   std::vector<double> mspd_thresholds = bop19_mspd_thresholds();
-  int threads = 0;  // 0 = the OpenMP default
 };
 
 // Everything the evaluation reads, loaded once (load_evaluation_data below, or built by hand).

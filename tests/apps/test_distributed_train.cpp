@@ -42,7 +42,7 @@ std::string write_config(const fs::path& root, const std::string& out, int steps
 test::CommandResult mpirun2(const std::string& rag6d_arguments) {
   std::string line = std::string(RAG6D_MPIEXEC) + " -np 2 --oversubscribe --bind-to none";
   if (geteuid() == 0) line += " --allow-run-as-root";
-  return test::run_command("OMP_WAIT_POLICY=passive OMPI_MCA_btl_vader_single_copy_mechanism=none " + line + " " +
+  return test::run_command("OMPI_MCA_btl_vader_single_copy_mechanism=none " + line + " " +
                            RAG6D_EXE + " --threads 1 --quiet " + rag6d_arguments);
 }
 

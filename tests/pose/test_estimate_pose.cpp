@@ -1,7 +1,6 @@
-#include <omp.h>
-
 #include <catch2/catch.hpp>
 
+#include "core/parallel.h"
 #include "synthetic_scene.h"
 
 using namespace rag6d;
@@ -116,12 +115,12 @@ TEST_CASE("estimate_pose gives the same result for any number of threads", "[est
   PoseEstimationConfig config;
   config.hypotheses.count = 2000;
   config.hypotheses.max_kept = 300;
-  const int threads = omp_get_max_threads();
-  omp_set_num_threads(1);
+  const int threads = num_threads();
+  set_num_threads(1);
   const PoseEstimate one = estimate_pose(scene.query, scene.object, scene.camera, config);
-  omp_set_num_threads(2);
+  set_num_threads(2);
   const PoseEstimate two = estimate_pose(scene.query, scene.object, scene.camera, config);
-  omp_set_num_threads(threads);
+  set_num_threads(threads);
   REQUIRE(one.found);
   REQUIRE(two.found);
   CHECK(one.score == two.score);

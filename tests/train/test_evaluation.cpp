@@ -61,7 +61,6 @@ EvaluationData two_instance_scene(int inst_count) {
 EvaluationSettings point_errors() {
   EvaluationSettings s;
   s.errors = {PoseErrorType::mssd, PoseErrorType::mspd};
-  s.threads = 1;
   return s;
 }
 
