@@ -224,6 +224,14 @@ const T* const* implicit_patches(const ConvGeometry& g, const PaddedGrid& grid, 
   return rows;
 }
 
+// Calls f(compact, on_grid): the offsets of each output row (o, oh) in a compact (Og, OH, OW)
+// array and on the padded grid (Og, Q).
+template <class F>
+void for_each_output_row(const ConvGeometry& g, const PaddedGrid& grid, F&& f) {
+  for (int64_t o = 0; o < g.group_out_channels(); ++o)
+    for (int64_t oh = 0; oh < g.out_height; ++oh) f((o * g.out_height + oh) * g.out_width, o * grid.columns + oh * grid.width);
+}
+
 // out (Og, OH, OW) = conv(image, weight) of one (image, group): the GEMM on the padded grid into
 // a buffer, then the output pixels out of it.
 template <class T>
@@ -233,9 +241,9 @@ void implicit_forward_item(const ConvGeometry& g, const PaddedGrid& grid, const 
   T* on_grid = scratch<T, 1>(Og * Q);
   gemm_rows_b<T>(false, false, Og, Q, R, T(1), weight_group, R, implicit_patches(g, grid, image_group), T(0), on_grid,
                  Q);
-  for (int64_t o = 0; o < Og; ++o)
-    for (int64_t oh = 0; oh < g.out_height; ++oh)
-      std::copy_n(on_grid + o * Q + oh * grid.width, g.out_width, out_group + (o * g.out_height + oh) * g.out_width);
+  for_each_output_row(g, grid, [&](int64_t compact, int64_t on) {
+    std::copy_n(on_grid + on, g.out_width, out_group + compact);
+  });
 }
 
 template <class T>
@@ -289,9 +297,9 @@ void implicit_weight_item(const ConvGeometry& g, const PaddedGrid& grid, const T
   const int64_t R = g.patch_size(), Og = g.group_out_channels(), Q = grid.columns;
   T* dy = scratch<T, 1>(Og * Q);
   std::fill_n(dy, Og * Q, T(0));
-  for (int64_t o = 0; o < Og; ++o)
-    for (int64_t oh = 0; oh < g.out_height; ++oh)
-      std::copy_n(grad_out_group + (o * g.out_height + oh) * g.out_width, g.out_width, dy + o * Q + oh * grid.width);
+  for_each_output_row(g, grid, [&](int64_t compact, int64_t on) {
+    std::copy_n(grad_out_group + compact, g.out_width, dy + on);
+  });
   gemm_rows_b<T>(false, true, Og, R, Q, T(1), dy, Q, implicit_patches(g, grid, image_group), T(1), grad_weight_group,
                  R);
 }
