@@ -1,5 +1,6 @@
 #include "core/tensor.h"
 
+#include <algorithm>
 #include <cstdlib>
 #include <cstring>
 #include <iomanip>
@@ -8,6 +9,7 @@
 
 #include "core/autograd.h"
 #include "core/buffer_cache.h"
+#include "core/parallel.h"
 #include "core/strided.h"
 
 namespace rag6d {
@@ -190,12 +192,25 @@ Tensor& Tensor::fill_(double value) {
 
 Tensor& Tensor::copy_(const Tensor& src) {
   const Tensor s = src.expand(shape());
+  const int64_t n = numel();
+  const bool dense = is_contiguous() && s.is_contiguous();
+  // One value everywhere (the gradient of a sum, expanded): a fill.
+  const bool broadcast = std::all_of(s.strides().begin(), s.strides().end(), [](int64_t st) { return st == 0; });
   dispatch(dtype(), [&](auto zero_dst) {
     using D = decltype(zero_dst);
     dispatch(s.dtype(), [&](auto zero_src) {
       using S = decltype(zero_src);
       D* dst = static_cast<D*>(impl_->storage->data);
       const S* from = static_cast<const S*>(s.storage()->data);
+      if (dense || (broadcast && is_contiguous())) {  // flat loops, on the threads when large
+        D* out = dst + offset();
+        const S* in = from + s.offset();
+        parallel_for(n, 1, [&](int64_t begin, int64_t end) {
+          if (broadcast) std::fill(out + begin, out + end, static_cast<D>(*in));
+          else for (int64_t i = begin; i < end; ++i) out[i] = static_cast<D>(in[i]);
+        });
+        return;
+      }
       for_each_offset2(*this, s, [&](int64_t o, int64_t so) { dst[o] = static_cast<D>(from[so]); });
     });
   });
