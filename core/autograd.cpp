@@ -17,7 +17,8 @@ bool grad_enabled() { return g_grad_enabled; }
 NoGradGuard::NoGradGuard() : previous_(g_grad_enabled) { g_grad_enabled = false; }
 NoGradGuard::~NoGradGuard() { g_grad_enabled = previous_; }
 
-SavedTensor::SavedTensor(const Tensor& t) : tensor_(t), version_(t.defined() ? t.storage()->version : 0) {}
+SavedTensor::SavedTensor(const Tensor& t)
+    : tensor_(t.defined() ? t.detach() : Tensor()), version_(t.defined() ? t.storage()->version : 0) {}
 
 const Tensor& SavedTensor::get(const char* op) const {
   if (tensor_.defined() && tensor_.storage()->version != version_)

@@ -1,7 +1,9 @@
 #pragma once
 // Reverse-mode autograd. An op on inputs that require grad records a Node: a backward function and
 // one edge per input. Tensors needed by backward are held as SavedTensor, which remembers the
-// storage version so that an in-place change after saving raises a clear error. backward() visits
+// storage version so that an in-place change after saving raises a clear error, and keeps only the
+// data (never the grad_fn): an op that saves its own output would otherwise own itself through
+// output -> grad_fn -> node -> saved output, and its graph would never be freed. backward() visits
 // nodes in reverse topological order, accumulates gradients (never assigns), reduces broadcast
 // gradients back to each input's shape in one place, and frees each node's saved state after use.
 #include <functional>
@@ -16,7 +18,7 @@ class SavedTensor {
  public:
   SavedTensor() = default;
   explicit SavedTensor(const Tensor& t);
-  // The saved tensor; throws when its storage was modified in place since it was saved.
+  // The saved data, detached from the graph (backward runs without grad); throws when its storage was modified in place since it was saved.
   const Tensor& get(const char* op) const;
 
  private:

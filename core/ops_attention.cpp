@@ -53,7 +53,7 @@ Tensor scaled_dot_product_attention(const Tensor& q, const Tensor& k, const Tens
   });
   if (!needs_grad({&q, &k, &v})) return out;
   const char* op = "scaled_dot_product_attention";
-  SavedTensor sq(qh), sk(kh), sv(vh), so(out.detach()), slse(lse);  // detached: no cycle through grad_fn
+  SavedTensor sq(qh), sk(kh), sv(vh), so(out), slse(lse);
   return record(op, out, {q, k, v}, [=](const Tensor& g) {
     const Tensor dout = heads_layout(g), &qv = sq.get(op), &kv = sk.get(op), &vv = sv.get(op);
     Tensor dq = Tensor::empty(qv.shape(), qv.dtype()), dk = Tensor::empty(kv.shape(), kv.dtype()),

@@ -174,10 +174,10 @@ Tensor softmax_impl(const Tensor& a, int64_t dim, bool log_output) {
     softmax_rows<T>(rows.data<T>(), y.data<T>(), n ? rows.numel() / n : 0, n, log_output);
   });
   Tensor out = a.dim() ? y.transpose(dim, last) : y;  // a view back in the input's layout
-  if (!needs_grad({&a})) return out.detach();
-  SavedTensor so(out.detach());
+  if (!needs_grad({&a})) return out;
+  SavedTensor so(out);
   const char* name = log_output ? "log_softmax" : "softmax";
-  return record(name, out.detach(), {a}, [=](const Tensor& g) {
+  return record(name, out, {a}, [=](const Tensor& g) {
     const Tensor& yv = so.get(name);
     if (log_output)  // g - softmax * sum(g)
       return Grads{sub(g, mul(exp(yv), sum(g, {dim}, true)))};
