@@ -33,7 +33,7 @@ int run_demo(const Args& args) {
   if (images < 2) throw UsageError("--images must be at least 2");
   const double minutes = args.get_double("minutes");
   if (!(minutes > 0)) throw UsageError("--minutes must be positive");
-  fs::create_directories(out);
+  create_output_folder(out.string(), "the demo folder");
   const auto start = std::chrono::steady_clock::now();
 
   run_step(cmd_objects, {{"out", data}, {"resolution", "24"}});

@@ -9,15 +9,46 @@
 
 namespace rag6d {
 
+namespace {
+
+// "PATH: what" for a path that does not exist, naming a file among its parents when there is one.
+std::runtime_error missing(const std::string& path, const std::string& what) {
+  const std::string blocker = file_in_the_way(path);
+  return std::runtime_error(path + ": " + (blocker.empty() ? what : blocker + " is not a folder"));
+}
+
+}  // namespace
+
+std::string file_in_the_way(const std::string& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  for (fs::path parent = fs::path(path).parent_path(); !parent.empty(); parent = parent.parent_path()) {
+    if (fs::is_directory(parent, ec)) return "";
+    if (fs::exists(parent, ec)) return parent.string();
+    if (parent == parent.root_path()) break;
+  }
+  return "";
+}
+
 void check_input_file(const std::string& path) {
   namespace fs = std::filesystem;
   std::error_code ec;
   const fs::file_status status = fs::status(path, ec);
-  if (!fs::exists(status)) throw std::runtime_error(path + ": no such file");
+  if (!fs::exists(status)) throw missing(path, "no such file");
   if (fs::is_directory(status)) throw std::runtime_error(path + ": is a folder, expected a file");
   if (!fs::is_regular_file(status)) throw std::runtime_error(path + ": not a regular file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error(path + ": cannot open for reading (" + std::strerror(errno) + ")");
+}
+
+void check_input_folder(const std::string& path, const std::string& what) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::file_status status = fs::status(path, ec);
+  if (!fs::exists(status)) throw missing(path, what + " does not exist");
+  if (!fs::is_directory(status)) throw std::runtime_error(path + ": is a file, expected " + what);
+  const fs::directory_iterator listing(path, ec);  // fails without read permission
+  if (ec) throw std::runtime_error(path + ": cannot list " + what + " (" + ec.message() + ")");
 }
 
 std::string read_input_file(const std::string& path) {

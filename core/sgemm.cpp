@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cstring>
 #include <utility>
 #include <vector>
 
@@ -38,7 +39,7 @@ constexpr int W = 4, MR = 4;
 typedef float Vec __attribute__((vector_size(16)));
 inline Vec vzero() { return Vec{0, 0, 0, 0}; }
 inline Vec vload(const float* p) { return Vec{p[0], p[1], p[2], p[3]}; }
-inline void vstore(float* p, Vec v) { std::copy_n(&v[0], 4, p); }
+inline void vstore(float* p, Vec v) { std::memcpy(p, &v, sizeof(v)); }  // clang allows no &v[0] of a vector
 inline Vec vset1(float x) { return Vec{x, x, x, x}; }
 inline Vec vfma(Vec a, Vec b, Vec c) { return a * b + c; }
 inline Vec vmul(Vec a, Vec b) { return a * b; }

@@ -22,6 +22,8 @@ foreach(area core nn render pose models train apps)
     target_compile_definitions(test_${area} PRIVATE
       RAG6D_SHARED_DATA="${RAG6D_SHARED_DATA}" RAG6D_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
       RAG6D_BINARY_DIR="${CMAKE_BINARY_DIR}")
-    catch_discover_tests(test_${area} TEST_PREFIX "${area}: ")
+    # A test is run by its name: one that matches no test case (a name that ctest split at a ';')
+    # must fail, not pass having run nothing.
+    catch_discover_tests(test_${area} TEST_PREFIX "${area}: " EXTRA_ARGS --warn NoTests)
   endif()
 endforeach()

@@ -2,8 +2,10 @@
 // Locations of test inputs. The shared LM-O data is optional: tests that need it call
 // REQUIRE_SHARED_DATA() and are skipped, with a message, when it is absent.
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <filesystem>
 #include <string>
+#include <vector>
 #include <unistd.h>
 
 namespace rag6d::test {
@@ -22,6 +24,14 @@ inline std::filesystem::path temp_dir(const std::string& tag) {
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;
+}
+
+// The names of the entries of a folder, sorted: what a command left behind.
+inline std::vector<std::string> names_in(const std::filesystem::path& dir) {
+  std::vector<std::string> names;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) names.push_back(entry.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
 }
 
 }  // namespace rag6d::test

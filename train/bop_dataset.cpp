@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "core/input_file.h"
+
 namespace fs = std::filesystem;
 
 namespace rag6d::bop {
@@ -17,8 +19,7 @@ std::string six_digits(int id) {
 
 BopDataset::BopDataset(std::string root) : root_(std::move(root)) {
   while (root_.size() > 1 && root_.back() == '/') root_.pop_back();
-  if (!fs::exists(root_)) throw std::runtime_error(root_ + ": the dataset folder does not exist");
-  if (!fs::is_directory(root_)) throw std::runtime_error(root_ + ": is a file, expected the dataset folder");
+  check_input_folder(root_, "the dataset folder");
 }
 
 std::string BopDataset::eval_models_dir() const {
@@ -32,7 +33,7 @@ std::string BopDataset::model_path(const std::string& dir, int obj_id) const {
 
 std::vector<int> BopDataset::scene_ids(const std::string& split) const {
   const std::string dir = split_dir(split);
-  if (!fs::is_directory(dir)) throw std::runtime_error(dir + ": the split folder does not exist");
+  check_input_folder(dir, "the split folder");
   std::vector<int> ids;
   for (const auto& entry : fs::directory_iterator(dir)) {
     const std::string name = entry.path().filename().string();

@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "core/input_file.h"
 #include "render/mesh.h"
 #include "render/mesh_geometry.h"
 #include "train/json_file.h"
@@ -117,7 +118,7 @@ ModelInfo compute_model_info(const std::vector<Eigen::Vector3f>& vertices) {
 
 ModelsInfo compute_models_info(const std::string& models_dir, const ModelsInfo& known) {
   namespace fs = std::filesystem;
-  if (!fs::is_directory(models_dir)) throw std::runtime_error(models_dir + ": the models folder does not exist");
+  check_input_folder(models_dir, "the models folder");
   ModelsInfo out;
   for (const auto& entry : fs::directory_iterator(models_dir)) {
     const std::string name = entry.path().filename().string();

@@ -1,16 +1,13 @@
 #include "train/builtin_models_folder.h"
 
-#include <filesystem>
-
+#include "core/atomic_file.h"
 #include "render/ply_writer.h"
 #include "train/bop_dataset.h"
 
 namespace rag6d {
 
 BuiltinModelsFolder write_builtin_models(const std::string& models_dir, int resolution) {
-  std::error_code ec;
-  std::filesystem::create_directories(models_dir, ec);
-  if (ec) throw std::runtime_error(models_dir + ": cannot create folder (" + ec.message() + ")");
+  create_output_folder(models_dir, "the models folder");
   BuiltinModelsFolder folder;
   folder.objects = builtin_objects(resolution);
   for (const BuiltinObject& obj : folder.objects) {

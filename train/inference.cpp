@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <optional>
 #include <set>
 
 #include <opencv2/imgproc.hpp>
@@ -71,7 +72,8 @@ QueryImage query_image(const NetworkOutput& out) {
 }
 
 
-// Writes an overlay of the estimates (green) and, when known, the GT poses (blue) of one image.
+// Writes an overlay of the estimates (green) and, when known, the GT poses (blue) of one image into
+// `dir`; returns the file name.
 std::string write_overlay(const std::string& dir, int scene_id, int im_id, const cv::Mat& bgr, const Intrinsics& K,
                           Renderer& renderer, const std::map<int, MeshHandle>& meshes,
                           const std::vector<bop::PoseEstimate>& estimates, const std::vector<bop::GtPose>& gt) {
@@ -84,9 +86,8 @@ std::string write_overlay(const std::string& dir, int scene_id, int im_id, const
   if (!found.empty()) draw_pose_contours(image, renderer, K, found, {cv::Scalar(0, 220, 0)}, 2);
   char name[64];
   std::snprintf(name, sizeof(name), "%06d_%06d.png", scene_id, im_id);
-  const std::string path = (std::filesystem::path(dir) / name).string();
-  bop::write_rgb(path, image);
-  return path;
+  bop::write_rgb((std::filesystem::path(dir) / name).string(), image);
+  return name;
 }
 
 struct Box {
@@ -181,6 +182,11 @@ InferenceReport run_inference(const LoadedConfig& c, const InferenceOptions& o) 
   // The given files are read, and the output checked, before the network is built: bad input fails at once.
   read_checkpoint_info(o.checkpoint);
   check_output_file(o.out);
+  // The overlays appear next to the CSV only when the run completes: a failed run leaves neither.
+  const std::string overlay_dir = (std::filesystem::path(o.out).parent_path() /
+                                   (std::filesystem::path(o.out).stem().string() + "_overlays")).string();
+  std::optional<FolderWriter> overlays;
+  if (o.overlays > 0) overlays.emplace(overlay_dir);
   const bop::BopDataset dataset(c.resolve(c.config.dataset.root));
   const std::vector<bop::TestTarget> targets =
       bop::read_targets(o.targets.empty() ? dataset.targets_path() : o.targets);
@@ -210,10 +216,7 @@ InferenceReport run_inference(const LoadedConfig& c, const InferenceOptions& o) 
   const PoseEstimationConfig pose = pose_config(c.config.infer);
   std::unique_ptr<Renderer> renderer;  // for overlays and the depth step
   std::map<int, MeshHandle> meshes;
-  const std::string overlay_dir = (std::filesystem::path(o.out).parent_path() /
-                                   (std::filesystem::path(o.out).stem().string() + "_overlays")).string();
-  if (o.overlays > 0) std::filesystem::create_directories(overlay_dir);
-  if (o.overlays > 0 || c.config.infer.depth) {
+  if (overlays || c.config.infer.depth) {
     renderer = std::make_unique<Renderer>();
     for (const auto& [id, object] : objects) meshes[id] = renderer->upload(object.mesh);
   }
@@ -267,13 +270,17 @@ InferenceReport run_inference(const LoadedConfig& c, const InferenceOptions& o) 
     const double seconds = std::chrono::duration<double>(Clock::now() - image_start).count();
     for (size_t r = first_row; r < rows.size(); ++r) rows[r].time = seconds;
     if (report.images < o.overlays)
-      report.overlay_files.push_back(write_overlay(
-          overlay_dir, scene_id, im_id, bgr, K, *renderer, meshes,
-          std::vector<bop::PoseEstimate>(rows.begin() + first_row, rows.end()),
-          report.gt_boxes ? gt.first.at(im_id) : std::vector<bop::GtPose>{}));
+      report.overlay_files.push_back(
+          (std::filesystem::path(overlay_dir) /
+           write_overlay(overlays->temp_path(), scene_id, im_id, bgr, K, *renderer, meshes,
+                         std::vector<bop::PoseEstimate>(rows.begin() + first_row, rows.end()),
+                         report.gt_boxes ? gt.first.at(im_id) : std::vector<bop::GtPose>{}))
+              .string());
     ++report.images;
     bar.advance();
   }
+  // The CSV last: when it exists, its overlays are complete.
+  if (overlays) overlays->commit();
   bop::write_results(o.out, rows);
   report.seconds = std::chrono::duration<double>(Clock::now() - start).count();
   return report;

@@ -22,7 +22,8 @@ struct InferenceOptions {
   std::string targets;     // default: <dataset>/test_targets_bop19.json
   std::string out;         // results CSV
   int max_images = 0;      // 0 = all target images
-  int overlays = 0;        // write pose overlays (estimates green, GT blue) of the first N images
+  int overlays = 0;        // pose overlays (estimates green, GT blue) of the first N images, in
+                           // OUT_overlays/ next to the CSV: written whole when the run completes
 };
 
 struct InferenceReport {

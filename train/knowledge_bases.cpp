@@ -2,6 +2,7 @@
 
 #include <filesystem>
 
+#include "core/atomic_file.h"
 #include "models/encoders.h"
 #include "models/knowledge_base_builder.h"
 #include "render/renderer.h"
@@ -53,9 +54,7 @@ KnowledgeBaseBuildReport build_run_knowledge_bases(const LoadedConfig& c, nn::Vi
                                                    const std::function<void(int, int, int, const std::string&)>& progress) {
   const std::vector<int> ids = run_object_ids(c);
   const std::string dir = run_kb_dir(c), models = run_models_dir(c), encoder = weights_fingerprint(vit);
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) throw std::runtime_error(dir + ": cannot create the knowledge-base folder (" + ec.message() + ")");
+  create_output_folder(dir, "the knowledge-base folder");
   Renderer renderer;
   KnowledgeBaseBuildReport report;
   for (size_t i = 0; i < ids.size(); ++i) {

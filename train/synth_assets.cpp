@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <filesystem>
 
+#include "core/input_file.h"
 #include "train/bop_dataset.h"
 #include "train/bop_models_info.h"
 #include "train/synth_distractors.h"
@@ -22,8 +23,7 @@ bop::ModelsInfo models_info_of(const std::string& models_dir) {
 }  // namespace
 
 SynthAssets load_synth_assets(const std::string& models_dir, uint64_t seed, const SynthAssetOptions& options) {
-  if (!std::filesystem::is_directory(models_dir))
-    throw std::runtime_error(models_dir + ": the models folder does not exist");
+  check_input_folder(models_dir, "the models folder");
   SynthAssets a;
   std::vector<double> diameters;
   for (const auto& [obj_id, info] : models_info_of(models_dir)) {

@@ -7,6 +7,7 @@
 #include <mutex>
 #include <thread>
 
+#include "core/atomic_file.h"
 #include "core/parallel.h"
 #include "core/progress_bar.h"
 #include "train/bop_camera.h"
@@ -27,12 +28,6 @@ constexpr char kPartialSuffix[] = ".partial";
 
 uint64_t image_seed(uint64_t seed, int scene_id, int im_id) {
   return derive_seed(seed, {static_cast<uint64_t>(scene_id), static_cast<uint64_t>(im_id)});
-}
-
-void make_dirs(const fs::path& dir) {
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) throw std::runtime_error(dir.string() + ": cannot create folder (" + ec.message() + ")");
 }
 
 // What determines the images: a split made with different values cannot be resumed.
@@ -68,7 +63,7 @@ void copy_models(const fs::path& models_dir, const fs::path& out_dir) {
   if (fs::exists(target)) return;
   const fs::path partial = out_dir / (std::string(".models") + kPartialSuffix);
   fs::remove_all(partial);
-  make_dirs(partial);
+  create_output_folder(partial.string());
   for (const auto& entry : fs::directory_iterator(models_dir))
     if (entry.is_regular_file()) fs::copy_file(entry.path(), partial / entry.path().filename());
   // a BOP dataset needs models_info.json (training reads the diameters): compute it if the source has none
@@ -90,7 +85,7 @@ void write_scene(const SynthOptions& o, SynthImageRenderer& renderer, const fs::
                  ProgressBar& progress, const std::atomic<bool>& stop) {
   const fs::path dir = partial_scene_dir(split_dir.string(), scene_id);
   fs::remove_all(dir);
-  for (const char* sub : {"rgb", "depth", "mask", "mask_visib"}) make_dirs(dir / sub);
+  for (const char* sub : {"rgb", "depth", "mask", "mask_visib"}) create_output_folder((dir / sub).string());
   bop::SceneCamera cameras;
   bop::SceneGt gts;
   bop::SceneGtInfo infos;
@@ -155,7 +150,7 @@ SynthReport generate_synthetic_dataset(const SynthOptions& o) {
   check_options(o);
   const SynthAssets assets = load_synth_assets(o.models_dir, o.seed);
   const fs::path out(o.out_dir), split_dir = out / o.split;
-  make_dirs(split_dir);
+  create_output_folder(split_dir.string(), "the split folder");
   check_or_record_options(split_dir, options_record(o, assets));
   bop::write_camera((out / "camera.json").string(), {o.camera, o.image.depth_scale});
   copy_models(o.models_dir, out);  // nothing to do when OUT/models exists (e.g. is the models folder)

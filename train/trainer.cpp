@@ -125,9 +125,7 @@ TrainResult train_run(const LoadedConfig& c, const TrainOptions& options) {
   DataParallel parallel(ProcessGroup::world(), t.batch);
   const bool root = parallel.is_root();
   if (!root) setenv("RAG6D_QUIET", "1", 1);
-  std::error_code ec;
-  if (root) fs::create_directories(out_dir, ec);
-  if (ec) throw std::runtime_error(out_dir + ": cannot create the run folder (" + ec.message() + ")");
+  if (root) create_output_folder(out_dir, "the run folder");
   if (root && !options.resume && fs::exists(checkpoint))
     throw std::runtime_error(checkpoint + " exists: pass --resume to continue that run, or choose another train.out");
 

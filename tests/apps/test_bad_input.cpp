@@ -162,3 +162,36 @@ TEST_CASE("bad input: a config whose output folders cannot be created (kb.out, t
   check_fails_naming("kb --config " + config, in.plain + "/kb");
   check_fails_naming("train --config " + config, in.plain + "/run");
 }
+
+TEST_CASE("bad input: a file given as a folder is called a file, not a missing folder") {
+  const Inputs& in = inputs();
+  const std::string out = in.root.string();
+  nlohmann::json c = read_json_file(in.config);
+  c["dataset"]["root"] = "plain";
+  const std::string file_as_dataset = (in.root / "file_as_dataset.json").string();
+  std::ofstream(file_as_dataset) << c.dump();
+  c = read_json_file(in.config);
+  c["kb"]["out"] = "plain";
+  c["train"] = {{"out", "plain"}};
+  const std::string file_as_outputs = (in.root / "file_as_outputs.json").string();
+  std::ofstream(file_as_outputs) << c.dump();
+  const std::vector<std::string> commands = {
+      "check --dataset {}", "eval --dataset {} --results " + in.results + " --out " + out + "/s.json",
+      "gt-info --dataset {} --split test", "render-gt --dataset {} --scene 0 --image 0 --out " + out + "/o.png",
+      "models-info --models {}", "synth --models {} --out " + out + "/synth",
+      "synth --models " + in.data + "/models --out {}", "objects --out {}", "demo --out {}",
+      "kb --config " + file_as_dataset, "train --config " + file_as_dataset,
+      "infer --config " + file_as_dataset + " --checkpoint " + in.checkpoint + " --out " + out + "/r.csv",
+      "kb --config " + file_as_outputs, "train --config " + file_as_outputs};
+  for (const std::string& args : commands) {
+    std::string a = args;
+    if (a.find("{}") != std::string::npos) a.replace(a.find("{}"), 2, in.plain);
+    const auto r = run_rag6d("--quiet " + a);
+    INFO("rag6d " << a << "\n" << r.output);
+    CHECK(r.status != 0);
+    CHECK_THAT(r.output, Catch::Contains(in.plain + ": is a file, expected the ") ||
+                             Catch::Contains(": " + in.plain + " is not a folder"));
+  }
+  CHECK_FALSE(fs::exists(in.root / "synth"));
+  CHECK_FALSE(fs::exists(in.root / "r.csv"));
+}

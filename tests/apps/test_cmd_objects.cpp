@@ -29,7 +29,7 @@ TEST_CASE("rag6d objects: bad arguments are one error line") {
   CHECK(r.output == "rag6d objects: error: missing required option --out (see rag6d objects --help)\n");
   r = run_rag6d("objects --out /proc/rag6d_not_writable");
   CHECK(r.status == 1);
-  CHECK(r.output.find("cannot create folder") != std::string::npos);
+  CHECK(r.output.find("/proc/rag6d_not_writable/models: cannot create the models folder") != std::string::npos);
   CHECK(std::count(r.output.begin(), r.output.end(), '\n') == 1);
   r = run_rag6d("objects --out /tmp/x --resolution many");
   CHECK(r.status == 2);

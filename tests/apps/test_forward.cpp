@@ -59,7 +59,7 @@ TEST_CASE("rag6d forward: resnet with converted weights reproduces the in-proces
   std::filesystem::remove_all(dir);
 }
 
-TEST_CASE("rag6d forward: null weights warn about random initialisation; dinov2 output names") {
+TEST_CASE("rag6d forward: null weights warn about random initialisation, dinov2 output names") {
   const auto dir = test::temp_dir("forward_random");
   Generator gen(6);
   save_safetensors((dir / "in.safetensors").string(), {{"x", randn({2, 3, 28, 42}, gen)}});

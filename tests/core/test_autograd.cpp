@@ -17,7 +17,7 @@ TEST_CASE("gradients accumulate across backward calls and through shared inputs"
   CHECK_FALSE(x.grad().defined());
 }
 
-TEST_CASE("no-grad guard records nothing; detach cuts the graph") {
+TEST_CASE("no-grad guard records nothing, detach cuts the graph") {
   Tensor x = ones({2});
   x.requires_grad_();
   {

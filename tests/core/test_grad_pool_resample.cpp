@@ -131,7 +131,7 @@ TEST_CASE("gradcheck: grid_sample with respect to input and grid, align_corners 
   }
 }
 
-TEST_CASE("grid_sample values: the regular grids reproduce bilinear interpolation; outside is zero") {
+TEST_CASE("grid_sample values: the regular grids reproduce bilinear interpolation, outside is zero") {
   Generator gen(6);
   Tensor x = randn({1, 2, 4, 5}, gen);
   // align_corners = true: -1 and 1 are the corner pixel centres.

@@ -18,7 +18,7 @@ TEST_CASE("format_duration") {
   CHECK(format_duration(1.0 / 0.0) == "?");
 }
 
-TEST_CASE("ProgressBar counts advances from every thread; items done before the run are not in the rate") {
+TEST_CASE("ProgressBar counts advances from every thread, items done before the run are not in the rate") {
   setenv("RAG6D_QUIET", "1", 1);
   ProgressBar bar("test", 1000, "items", 200);
   std::vector<std::thread> threads;

@@ -41,7 +41,7 @@ TEST_CASE("init: Linear and Conv use kaiming_uniform(a = sqrt(5)), i.e. U(+-1/sq
   CHECK(max_abs(transposed.weight) <= 1 / std::sqrt(128.0));
 }
 
-TEST_CASE("init: MultiheadAttention xavier in_proj, zero biases; ResNet kaiming-normal fan_out") {
+TEST_CASE("init: MultiheadAttention xavier in_proj, zero biases, ResNet kaiming-normal fan_out") {
   MultiheadAttention mha({16, 4});
   CHECK(max_abs(mha.in_proj_weight) <= std::sqrt(6.0 / (16 + 48)));
   CHECK(max_abs(mha.in_proj_bias) == 0);

@@ -56,7 +56,7 @@ TEST_CASE("module: dotted names in PyTorch order, indices for Sequential, buffer
   CHECK(modules == std::vector<std::string>{"", "fc", "body", "body.0", "body.1", "body.2"});
 }
 
-TEST_CASE("module: train/eval reach every descendant; freezing a subtree; float64 conversion") {
+TEST_CASE("module: train/eval reach every descendant, freezing a subtree, float64 conversion") {
   Toy toy;
   toy.eval();
   CHECK_FALSE(toy.body->operator[](2).is_training());
@@ -74,7 +74,7 @@ TEST_CASE("module: train/eval reach every descendant; freezing a subtree; float6
   CHECK(static_cast<BatchNorm1d&>(toy.body->operator[](2)).running_var.dtype() == DType::F64);
 }
 
-TEST_CASE("state dict: strict load lists missing, unexpected and mis-shaped keys; non-strict loads the rest") {
+TEST_CASE("state dict: strict load lists missing, unexpected and mis-shaped keys, non-strict loads the rest") {
   Toy source, target;
   std::map<std::string, Tensor> tensors;
   for (const auto& [name, t] : source.state_dict()) tensors[name] = t.detach().clone();

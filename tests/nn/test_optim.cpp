@@ -58,7 +58,7 @@ TEST_CASE("optim: per-group learning rates, frozen parameters skipped, zero_grad
   CHECK_FALSE(a.grad().defined());
 }
 
-TEST_CASE("optim: linear warm-up then constant, per group; gradient clipping by global norm") {
+TEST_CASE("optim: linear warm-up then constant, per group, gradient clipping by global norm") {
   CHECK(warmup_constant_factor(0, 100) == Approx(0.01));
   CHECK(warmup_constant_factor(49, 100) == Approx(0.5));
   CHECK(warmup_constant_factor(99, 100) == 1.0);

@@ -252,7 +252,10 @@ TEST_CASE("the bounding sphere is minimal and the diameter is the exact pair max
   std::mt19937 rng(7);
   std::normal_distribution<float> gauss(0.f, 1.f);
   std::vector<Eigen::Vector3f> blob;
-  for (int i = 0; i < 2000; ++i) blob.emplace_back(3 * gauss(rng), gauss(rng), 0.5f * gauss(rng));
+  for (int i = 0; i < 2000; ++i) {  // one draw per statement: argument order is unspecified (gcc and clang differ)
+    const float x = 3 * gauss(rng), y = gauss(rng), z = 0.5f * gauss(rng);
+    blob.emplace_back(x, y, z);
+  }
   const BoundingSphere s = bounding_sphere(blob);
   int on_boundary = 0;
   for (const Eigen::Vector3f& p : blob) {
@@ -263,8 +266,8 @@ TEST_CASE("the bounding sphere is minimal and the diameter is the exact pair max
   CHECK(on_boundary >= 2);  // a minimal sphere touches at least two points
   double brute = 0;
   for (size_t i = 0; i < blob.size(); ++i)
-    for (size_t j = i + 1; j < blob.size(); ++j) brute = std::max(brute, (blob[i] - blob[j]).cast<double>().norm());
-  CHECK(diameter(blob) == Approx(brute).epsilon(1e-12));
+    for (size_t j = i + 1; j < blob.size(); ++j) brute = std::max(brute, (blob[i].cast<double>() - blob[j].cast<double>()).norm());
+  CHECK(diameter(blob) == Approx(brute).epsilon(1e-12));  // differences in double: a float one rounds by 6e-8
 }
 
 TEST_CASE("surface samples are area-weighted, on the surface and reproducible", "[mesh]") {

@@ -188,7 +188,7 @@ TEST_CASE("overlapping objects give masks consistent with their depths", "[rende
   CHECK(cv::countNonZero(both.mask(0)) < cv::countNonZero(alone0.mask(0)));
 }
 
-TEST_CASE("unlit colours are the vertex colours; textures follow the v-up convention", "[renderer]") {
+TEST_CASE("unlit colours are the vertex colours, textures follow the v-up convention", "[renderer]") {
   Renderer& r = shared_renderer();
   RenderOptions unlit;
   unlit.lighting.phong = false;

@@ -45,7 +45,7 @@ TEST_CASE("look-at poses put the centre on the optical axis with the model's z u
   }
 }
 
-TEST_CASE("in-plane rotations spin about the optical axis; the fit distance frames the sphere", "[views]") {
+TEST_CASE("in-plane rotations spin about the optical axis, the fit distance frames the sphere", "[views]") {
   const std::vector<Pose> poses = sample_view_poses(Eigen::Vector3d::Zero(), 500, 0, 4);
   REQUIRE(poses.size() == 48);
   const Eigen::Matrix3d quarter_turn = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
