@@ -112,8 +112,14 @@ void FolderWriter::commit() {
   // takes its name.
   const std::string previous = temp_ + ".previous";
   std::error_code ec;
-  if (fs::exists(path_, ec)) fs::rename(path_, previous);
-  fs::rename(temp_, path_);
+  const bool replaces = fs::exists(path_, ec);
+  if (replaces) fs::rename(path_, previous);
+  fs::rename(temp_, path_, ec);
+  if (ec) {
+    const std::string reason = ec.message();
+    if (replaces) fs::rename(previous, path_, ec);  // the earlier folder as it was
+    throw std::runtime_error(path_ + ": cannot rename the new folder into place (" + reason + ")");
+  }
   committed_ = true;
   fs::remove_all(previous, ec);
 }
