@@ -7,7 +7,9 @@
 #include "core/sgemm.h"
 
 // GCC 12 reports false -Wmaybe-uninitialized inside Eigen's AVX-512 packet code; this TU only.
+#if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 #include <Eigen/Core>
 
 namespace rag6d {

@@ -135,8 +135,10 @@ void pack_a(const Operand& a, int64_t row0, int64_t rows, int64_t k0, int64_t kc
 #if defined(__AVX512F__)
 // GCC 12 reports a false -Wmaybe-uninitialized inside its unpack intrinsics (their undefined
 // pass-through operand).
+#if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 // Transposes the 16 x 16 matrix of rows r[0..15] in place: interleave 32-bit, then 64-bit
 // elements within 128-bit lanes, then move the lanes (two lane shuffles).
 inline void transpose16(Vec r[16]) {
@@ -162,7 +164,9 @@ inline void transpose16(Vec r[16]) {
   }
   for (int i = 0; i < 16; ++i) r[i] = t[i];
 }
+#if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic pop
+#endif
 #endif
 
 // Bp[k * NR + j] = op(B)(k0 + k, col0 + j) for j < cols, zero up to NR.
