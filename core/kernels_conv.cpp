@@ -304,17 +304,9 @@ void implicit_weight_item(const ConvGeometry& g, const PaddedGrid& grid, const T
                  R);
 }
 
-}  // namespace
-
-// ---- forward: out[n, group] (Og, OHW) = W[group] (Og, R) x patches (R, OHW)
-
+// The im2col path: one item per (image, group, tile of output columns).
 template <class T>
-void conv2d_forward(const ConvGeometry& g, const T* image, const T* weight, const T* bias, T* out) {
-  if (implicit_applies(g)) {
-    implicit_forward(g, image, weight, out);
-    if (bias) add_channel_bias(g.batch, g.out_channels, g.out_size(), bias, out);
-    return;
-  }
+void tiled_forward(const ConvGeometry& g, const T* image, const T* weight, T* out) {
   const Tiling tiling = tile_columns<T>(g);
   const int64_t items = g.batch * g.groups * tiling.count;
   const bool spread = spread_over_threads(items, g);
@@ -326,7 +318,19 @@ void conv2d_forward(const ConvGeometry& g, const T* image, const T* weight, cons
     gemm<T>(false, false, Og, it.p1 - it.p0, R, T(1), weight + weight_offset(g, it.group), R, p.data, p.ld, T(0),
             out + out_offset(g, it.n, it.group) + it.p0, OHW);
   });
-  if (bias) add_channel_bias(g.batch, g.out_channels, OHW, bias, out);
+}
+
+}  // namespace
+
+// ---- forward: out[n, group] (Og, OHW) = W[group] (Og, R) x patches (R, OHW)
+
+template <class T>
+void conv2d_forward(const ConvGeometry& g, const T* image, const T* weight, const T* bias, T* out) {
+  if (implicit_applies(g))
+    implicit_forward(g, image, weight, out);
+  else
+    tiled_forward(g, image, weight, out);
+  if (bias) add_channel_bias(g.batch, g.out_channels, g.out_size(), bias, out);
 }
 
 // ---- backward input: patches' gradient (R, OHW) = W[group]^T (R, Og) x grad_out (Og, OHW), then col2im
