@@ -9,6 +9,7 @@
 #include "core/random.h"
 #include "models/losses.h"
 #include "models/rag6d_model.h"
+#include "nn/batchnorm_folding.h"
 #include "nn/optim.h"
 #include "pose/estimate_pose.h"
 #include "tests/pose/synthetic_scene.h"
@@ -63,14 +64,6 @@ StepResult run_network_step(const std::string& config_path, int batch, int repea
   Rag6dModel model(c.model, c.kb, kbs, loaded.base_dir);
   Generator gen(3);
 
-  model.eval();
-  const Tensor one = normalize_imagenet(rand({1, 3, c.model.crop, c.model.crop}, gen));
-  r.forward_one_crop = time_runs(1, repeat, [&] {
-    NoGradGuard no_grad;
-    model.forward(one, {1});
-  });
-  r.pose = time_pose(c, repeat);
-
   model.train();
   const RandomBatch b = random_batch(c, r.batch, gen);
   std::vector<Tensor> trainable;
@@ -86,6 +79,18 @@ StepResult run_network_step(const std::string& config_path, int batch, int repea
     add(infonce, mul(mask_loss(out.mask_logits, b.masks), c.train.mask_weight)).backward();
     adam.step();
   });
+  // Inference: eval mode, then with the batch norms folded into their convolutions as
+  // train/inference.cpp runs it (after the training step, as a folded model cannot train).
+  model.eval();
+  const Tensor one = normalize_imagenet(rand({1, 3, c.model.crop, c.model.crop}, gen));
+  auto forward_one = [&] {
+    NoGradGuard no_grad;
+    model.forward(one, {1});
+  };
+  r.forward_one_crop_unfolded = time_runs(1, repeat, forward_one);
+  nn::fold_batchnorm(model);
+  r.forward_one_crop = time_runs(1, repeat, forward_one);
+  r.pose = time_pose(c, repeat);
   return r;
 }
 

@@ -3,7 +3,8 @@
 // base of the config's shape (no dataset needed):
 //  - a training step as train/trainer.cpp runs it: forward at the batch size, InfoNCE (n_pos
 //    positives, n_neg negatives per image) + mask loss, backward, Adam update;
-//  - inference of one object: the network forward of one crop, and the pose module
+//  - inference of one object: the network forward of one crop (batch norms folded, as inference
+//    runs it; also timed unfolded), and the pose module
 //    (pose/estimate_pose.h, with the config's infer settings) on a synthetic query image of the
 //    crop size and embedding width with infer.surface_points keys, where the object is visible and
 //    the correspondences are 50% outliers (random weights would give no mask to work on).
@@ -15,7 +16,7 @@ namespace rag6d::bench {
 
 struct StepResult {
   int batch = 0;
-  Timing train_step, forward_one_crop, pose;  // pose: estimate_pose alone
+  Timing train_step, forward_one_crop, forward_one_crop_unfolded, pose;  // pose: estimate_pose alone
 };
 
 // batch <= 0: the config's train.batch.

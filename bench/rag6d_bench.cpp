@@ -5,9 +5,10 @@
 //       {"case name": median ms, ...} on stdout: forward + backward when the case has
 //       "backward": true, else forward. A table with the forward alone and CPU times goes to stderr.
 //   rag6d-bench --step CONFIG [--threads N] [--repeat R] [--batch B]
-//       Prints {"train_step_ms", "batch", "infer_ms_per_object", "forward_one_crop_ms", "pose_ms"}:
-//       one training step (forward, backward, Adam) at the config's batch size (or B), and the
-//       inference of one object (network forward of one crop + pose estimation).
+//       Prints {"train_step_ms", "batch", "infer_ms_per_object", "forward_one_crop_ms",
+//       "forward_one_crop_unfolded_ms", "pose_ms"}: one training step (forward, backward, Adam) at
+//       the config's batch size (or B), and the inference of one object (network forward of one
+//       crop with the batch norms folded, as inference runs it, + pose estimation).
 // Threads default to RAG6D_THREADS / OMP_NUM_THREADS / all cores. Exit status 2 on bad flags,
 // 1 on a bad file.
 #include <cstdio>
@@ -118,6 +119,7 @@ void run_step(const Flags& f) {
                     {"train_step_cpu_ms", r.train_step.cpu_ms},
                     {"infer_ms_per_object", r.forward_one_crop.wall_ms + r.pose.wall_ms},
                     {"forward_one_crop_ms", r.forward_one_crop.wall_ms},
+                    {"forward_one_crop_unfolded_ms", r.forward_one_crop_unfolded.wall_ms},
                     {"pose_ms", r.pose.wall_ms}};
   std::printf("%s\n", out.dump(1).c_str());
 }

@@ -119,19 +119,6 @@ struct Operand {
   const float* row(int64_t i) const { return rows ? rows[i] : p + i * ld; }
 };
 
-// Ap[k * MR + i] = op(A)(row0 + i, k0 + k) for i < rows (the kernel reads no further).
-void pack_a(const Operand& a, int64_t row0, int64_t rows, int64_t k0, int64_t kc, float* Ap) {
-  if (a.trans) {
-    for (int64_t k = 0; k < kc; ++k) std::copy_n(a.row(k0 + k) + row0, rows, Ap + k * MR);
-    return;
-  }
-  // k outer: the rows are read as `rows` sequential streams, which the prefetchers follow.
-  std::array<const float*, MR> src;
-  for (int64_t i = 0; i < rows; ++i) src[i] = a.row(row0 + i) + k0;
-  for (int64_t k = 0; k < kc; ++k)
-    for (int64_t i = 0; i < rows; ++i) Ap[k * MR + i] = src[i][k];
-}
-
 #if defined(__AVX512F__)
 // GCC 12 reports a false -Wmaybe-uninitialized inside its unpack intrinsics (their undefined
 // pass-through operand).
@@ -168,6 +155,33 @@ inline void transpose16(Vec r[16]) {
 #pragma GCC diagnostic pop
 #endif
 #endif
+
+// Ap[k * MR + i] = op(A)(row0 + i, k0 + k) for i < rows (the kernel reads no further).
+void pack_a(const Operand& a, int64_t row0, int64_t rows, int64_t k0, int64_t kc, float* Ap) {
+  if (a.trans) {
+    for (int64_t k = 0; k < kc; ++k) std::copy_n(a.row(k0 + k) + row0, rows, Ap + k * MR);
+    return;
+  }
+  // k outer: the rows are read as `rows` sequential streams, which the prefetchers follow.
+  std::array<const float*, MR> src;
+  for (int64_t i = 0; i < rows; ++i) src[i] = a.row(row0 + i) + k0;
+  int64_t k = 0;
+#if defined(__AVX512F__)
+  // A full sliver: 16 values of each row transposed in registers (4 zero rows complete the
+  // 16 x 16 block), rather than gathered one float at a time. The weights of a convolution
+  // are packed this way on every call.
+  if (rows == MR)
+    for (; k + W <= kc; k += W) {
+      Vec block[W];
+      for (int i = 0; i < MR; ++i) block[i] = vload(src[i] + k);
+      for (int i = MR; i < W; ++i) block[i] = vzero();
+      transpose16(block);
+      for (int j = 0; j < W; ++j) _mm512_mask_storeu_ps(Ap + (k + j) * MR, (1u << MR) - 1, block[j]);
+    }
+#endif
+  for (; k < kc; ++k)
+    for (int64_t i = 0; i < rows; ++i) Ap[k * MR + i] = src[i][k];
+}
 
 // Bp[k * NR + j] = op(B)(k0 + k, col0 + j) for j < cols, zero up to NR.
 void pack_b(const Operand& b, int64_t k0, int64_t kc, int64_t col0, int64_t cols, float* Bp) {

@@ -3,6 +3,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "core/autograd.h"
 #include "core/random.h"
 #include "nn/init.h"
 
@@ -24,6 +25,23 @@ void make_parameters(const Shape& weight_shape, const ConvOptions& o, Tensor& we
   if (o.bias) bias = Tensor::empty({o.out_channels});
   init::linear_default_(weight, bias, default_generator());
 }
+
+// weight (out, ...) times scale per output channel, bias * scale + shift. Returns whether the bias
+// is new (the caller registers it).
+bool absorb_affine(Tensor& weight, Tensor& bias, const Tensor& scale, const Tensor& shift) {
+  const int64_t out = weight.size(0);
+  if (scale.shape() != Shape{out} || shift.shape() != Shape{out})
+    throw std::invalid_argument("absorb_output_affine: scale " + shape_str(scale.shape()) + " and shift " +
+                                shape_str(shift.shape()) + " must both be (" + std::to_string(out) + ")");
+  NoGradGuard no_grad;
+  Shape per_channel(weight.dim(), 1);
+  per_channel[0] = out;
+  weight.copy_(mul(weight, scale.to(weight.dtype()).reshape(per_channel)));
+  const bool added = !bias.defined();
+  if (added) bias = zeros({out}, weight.dtype());
+  bias.copy_(add(mul(bias, scale.to(bias.dtype())), shift.to(bias.dtype())));
+  return added;
+}
 }  // namespace
 
 Conv1d::Conv1d(const ConvOptions& o) : options(o) {
@@ -31,6 +49,13 @@ Conv1d::Conv1d(const ConvOptions& o) : options(o) {
   make_parameters({o.out_channels, o.in_channels / o.groups, o.kernel}, o, weight, bias);
   register_parameter("weight", &weight);
   register_parameter("bias", &bias);
+}
+
+void Conv1d::absorb_output_affine(const Tensor& scale, const Tensor& shift) {
+  if (absorb_affine(weight, bias, scale, shift)) {
+    register_parameter("bias", &bias);
+    options.bias = true;
+  }
 }
 
 Tensor Conv1d::forward(const Tensor& x) {
@@ -42,6 +67,13 @@ Conv2d::Conv2d(const ConvOptions& o) : options(o) {
   make_parameters({o.out_channels, o.in_channels / o.groups, o.kernel, o.kernel}, o, weight, bias);
   register_parameter("weight", &weight);
   register_parameter("bias", &bias);
+}
+
+void Conv2d::absorb_output_affine(const Tensor& scale, const Tensor& shift) {
+  if (absorb_affine(weight, bias, scale, shift)) {
+    register_parameter("bias", &bias);
+    options.bias = true;
+  }
 }
 
 Tensor Conv2d::forward(const Tensor& x) {

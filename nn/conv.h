@@ -30,6 +30,9 @@ class Conv1d : public Layer {
  public:
   explicit Conv1d(const ConvOptions& options);
   Tensor forward(const Tensor& x) override;  // (N, C, L)
+  // Makes the output y * scale + shift per output channel (a folded batch norm); adds a bias when
+  // there is none.
+  void absorb_output_affine(const Tensor& scale, const Tensor& shift);
 
   ConvOptions options;
   Tensor weight, bias;
@@ -39,6 +42,9 @@ class Conv2d : public Layer {
  public:
   explicit Conv2d(const ConvOptions& options);
   Tensor forward(const Tensor& x) override;  // (N, C, H, W)
+  // Makes the output y * scale + shift per output channel (a folded batch norm); adds a bias when
+  // there is none.
+  void absorb_output_affine(const Tensor& scale, const Tensor& shift);
 
   ConvOptions options;
   Tensor weight, bias;

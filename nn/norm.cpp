@@ -35,12 +35,32 @@ Tensor BatchNorm::forward(const Tensor& x) {
   if (std::find(ranks_.begin(), ranks_.end(), x.dim()) == ranks_.end())
     throw std::invalid_argument(std::string(name_) + ": unexpected input rank " + shape_str(x.shape()));
   require_channels(x, num_features, 1, name_);
+  if (folded_) {
+    if (is_training())
+      throw std::logic_error(std::string(name_) + ": folded into its convolution for inference; it cannot train");
+    return x;
+  }
   if (is_training()) {
     NoGradGuard no_grad;
     num_batches_tracked.fill_(num_batches_tracked.item() + 1);
   }
   if (is_training() && all_sum) return sync_batch_norm(x, running_mean, running_var, weight, bias, all_sum, momentum, eps);
   return batch_norm(x, running_mean, running_var, weight, bias, is_training(), momentum, eps);
+}
+
+std::pair<Tensor, Tensor> BatchNorm::eval_scale_and_shift() const {
+  NoGradGuard no_grad;
+  const Tensor scale = div(weight, sqrt(add(running_var, eps)));
+  return {scale, sub(bias, mul(running_mean, scale))};
+}
+
+void BatchNorm::mark_folded() {
+  NoGradGuard no_grad;
+  weight.fill_(1);
+  bias.fill_(0);
+  running_mean.fill_(0);
+  running_var.fill_(1 - eps);  // 1 / sqrt(var + eps) = 1
+  folded_ = true;
 }
 
 LayerNorm::LayerNorm(int64_t dim, double eps_) : eps(eps_) {

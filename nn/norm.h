@@ -2,6 +2,8 @@
 // Normalisation layers with PyTorch's names and defaults: BatchNorm1d/2d (weight, bias,
 // running_mean, running_var, num_batches_tracked; momentum 0.1, eps 1e-5; training mode uses and
 // updates batch statistics, eval mode uses the running ones), LayerNorm and GroupNorm.
+#include <utility>
+
 #include "core/ops.h"
 #include "nn/module.h"
 
@@ -10,6 +12,15 @@ namespace rag6d::nn {
 class BatchNorm : public Layer {
  public:
   Tensor forward(const Tensor& x) override;
+
+  // Eval mode as y = x * scale + shift per feature: the affine a preceding convolution absorbs
+  // when the batch norm is folded (nn/batchnorm_folding.h).
+  std::pair<Tensor, Tensor> eval_scale_and_shift() const;
+  // After its affine went into the preceding convolution: the statistics become the identity (so
+  // the state dict still describes the folded network) and forward passes x through. Inference only:
+  // training mode then throws.
+  void mark_folded();
+  bool is_folded() const { return folded_; }
 
   int64_t num_features;
   double eps, momentum;
@@ -27,6 +38,7 @@ class BatchNorm : public Layer {
  private:
   std::vector<int64_t> ranks_;
   const char* name_;
+  bool folded_ = false;
 };
 
 // (N, C) or (N, C, L)

@@ -26,6 +26,10 @@ struct ResNetOptions {
 class ResidualBlock : public Layer {
  public:
   Tensor forward(const Tensor& x) override;
+  // Each convolution with the batch norm applied to its output.
+  const std::vector<std::pair<std::shared_ptr<Conv2d>, std::shared_ptr<BatchNorm2d>>>& conv_bn_pairs() const {
+    return convs_;
+  }
 
  protected:
   // Adds conv<i> + bn<i> (torchvision's names).

@@ -15,6 +15,7 @@
 #include "core/atomic_file.h"
 #include "core/autograd.h"
 #include "core/progress_bar.h"
+#include "nn/batchnorm_folding.h"
 #include "pose/depth_refinement.h"
 #include "pose/estimate_pose.h"
 #include "render/mesh_geometry.h"
@@ -198,6 +199,7 @@ InferenceReport run_inference(const LoadedConfig& c, const InferenceOptions& o) 
   Rag6dModel& model = *run.model;
   load_checkpoint(o.checkpoint, model, nullptr);
   model.eval();
+  nn::fold_batchnorm(model);
 
   const std::vector<int> ids = run_object_ids(c);
   const std::map<int, ObjectModel> objects = load_object_models(run_models_dir(c), ids);

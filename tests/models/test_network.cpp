@@ -3,6 +3,8 @@
 #include "core/autograd.h"
 #include "core/gradcheck.h"
 #include "models/rag6d_model.h"
+#include "nn/batchnorm_folding.h"
+#include "nn/norm.h"
 #include "model_fixtures.h"
 
 using namespace rag6d;
@@ -31,5 +33,37 @@ TEST_CASE("the tiny network maps crops to queries and mask logits at crop resolu
     const Tensor k = model.keys->forward(3, rand({5, 3}, gen));
     CHECK(k.shape() == Shape{5, c.model.emb_dim});
     CHECK_THROWS_WITH(model.forward(images, {7, 4}), Catch::Contains("object 4 is not one of the model's objects"));
+  }
+}
+
+TEST_CASE("inference with the batch norms folded gives the eval-mode queries and mask of both variants") {
+  for (const char* variant : {"rag6d", "surfemb"}) {
+    INFO(variant);
+    test::ModelSections c = test::load_model_sections("tiny.json");
+    c.model.variant = variant;
+    if (c.model.variant == "surfemb") c.model.keys.geometry.out = c.model.emb_dim;
+    setenv("RAG6D_QUIET", "1", 1);
+    Rag6dModel model(c.model, c.kb, tiny_knowledge(c), "");
+    Generator gen(2);
+    const Tensor images = normalize_imagenet(rand({2, 3, c.model.crop, c.model.crop}, gen));
+    model.train();
+    for (int i = 0; i < 3; ++i) model.forward(images, {7, 3});  // running statistics away from the identity
+    model.eval();
+    NoGradGuard no_grad;
+    const NetworkOutput before = model.forward(images, {7, 3});
+    CHECK(nn::fold_batchnorm(model) > 0);
+    for (const auto& [name, module] : model.named_modules())
+      if (auto* bn = dynamic_cast<nn::BatchNorm*>(module)) {
+        INFO(name);
+        CHECK(bn->is_folded());
+      }
+    const NetworkOutput after = model.forward(images, {7, 3});
+    const std::vector<double> q0 = before.queries.to_doubles(), q1 = after.queries.to_doubles();
+    const std::vector<double> m0 = before.mask_logits.to_doubles(), m1 = after.mask_logits.to_doubles();
+    double dq = 0, dm = 0, rq = 0;
+    for (size_t i = 0; i < q0.size(); ++i) dq = std::max(dq, std::abs(q0[i] - q1[i])), rq = std::max(rq, std::abs(q0[i]));
+    for (size_t i = 0; i < m0.size(); ++i) dm = std::max(dm, std::abs(m0[i] - m1[i]));
+    CHECK(dq < 1e-4 * std::max(1.0, rq));
+    CHECK(dm < 1e-3);
   }
 }

@@ -1,0 +1,99 @@
+// Batch-norm folding: the folded network computes what the eval-mode network computed.
+#include <catch2/catch.hpp>
+#include <memory>
+
+#include "core/autograd.h"
+#include "core/ops.h"
+#include "core/random.h"
+#include "nn/batchnorm_folding.h"
+#include "nn/containers.h"
+#include "nn/conv.h"
+#include "nn/norm.h"
+#include "nn/pointnet.h"
+#include "nn/resnet.h"
+
+using namespace rag6d;
+using namespace rag6d::nn;
+
+namespace {
+
+// Running statistics and affine parameters far from the identity, as after training.
+void randomise_batchnorms(Module& root, Generator& gen) {
+  NoGradGuard no_grad;
+  for (const auto& [name, module] : root.named_modules())
+    if (auto* bn = dynamic_cast<BatchNorm*>(module)) {
+      const Shape s{bn->num_features};
+      bn->running_mean.copy_(randn(s, gen));
+      bn->running_var.copy_(add(rand(s, gen), 0.2));
+      bn->weight.copy_(add(randn(s, gen), 1.0));
+      bn->bias.copy_(randn(s, gen));
+    }
+}
+
+int unfolded_batchnorms(Module& root) {
+  int n = 0;
+  for (const auto& [name, module] : root.named_modules())
+    if (auto* bn = dynamic_cast<BatchNorm*>(module)) n += !bn->is_folded();
+  return n;
+}
+
+double max_abs_difference(const Tensor& a, const Tensor& b) {
+  REQUIRE(a.shape() == b.shape());
+  const std::vector<double> x = a.to_doubles(), y = b.to_doubles();
+  double m = 0;
+  for (size_t i = 0; i < x.size(); ++i) m = std::max(m, std::abs(x[i] - y[i]));
+  return m;
+}
+
+}  // namespace
+
+TEST_CASE("fold_batchnorm: a Sequential's conv + batch norm gives the eval output, with a new conv bias") {
+  Generator gen(5);
+  Sequential seq;
+  auto conv = std::make_shared<Conv2d>(ConvOptions::of(3, 8, 3, 1, 1, 1, false));
+  seq.push_back(conv);
+  seq.push_back(std::make_shared<BatchNorm2d>(8));
+  seq.push_back(std::make_shared<Conv2d>(ConvOptions::of(8, 4, 1)));  // no batch norm after it
+  randomise_batchnorms(seq, gen);
+  seq.eval();
+  const Tensor x = randn({2, 3, 9, 7}, gen);
+  NoGradGuard no_grad;
+  const Tensor before = seq.forward(x);
+  CHECK(seq.state_dict().size() == 8);
+  REQUIRE(fold_batchnorm(seq) == 1);
+  CHECK(max_abs_difference(seq.forward(x), before) < 1e-4);
+  CHECK(conv->bias.defined());
+  CHECK(seq.state_dict().size() == 9);  // 0.bias is in the state dict now
+  CHECK(fold_batchnorm(seq) == 0);      // folding twice changes nothing
+  seq.train();
+  CHECK_THROWS_WITH(seq.forward(x), Catch::Contains("folded into its convolution"));
+}
+
+TEST_CASE("fold_batchnorm: every batch norm of a ResNet-18 and a PointNet folds, outputs unchanged") {
+  Generator gen(6);
+  ResNet resnet(ResNetOptions{});
+  PointNet pointnet({6, 16, 16, 5});
+  randomise_batchnorms(resnet, gen);
+  randomise_batchnorms(pointnet, gen);
+  resnet.eval();
+  pointnet.eval();
+  NoGradGuard no_grad;
+  const Tensor image = randn({2, 3, 64, 64}, gen), points = randn({2, 6, 50}, gen);
+  const ResNetFeatures before = resnet.forward(image);
+  const Tensor points_before = pointnet.forward(points);
+  CHECK(fold_batchnorm(resnet) == 20);  // stem, 8 blocks x 2, 3 downsamples
+  CHECK(fold_batchnorm(pointnet) == 2);
+  CHECK(unfolded_batchnorms(resnet) == 0);
+  const ResNetFeatures after = resnet.forward(image);
+  for (size_t s = 0; s < before.layers.size(); ++s) {
+    INFO("layer" << s + 1);
+    const double scale = std::sqrt(mean(mul(before.layers[s], before.layers[s])).item());
+    CHECK(max_abs_difference(after.layers[s], before.layers[s]) < 1e-4 * scale);
+  }
+  CHECK(max_abs_difference(pointnet.forward(points), points_before) < 1e-4);
+}
+
+TEST_CASE("fold_batchnorm refuses a module in training mode") {
+  ResNet resnet(ResNetOptions{});
+  CHECK_THROWS_WITH(fold_batchnorm(resnet), Catch::Contains("eval mode"));
+}
