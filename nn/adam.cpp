@@ -1,5 +1,6 @@
 #include <cmath>
 
+#include "core/parallel.h"
 #include "core/strided.h"
 #include "nn/optim.h"
 
@@ -19,19 +20,25 @@ void Adam::update(Tensor& param, const Tensor& grad, ParamState& state, const Pa
   const double bias_correction2_sqrt = std::sqrt(1 - std::pow(beta2_, t));
   const double decay = decoupled_weight_decay_ ? 1 - group.lr * group.weight_decay : 1;
   const double l2 = decoupled_weight_decay_ ? 0 : group.weight_decay;
+  // In the parameter's precision, as PyTorch: a float32 update is a vectorised loop over constants
+  // hoisted out of it (float64 is kept for the gradient checks).
   dispatch(param.dtype(), [&](auto zero) {
     using T = decltype(zero);
     T* p = param.data<T>();
     const T* g = grad.data<T>();
     T* m = exp_avg.data<T>();
     T* v = exp_avg_sq.data<T>();
-    for (int64_t j = 0; j < param.numel(); ++j) {
-      const double gj = g[j] + l2 * p[j];
-      m[j] = static_cast<T>(beta1_ * m[j] + (1 - beta1_) * gj);
-      v[j] = static_cast<T>(beta2_ * v[j] + (1 - beta2_) * gj * gj);
-      const double denom = std::sqrt(static_cast<double>(v[j])) / bias_correction2_sqrt + eps_;
-      p[j] = static_cast<T>(p[j] * decay - step_size * m[j] / denom);
-    }
+    const T b1 = T(beta1_), b2 = T(beta2_), a1 = T(1 - beta1_), a2 = T(1 - beta2_), eps = T(eps_);
+    const T lr = T(step_size), inv_bc2 = T(1 / bias_correction2_sqrt), keep = T(decay), l2_t = T(l2);
+    parallel_for(param.numel(), 8, [&](int64_t begin, int64_t end) {
+      for (int64_t j = begin; j < end; ++j) {
+        const T gj = g[j] + l2_t * p[j];
+        const T mj = b1 * m[j] + a1 * gj, vj = b2 * v[j] + a2 * gj * gj;
+        m[j] = mj;
+        v[j] = vj;
+        p[j] = p[j] * keep - lr * mj / (std::sqrt(vj) * inv_bc2 + eps);
+      }
+    });
   });
 }
 
