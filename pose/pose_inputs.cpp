@@ -13,8 +13,10 @@ void require(bool ok, const std::string& message) {
   if (!ok) throw std::invalid_argument("pose estimation input: " + message);
 }
 
+// The message is built only for a failure: building it per element cost a fifth of a pose estimate.
 template <typename Matrix>
 void require_finite(const Matrix& m, const std::string& name) {
+  if (m.allFinite()) return;
   for (Eigen::Index c = 0; c < m.cols(); ++c)
     for (Eigen::Index r = 0; r < m.rows(); ++r)
       require(std::isfinite(m(r, c)),
