@@ -3,10 +3,10 @@
 #include <algorithm>
 #include <limits>
 #include <opencv2/calib3d.hpp>
-#include <opencv2/core/eigen.hpp>
 
 #include "core/parallel.h"
 #include "pose/correspondence_sampling.h"
+#include "pose/so3.h"
 
 namespace rag6d {
 namespace {
@@ -23,12 +23,14 @@ double min_pairwise_distance(const Sample& s) {
       {(s.pixel[0] - s.pixel[1]).norm(), (s.pixel[0] - s.pixel[2]).norm(), (s.pixel[1] - s.pixel[2]).norm()});
 }
 
+// solveP3P's axis-angle rvec and tvec (3 doubles each). The exponential map directly: cv::Rodrigues
+// allocates and computes a Jacobian, which cost more than the P3P solve.
 Pose to_pose(const cv::Mat& rvec, const cv::Mat& tvec) {
-  cv::Mat rotation;
-  cv::Rodrigues(rvec, rotation);
+  CV_Assert(rvec.type() == CV_64F && rvec.total() == 3 && tvec.type() == CV_64F && tvec.total() == 3);
+  const cv::Mat_<double> r = rvec.reshape(1, 3), t = tvec.reshape(1, 3);
   Pose pose;
-  cv::cv2eigen(rotation, pose.R);
-  cv::cv2eigen(tvec, pose.t);
+  pose.R = so3_exp(Eigen::Vector3d(r(0), r(1), r(2)));
+  pose.t = Eigen::Vector3d(t(0), t(1), t(2));
   return pose;
 }
 
