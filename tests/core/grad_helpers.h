@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "core/gradcheck.h"
+#include "core/ops.h"
 #include "core/random.h"
 
 namespace rag6d::test {

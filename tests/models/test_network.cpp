@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 
+#include "../core/grad_helpers.h"
 #include "core/autograd.h"
 #include "core/gradcheck.h"
 #include "models/rag6d_model.h"
@@ -15,15 +16,21 @@ std::map<int, KnowledgeBase> tiny_knowledge(const test::ModelSections& c) {
   for (int id : {3, 7}) kbs[id] = test::random_knowledge_base(id, c.kb.points, c.model.vit.embed_dim, id);
   return kbs;
 }
+
+// The tiny.json sections for `variant` ("rag6d" or "surfemb"), for objects 3 and 7.
+test::ModelSections tiny_sections(const std::string& variant) {
+  test::ModelSections c = test::load_model_sections("tiny.json");
+  c.model.variant = variant;
+  if (c.model.variant == "surfemb") c.model.keys.geometry.out = c.model.emb_dim;
+  setenv("RAG6D_QUIET", "1", 1);
+  return c;
+}
 }  // namespace
 
 TEST_CASE("the tiny network maps crops to queries and mask logits at crop resolution") {
   for (const char* variant : {"rag6d", "surfemb"}) {
     INFO(variant);
-    test::ModelSections c = test::load_model_sections("tiny.json");
-    c.model.variant = variant;
-    if (c.model.variant == "surfemb") c.model.keys.geometry.out = c.model.emb_dim;
-    setenv("RAG6D_QUIET", "1", 1);
+    const test::ModelSections c = tiny_sections(variant);
     Rag6dModel model(c.model, c.kb, tiny_knowledge(c), "");
     Generator gen(1);
     const Tensor images = normalize_imagenet(rand({2, 3, c.model.crop, c.model.crop}, gen));
@@ -39,10 +46,7 @@ TEST_CASE("the tiny network maps crops to queries and mask logits at crop resolu
 TEST_CASE("inference with the batch norms folded gives the eval-mode queries and mask of both variants") {
   for (const char* variant : {"rag6d", "surfemb"}) {
     INFO(variant);
-    test::ModelSections c = test::load_model_sections("tiny.json");
-    c.model.variant = variant;
-    if (c.model.variant == "surfemb") c.model.keys.geometry.out = c.model.emb_dim;
-    setenv("RAG6D_QUIET", "1", 1);
+    const test::ModelSections c = tiny_sections(variant);
     Rag6dModel model(c.model, c.kb, tiny_knowledge(c), "");
     Generator gen(2);
     const Tensor images = normalize_imagenet(rand({2, 3, c.model.crop, c.model.crop}, gen));
@@ -58,12 +62,8 @@ TEST_CASE("inference with the batch norms folded gives the eval-mode queries and
         CHECK(bn->is_folded());
       }
     const NetworkOutput after = model.forward(images, {7, 3});
-    const std::vector<double> q0 = before.queries.to_doubles(), q1 = after.queries.to_doubles();
-    const std::vector<double> m0 = before.mask_logits.to_doubles(), m1 = after.mask_logits.to_doubles();
-    double dq = 0, dm = 0, rq = 0;
-    for (size_t i = 0; i < q0.size(); ++i) dq = std::max(dq, std::abs(q0[i] - q1[i])), rq = std::max(rq, std::abs(q0[i]));
-    for (size_t i = 0; i < m0.size(); ++i) dm = std::max(dm, std::abs(m0[i] - m1[i]));
-    CHECK(dq < 1e-4 * std::max(1.0, rq));
-    CHECK(dm < 1e-3);
+    const double query_scale = test::max_diff(before.queries, zeros(before.queries.shape()));
+    CHECK(test::max_diff(after.queries, before.queries) < 1e-4 * std::max(1.0, query_scale));
+    CHECK(test::max_diff(after.mask_logits, before.mask_logits) < 1e-3);
   }
 }

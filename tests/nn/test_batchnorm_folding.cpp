@@ -2,6 +2,7 @@
 #include <catch2/catch.hpp>
 #include <memory>
 
+#include "../core/grad_helpers.h"
 #include "core/autograd.h"
 #include "core/ops.h"
 #include "core/random.h"
@@ -37,14 +38,6 @@ int unfolded_batchnorms(Module& root) {
   return n;
 }
 
-double max_abs_difference(const Tensor& a, const Tensor& b) {
-  REQUIRE(a.shape() == b.shape());
-  const std::vector<double> x = a.to_doubles(), y = b.to_doubles();
-  double m = 0;
-  for (size_t i = 0; i < x.size(); ++i) m = std::max(m, std::abs(x[i] - y[i]));
-  return m;
-}
-
 }  // namespace
 
 TEST_CASE("fold_batchnorm: a Sequential's conv + batch norm gives the eval output, with a new conv bias") {
@@ -61,7 +54,7 @@ TEST_CASE("fold_batchnorm: a Sequential's conv + batch norm gives the eval outpu
   const Tensor before = seq.forward(x);
   CHECK(seq.state_dict().size() == 8);
   REQUIRE(fold_batchnorm(seq) == 1);
-  CHECK(max_abs_difference(seq.forward(x), before) < 1e-4);
+  CHECK(test::max_diff(seq.forward(x), before) < 1e-4);
   CHECK(conv->bias.defined());
   CHECK(seq.state_dict().size() == 9);  // 0.bias is in the state dict now
   CHECK(fold_batchnorm(seq) == 0);      // folding twice changes nothing
@@ -88,9 +81,9 @@ TEST_CASE("fold_batchnorm: every batch norm of a ResNet-18 and a PointNet folds,
   for (size_t s = 0; s < before.layers.size(); ++s) {
     INFO("layer" << s + 1);
     const double scale = std::sqrt(mean(mul(before.layers[s], before.layers[s])).item());
-    CHECK(max_abs_difference(after.layers[s], before.layers[s]) < 1e-4 * scale);
+    CHECK(test::max_diff(after.layers[s], before.layers[s]) < 1e-4 * scale);
   }
-  CHECK(max_abs_difference(pointnet.forward(points), points_before) < 1e-4);
+  CHECK(test::max_diff(pointnet.forward(points), points_before) < 1e-4);
 }
 
 TEST_CASE("fold_batchnorm refuses a module in training mode") {

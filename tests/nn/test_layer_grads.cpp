@@ -1,9 +1,8 @@
 // Numeric gradient checks of every layer at tiny sizes, with respect to inputs and parameters.
 #include <catch2/catch.hpp>
 
-#include "core/ops.h"
-// grad_helpers.h uses core/ops.h without including it.
 #include "../core/grad_helpers.h"
+#include "core/ops.h"
 
 #include "module_gradcheck.h"
 #include "nn/attention.h"
