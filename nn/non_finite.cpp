@@ -2,14 +2,17 @@
 
 #include <cmath>
 
+#include "core/lane_sum.h"
+
 namespace rag6d::nn {
 
 namespace {
+// x * 0 is 0 for a finite x and NaN for inf or NaN, so the sum is NaN exactly when a value is not
+// finite: a loop without an early exit, which vectorises (an isfinite test per value ran every
+// training step over every gradient, 3% of a step).
 template <typename T>
 bool all_finite(const T* v, int64_t n) {
-  for (int64_t i = 0; i < n; ++i)
-    if (!std::isfinite(v[i])) return false;
-  return true;
+  return std::isfinite(lane_sum<T>(n, [v](int64_t i) { return v[i] * T(0); }));
 }
 }  // namespace
 
