@@ -159,7 +159,15 @@ inline void transpose16(Vec r[16]) {
 // Ap[k * MR + i] = op(A)(row0 + i, k0 + k) for i < rows (the kernel reads no further).
 void pack_a(const Operand& a, int64_t row0, int64_t rows, int64_t k0, int64_t kc, float* Ap) {
   if (a.trans) {
+#if defined(__AVX512F__)
+    // One masked move per k: the memmove call of std::copy_n for 12 floats costs more than the copy
+    // (2% of a training step in perf).
+    const __mmask16 lanes = static_cast<__mmask16>((1u << rows) - 1);
+    for (int64_t k = 0; k < kc; ++k)
+      _mm512_mask_storeu_ps(Ap + k * MR, lanes, _mm512_maskz_loadu_ps(lanes, a.row(k0 + k) + row0));
+#else
     for (int64_t k = 0; k < kc; ++k) std::copy_n(a.row(k0 + k) + row0, rows, Ap + k * MR);
+#endif
     return;
   }
   // k outer: the rows are read as `rows` sequential streams, which the prefetchers follow.
