@@ -16,8 +16,10 @@ option(RAG6D_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(RAG6D_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only; implies RAG6D_SANITIZE)" OFF)
 
 # Flags for our own targets only; no -ffast-math anywhere (kernels rely on IEEE semantics for NaN checks).
+# -fno-math-errno keeps IEEE results and only drops errno from math functions (nothing here reads
+# it): without it a loop calling std::sqrt keeps a branch per element and does not vectorise.
 add_library(rag6d_flags INTERFACE)
-target_compile_options(rag6d_flags INTERFACE -Wall -Wextra -Wno-unused-parameter
+target_compile_options(rag6d_flags INTERFACE -Wall -Wextra -Wno-unused-parameter -fno-math-errno
   $<$<CONFIG:Release>:-O3> $<$<AND:$<CONFIG:Release>,$<NOT:$<BOOL:${RAG6D_PORTABLE}>>>:-march=native>)
 if(RAG6D_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")

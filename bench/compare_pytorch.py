@@ -6,8 +6,11 @@ and the GFLOP/s both reach on the cases with a FLOP count.
     bench/compare_pytorch.py [--cases bench/cases.json] [--threads 2] [--repeat 5]
                              [--bench build/bench/rag6d-bench] [--only NAME,...] [--peak GFLOPS]
 
-PyTorch runs in a child process of /usr/bin/python3 (Debian's torch) with OPENBLAS_CORETYPE and
-OPENBLAS_L2_SIZE removed from its environment only, so that OpenBLAS picks its best kernels.
+PyTorch runs in a child process of /usr/bin/python3 (Debian's python3-torch) with OPENBLAS_CORETYPE
+and OPENBLAS_L2_SIZE removed from its environment only, so that OpenBLAS picks its best kernels, and
+OMP_NUM_THREADS / OPENBLAS_NUM_THREADS set to the thread count. Debian's torch calls whatever
+libblas.so.3 points at: install libopenblas0-pthread for its matmuls to run on OpenBLAS (the script
+says on stderr which BLAS they ran on, and warns when it is not OpenBLAS).
 Each case is timed like rag6d-bench does it: one warm-up run, then the median wall time of
 `repeat` runs of the forward (no grad), or of forward + backward of the output's sum (infonce:
 of the loss) when the case has "backward": true.
@@ -111,7 +114,13 @@ for c in cases:
     else:
         with torch.no_grad():
             out[c["name"]] = median_ms(forward)
-print(json.dumps(out))
+# Which BLAS the matmuls ran on (Debian's torch calls libblas.so.3, whichever library the
+# alternatives system points that at): the one whose shared object is mapped.
+with open("/proc/self/maps") as maps:
+    mapped = maps.read()
+blas = "OpenBLAS" if "libopenblas" in mapped else "BLIS" if "libblis" in mapped else "MKL" if "libmkl" in mapped else \
+    "the reference BLAS" if "/blas/libblas" in mapped else "an unknown BLAS"
+print(json.dumps({"times": out, "blas": blas}))
 '''
 
 
@@ -170,10 +179,14 @@ def main():
     ours = json.loads(subprocess.run(ours_cmd, check=True, stdout=subprocess.PIPE).stdout)
 
     env = {k: v for k, v in os.environ.items() if k not in ("OPENBLAS_CORETYPE", "OPENBLAS_L2_SIZE")}
-    env["OMP_NUM_THREADS"] = str(a.threads)
-    torch_out = subprocess.run(["/usr/bin/python3", "-c", TORCH_RUNNER, json.dumps(cases), str(a.threads),
-                                str(a.repeat)], check=True, stdout=subprocess.PIPE, env=env).stdout
-    theirs = json.loads(torch_out)
+    env["OMP_NUM_THREADS"] = env["OPENBLAS_NUM_THREADS"] = str(a.threads)
+    torch_out = json.loads(subprocess.run(["/usr/bin/python3", "-c", TORCH_RUNNER, json.dumps(cases), str(a.threads),
+                                           str(a.repeat)], check=True, stdout=subprocess.PIPE, env=env).stdout)
+    theirs = torch_out["times"]
+    print("PyTorch's matmuls ran on %s" % torch_out["blas"], file=sys.stderr)
+    if torch_out["blas"] != "OpenBLAS":
+        print("warning: not OpenBLAS, so the matmul-based cases do not show PyTorch at its best; "
+              "apt-get install libopenblas0-pthread", file=sys.stderr)
 
     print("| case | timed | rag6d ms | PyTorch ms | ratio | rag6d GFLOP/s | PyTorch GFLOP/s |" +
           (" rag6d % of peak |" if a.peak else ""))

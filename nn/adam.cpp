@@ -20,8 +20,8 @@ void Adam::update(Tensor& param, const Tensor& grad, ParamState& state, const Pa
   const double bias_correction2_sqrt = std::sqrt(1 - std::pow(beta2_, t));
   const double decay = decoupled_weight_decay_ ? 1 - group.lr * group.weight_decay : 1;
   const double l2 = decoupled_weight_decay_ ? 0 : group.weight_decay;
-  // In the parameter's precision, as PyTorch: a float32 update is a vectorised loop over constants
-  // hoisted out of it (float64 is kept for the gradient checks).
+  // In the parameter's precision, as PyTorch does, with the constants hoisted out of the loop, so
+  // that it vectorises (with -fno-math-errno: std::sqrt then needs no branch) and runs on the pool.
   dispatch(param.dtype(), [&](auto zero) {
     using T = decltype(zero);
     T* p = param.data<T>();
@@ -30,7 +30,8 @@ void Adam::update(Tensor& param, const Tensor& grad, ParamState& state, const Pa
     T* v = exp_avg_sq.data<T>();
     const T b1 = T(beta1_), b2 = T(beta2_), a1 = T(1 - beta1_), a2 = T(1 - beta2_), eps = T(eps_);
     const T lr = T(step_size), inv_bc2 = T(1 / bias_correction2_sqrt), keep = T(decay), l2_t = T(l2);
-    parallel_for(param.numel(), 8, [&](int64_t begin, int64_t end) {
+    // By value: pointers reached through the closure could alias the stores and block vectorising.
+    parallel_for(param.numel(), 8, [=](int64_t begin, int64_t end) {
       for (int64_t j = begin; j < end; ++j) {
         const T gj = g[j] + l2_t * p[j];
         const T mj = b1 * m[j] + a1 * gj, vj = b2 * v[j] + a2 * gj * gj;

@@ -11,9 +11,10 @@ namespace rag6d::nn {
 
 namespace {
 
-template <class Conv>
-bool fold_pair(Conv& conv, BatchNorm& bn) {
+bool fold_pair(Convolution& conv, BatchNorm& bn) {
   if (bn.is_folded() || bn.num_features != conv.options.out_channels) return false;
+  if (bn.is_training())
+    throw std::logic_error("fold_batchnorm: a batch norm is in training mode (call eval() on the whole network)");
   const auto [scale, shift] = bn.eval_scale_and_shift();
   conv.absorb_output_affine(scale, shift);
   bn.mark_folded();
@@ -23,15 +24,13 @@ bool fold_pair(Conv& conv, BatchNorm& bn) {
 bool fold_if_pair(Module& first, Module& second) {
   auto* bn = dynamic_cast<BatchNorm*>(&second);
   if (!bn) return false;
-  if (auto* c = dynamic_cast<Conv2d*>(&first)) return fold_pair(*c, *bn);
-  if (auto* c = dynamic_cast<Conv1d*>(&first)) return fold_pair(*c, *bn);
-  return false;
+  auto* conv = dynamic_cast<Convolution*>(&first);
+  return conv && fold_pair(*conv, *bn);
 }
 
 }  // namespace
 
 int fold_batchnorm(Module& root) {
-  if (root.is_training()) throw std::logic_error("fold_batchnorm: the module must be in eval mode");
   int folded = 0;
   for (const auto& [name, module] : root.named_modules()) {
     if (auto* seq = dynamic_cast<Sequential*>(module)) {
@@ -43,6 +42,13 @@ int fold_batchnorm(Module& root) {
     }
   }
   return folded;
+}
+
+bool has_folded_batchnorm(const Module& root) {
+  // named_modules is not const (it hands out mutable pointers); nothing is changed here.
+  for (const auto& [name, module] : const_cast<Module&>(root).named_modules())
+    if (auto* bn = dynamic_cast<const BatchNorm*>(module); bn && bn->is_folded()) return true;
+  return false;
 }
 
 }  // namespace rag6d::nn

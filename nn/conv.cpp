@@ -1,5 +1,6 @@
 #include "nn/conv.h"
 
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 
@@ -26,10 +27,17 @@ void make_parameters(const Shape& weight_shape, const ConvOptions& o, Tensor& we
   init::linear_default_(weight, bias, default_generator());
 }
 
-// weight (out, ...) times scale per output channel, bias * scale + shift. Returns whether the bias
-// is new (the caller registers it).
-bool absorb_affine(Tensor& weight, Tensor& bias, const Tensor& scale, const Tensor& shift) {
-  const int64_t out = weight.size(0);
+}  // namespace
+
+Convolution::Convolution(const ConvOptions& o, const Shape& weight_shape, const char* layer) : options(o) {
+  check(o, layer);
+  make_parameters(weight_shape, o, weight, bias);
+  register_parameter("weight", &weight);
+  register_parameter("bias", &bias);
+}
+
+void Convolution::absorb_output_affine(const Tensor& scale, const Tensor& shift) {
+  const int64_t out = options.out_channels;
   if (scale.shape() != Shape{out} || shift.shape() != Shape{out})
     throw std::invalid_argument("absorb_output_affine: scale " + shape_str(scale.shape()) + " and shift " +
                                 shape_str(shift.shape()) + " must both be (" + std::to_string(out) + ")");
@@ -37,44 +45,23 @@ bool absorb_affine(Tensor& weight, Tensor& bias, const Tensor& scale, const Tens
   Shape per_channel(weight.dim(), 1);
   per_channel[0] = out;
   weight.copy_(mul(weight, scale.to(weight.dtype()).reshape(per_channel)));
-  const bool added = !bias.defined();
-  if (added) bias = zeros({out}, weight.dtype());
-  bias.copy_(add(mul(bias, scale.to(bias.dtype())), shift.to(bias.dtype())));
-  return added;
-}
-}  // namespace
-
-Conv1d::Conv1d(const ConvOptions& o) : options(o) {
-  check(o, "Conv1d");
-  make_parameters({o.out_channels, o.in_channels / o.groups, o.kernel}, o, weight, bias);
-  register_parameter("weight", &weight);
-  register_parameter("bias", &bias);
-}
-
-void Conv1d::absorb_output_affine(const Tensor& scale, const Tensor& shift) {
-  if (absorb_affine(weight, bias, scale, shift)) {
+  if (!bias.defined()) {
+    bias = zeros({out}, weight.dtype());
     register_parameter("bias", &bias);
     options.bias = true;
   }
+  bias.copy_(add(mul(bias, scale.to(bias.dtype())), shift.to(bias.dtype())));
 }
+
+Conv1d::Conv1d(const ConvOptions& o)
+    : Convolution(o, {o.out_channels, o.in_channels / std::max(o.groups, 1), o.kernel}, "Conv1d") {}
 
 Tensor Conv1d::forward(const Tensor& x) {
   return conv1d(x, weight, bias, options.stride, options.padding, options.dilation, options.groups);
 }
 
-Conv2d::Conv2d(const ConvOptions& o) : options(o) {
-  check(o, "Conv2d");
-  make_parameters({o.out_channels, o.in_channels / o.groups, o.kernel, o.kernel}, o, weight, bias);
-  register_parameter("weight", &weight);
-  register_parameter("bias", &bias);
-}
-
-void Conv2d::absorb_output_affine(const Tensor& scale, const Tensor& shift) {
-  if (absorb_affine(weight, bias, scale, shift)) {
-    register_parameter("bias", &bias);
-    options.bias = true;
-  }
-}
+Conv2d::Conv2d(const ConvOptions& o)
+    : Convolution(o, {o.out_channels, o.in_channels / std::max(o.groups, 1), o.kernel, o.kernel}, "Conv2d") {}
 
 Tensor Conv2d::forward(const Tensor& x) {
   return conv2d(x, weight, bias,

@@ -26,28 +26,30 @@ struct ConvOptions {
   }
 };
 
-class Conv1d : public Layer {
+// Conv1d and Conv2d: weight (out, in/groups, k...), optional bias (out).
+class Convolution : public Layer {
+ public:
+  // Makes the output y * scale + shift per output channel (a folded batch norm); adds a bias when
+  // there is none.
+  void absorb_output_affine(const Tensor& scale, const Tensor& shift);
+
+  ConvOptions options;
+  Tensor weight, bias;
+
+ protected:
+  Convolution(const ConvOptions& options, const Shape& weight_shape, const char* layer);
+};
+
+class Conv1d : public Convolution {
  public:
   explicit Conv1d(const ConvOptions& options);
   Tensor forward(const Tensor& x) override;  // (N, C, L)
-  // Makes the output y * scale + shift per output channel (a folded batch norm); adds a bias when
-  // there is none.
-  void absorb_output_affine(const Tensor& scale, const Tensor& shift);
-
-  ConvOptions options;
-  Tensor weight, bias;
 };
 
-class Conv2d : public Layer {
+class Conv2d : public Convolution {
  public:
   explicit Conv2d(const ConvOptions& options);
   Tensor forward(const Tensor& x) override;  // (N, C, H, W)
-  // Makes the output y * scale + shift per output channel (a folded batch norm); adds a bias when
-  // there is none.
-  void absorb_output_affine(const Tensor& scale, const Tensor& shift);
-
-  ConvOptions options;
-  Tensor weight, bias;
 };
 
 class ConvTranspose2d : public Layer {

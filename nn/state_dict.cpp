@@ -5,6 +5,7 @@
 
 #include "core/autograd.h"
 #include "core/safetensors.h"
+#include "nn/batchnorm_folding.h"
 
 namespace rag6d::nn {
 
@@ -32,6 +33,8 @@ std::string LoadReport::summary() const {
 
 LoadReport load_state_dict(Module& module, const std::map<std::string, Tensor>& tensors, const LoadOptions& options,
                            const std::string& source) {
+  if (has_folded_batchnorm(module))
+    throw std::logic_error(source + ": cannot load into a network whose batch norms are folded (fold after loading)");
   LoadReport report;
   std::set<std::string> known;
   std::vector<std::pair<Tensor*, const Tensor*>> copies;
@@ -63,6 +66,8 @@ LoadReport load_state_dict(Module& module, const std::string& safetensors_path, 
 }
 
 void save_state_dict(const Module& module, const std::string& safetensors_path) {
+  if (has_folded_batchnorm(module))
+    throw std::logic_error(safetensors_path + ": a network with folded batch norms is for inference only; save it unfolded");
   std::map<std::string, Tensor> tensors;
   for (const auto& [name, t] : module.state_dict()) tensors[name] = t.detach().to(DType::F32);
   save_safetensors(safetensors_path, tensors);

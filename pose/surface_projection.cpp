@@ -1,7 +1,6 @@
 #include "pose/surface_projection.h"
 
 #include <algorithm>
-#include <cmath>
 #include <limits>
 
 namespace rag6d {
@@ -10,11 +9,12 @@ void project_surface_points(const ObjectKeys& object, const Pose& pose, const In
                             PointZBuffer& buffer) {
   buffer.width = camera.width;
   buffer.height = camera.height;
-  const int pixels = camera.width * camera.height;
+  const size_t pixels = size_t(camera.width) * camera.height;
   // One pixel more, where the points that land nowhere go, so that the splat has no branches
   // (whether a point is kept is a coin flip a branch predictor loses half the time).
-  buffer.point.assign(size_t(pixels) + 1, -1);
-  buffer.depth.assign(size_t(pixels) + 1, std::numeric_limits<float>::infinity());
+  buffer.point.assign(pixels + 1, -1);
+  buffer.depth.assign(pixels + 1, std::numeric_limits<float>::infinity());
+  const int spare = int(pixels);
   const Eigen::Matrix3f R = pose.R.cast<float>();
   const Eigen::Vector3f t = pose.t.cast<float>();
   // n . (p + R^T t) has the sign of the camera-frame normal . view ray (positive = facing away).
@@ -61,7 +61,7 @@ void project_surface_points(const ObjectKeys& object, const Pose& pose, const In
       // Clamped so that the conversion is defined for every point, kept or not.
       const int pixel = int(std::min(std::max(0.0f, b), height - 1)) * camera.width +
                         int(std::min(std::max(0.0f, a), width - 1));
-      target[i] = keep ? pixel : pixels;
+      target[i] = keep ? pixel : spare;
       zs[i] = z;
     }
     for (int i = 0; i < len; ++i) {  // the nearest point wins

@@ -12,6 +12,7 @@
 #include "nn/norm.h"
 #include "nn/pointnet.h"
 #include "nn/resnet.h"
+#include "nn/state_dict.h"
 
 using namespace rag6d;
 using namespace rag6d::nn;
@@ -86,7 +87,45 @@ TEST_CASE("fold_batchnorm: every batch norm of a ResNet-18 and a PointNet folds,
   CHECK(test::max_diff(pointnet.forward(points), points_before) < 1e-4);
 }
 
-TEST_CASE("fold_batchnorm refuses a module in training mode") {
+TEST_CASE("fold_batchnorm: a bias-free Conv1d gains a bias, a grouped Conv2d folds per output channel") {
+  Generator gen(7);
+  Sequential seq;
+  auto pointwise = std::make_shared<Conv1d>(ConvOptions::of(4, 6, 1, 1, 0, 1, false));
+  seq.push_back(pointwise);
+  seq.push_back(std::make_shared<BatchNorm1d>(6));
+  Sequential grouped;
+  grouped.push_back(std::make_shared<Conv2d>(ConvOptions::of(8, 12, 3, 1, 1, 4, false)));
+  grouped.push_back(std::make_shared<BatchNorm2d>(12));
+  randomise_batchnorms(seq, gen);
+  randomise_batchnorms(grouped, gen);
+  seq.eval();
+  grouped.eval();
+  NoGradGuard no_grad;
+  const Tensor points = randn({3, 4, 10}, gen), image = randn({2, 8, 6, 5}, gen);
+  const Tensor points_before = seq.forward(points), image_before = grouped.forward(image);
+  REQUIRE(fold_batchnorm(seq) == 1);
+  REQUIRE(fold_batchnorm(grouped) == 1);
+  CHECK(pointwise->options.bias);
+  CHECK(test::max_diff(seq.forward(points), points_before) < 1e-4);
+  CHECK(test::max_diff(grouped.forward(image), image_before) < 1e-4);
+  CHECK_THROWS_WITH(pointwise->absorb_output_affine(ones({5}), zeros({6})), Catch::Contains("must both be (6)"));
+}
+
+TEST_CASE("fold_batchnorm refuses a batch norm in training mode, and a folded network refuses to load or save") {
   ResNet resnet(ResNetOptions{});
-  CHECK_THROWS_WITH(fold_batchnorm(resnet), Catch::Contains("eval mode"));
+  CHECK_THROWS_WITH(fold_batchnorm(resnet), Catch::Contains("training mode"));
+  resnet.eval();
+  resnet.stages[0]->train();  // one stage left in training mode
+  CHECK_THROWS_WITH(fold_batchnorm(resnet), Catch::Contains("training mode"));
+  resnet.eval();
+  const std::map<std::string, Tensor> state = [&] {
+    std::map<std::string, Tensor> s;
+    for (const auto& [name, t] : resnet.state_dict()) s[name] = t;
+    return s;
+  }();
+  fold_batchnorm(resnet);
+  CHECK(has_folded_batchnorm(resnet));
+  CHECK_THROWS_WITH(load_state_dict(resnet, state, LoadOptions{}, "weights.safetensors"),
+                    Catch::Contains("weights.safetensors: cannot load into a network whose batch norms are folded"));
+  CHECK_THROWS_WITH(save_state_dict(resnet, "/tmp/never_written.safetensors"), Catch::Contains("inference only"));
 }

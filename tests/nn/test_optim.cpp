@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "core/ops.h"
+#include "core/random.h"
 #include "nn/optim.h"
 
 using namespace rag6d;
@@ -104,4 +105,29 @@ TEST_CASE("optim: state_dict round trip continues exactly where it stopped") {
   CHECK(resumed.steps_taken() == 3);
   CHECK_THROWS_WITH(resumed.load_state_dict({{"state.0.5.exp_avg", zeros({1})}}),
                     Catch::Contains("names no parameter"));
+}
+
+TEST_CASE("optim: a float32 Adam step over many values (the threaded, vectorised loop) matches a float64 reference") {
+  Generator gen(11);
+  const int64_t n = 70001;  // several chunks of the pool and a vector tail
+  Tensor p = randn({n}, gen).requires_grad_();
+  std::vector<double> ref_p = p.to_doubles(), m(n, 0), v(n, 0);
+  Adam adam({{{p}, 1e-3}});
+  const double b1 = 0.9, b2 = 0.999, eps = 1e-8, lr = 1e-3;
+  for (int step = 1; step <= 3; ++step) {
+    const Tensor g = randn({n}, gen);
+    p.set_grad(g);
+    adam.step();
+    const std::vector<double> gd = g.to_doubles();
+    for (int64_t j = 0; j < n; ++j) {
+      m[j] = b1 * m[j] + (1 - b1) * gd[j];
+      v[j] = b2 * v[j] + (1 - b2) * gd[j] * gd[j];
+      const double denom = std::sqrt(v[j]) / std::sqrt(1 - std::pow(b2, step)) + eps;
+      ref_p[j] -= lr / (1 - std::pow(b1, step)) * m[j] / denom;
+    }
+  }
+  const std::vector<double> got = p.to_doubles();
+  double worst = 0;
+  for (int64_t j = 0; j < n; ++j) worst = std::max(worst, std::abs(got[j] - ref_p[j]));
+  CHECK(worst < 1e-6);  // steps of 1e-3, each right to float32 rounding
 }
