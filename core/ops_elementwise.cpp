@@ -4,6 +4,7 @@
 
 #include "core/autograd.h"
 #include "core/elementwise_map.h"
+#include "core/fast_erf.h"
 #include "core/fast_exp.h"
 #include "core/fast_sincos.h"
 #include "core/ops.h"
@@ -131,7 +132,7 @@ Tensor unary_op(const char* name, const Tensor& a, Forward&& forward, Derivative
 
 template <class T>
 T normal_cdf(T x) {
-  return T(0.5) * (T(1) + std::erf(x * T(M_SQRT1_2)));
+  return T(0.5) * (T(1) + fast_erf(x * T(M_SQRT1_2)));
 }
 }  // namespace
 
@@ -169,7 +170,7 @@ Tensor gelu(const Tensor& a) {
   return unary_op("gelu", a, [](auto x) { return x * normal_cdf(x); },
                   [](auto x) {
                     using T = decltype(x);
-                    const T pdf = std::exp(T(-0.5) * x * x) * T(0.3989422804014327);  // 1/sqrt(2 pi)
+                    const T pdf = fast_exp(T(-0.5) * x * x) * T(0.3989422804014327);  // 1/sqrt(2 pi)
                     return normal_cdf(x) + x * pdf;
                   },
                   true);
