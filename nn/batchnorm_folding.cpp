@@ -45,9 +45,9 @@ int fold_batchnorm(Module& root) {
 }
 
 bool has_folded_batchnorm(const Module& root) {
-  // named_modules is not const (it hands out mutable pointers); nothing is changed here.
-  for (const auto& [name, module] : const_cast<Module&>(root).named_modules())
-    if (auto* bn = dynamic_cast<const BatchNorm*>(module); bn && bn->is_folded()) return true;
+  if (auto* bn = dynamic_cast<const BatchNorm*>(&root); bn && bn->is_folded()) return true;
+  for (const auto& [name, child] : root.children())
+    if (has_folded_batchnorm(*child)) return true;
   return false;
 }
 

@@ -73,3 +73,9 @@ TEST_CASE("float32 cross_entropy agrees with float64") {
   check_float32_matches_float64([&](const Inputs& in) { return cross_entropy(in[0] * 4.0, target); },
                                 {test::constant({64, 129}, 1)});
 }
+
+TEST_CASE("float32 GELU (its polynomial erf and exp) forward and backward agree with float64") {
+  // 3 x N(0, 1) covers the three ranges of fast_erf (|x / sqrt 2| below 1, up to 4, beyond).
+  check_float32_matches_float64([](const Inputs& in) { return gelu(in[0] * 3.0); }, {test::constant({4096}, 11)},
+                                1e-6);
+}
