@@ -30,27 +30,11 @@ void with_operand(bool trans, int64_t rows, int64_t cols, const T* X, int64_t ld
   else
     fn(ConstMap<T>(X, rows, cols, Eigen::OuterStride<>(ld)));
 }
-}  // namespace
 
-template <>
-void gemm<float>(bool trans_a, bool trans_b, int64_t M, int64_t N, int64_t K, float alpha, const float* A, int64_t lda,
-                 const float* B, int64_t ldb, float beta, float* C, int64_t ldc) {
-  count_flops(2 * M * N * K);
-  sgemm(trans_a, trans_b, M, N, K, alpha, A, lda, B, ldb, beta, C, ldc);
-}
-
-// float64 (gradient checks, tests) goes through Eigen.
-template <>
-void gemm<double>(bool trans_a, bool trans_b, int64_t M, int64_t N, int64_t K, double alpha, const double* A,
-                  int64_t lda, const double* B, int64_t ldb, double beta, double* C, int64_t ldc) {
-  using T = double;
-  count_flops(2 * M * N * K);
-  Map<T> c(C, M, N, Eigen::OuterStride<>(ldc));
-  if (K == 0) {
-    if (beta == T(0)) c.setZero();
-    else c *= beta;
-    return;
-  }
+// c = alpha op(A) op(B) + beta c for K > 0.
+template <class T>
+void multiply_into(Map<T>& c, bool trans_a, bool trans_b, int64_t M, int64_t N, int64_t K, T alpha, const T* A,
+                   int64_t lda, const T* B, int64_t ldb, T beta) {
   with_operand(trans_a, M, K, A, lda, [&](const auto& a) {
     with_operand(trans_b, K, N, B, ldb, [&](const auto& b) {
       if (beta == T(0)) {
@@ -66,21 +50,50 @@ void gemm<double>(bool trans_a, bool trans_b, int64_t M, int64_t N, int64_t K, d
   });
 }
 
+}  // namespace
+
+template <>
+void gemm<float>(bool trans_a, bool trans_b, int64_t M, int64_t N, int64_t K, float alpha, const float* A, int64_t lda,
+                 const float* B, int64_t ldb, float beta, float* C, int64_t ldc, GemmBias<float> bias) {
+  count_flops(2 * M * N * K);
+  sgemm(trans_a, trans_b, M, N, K, alpha, A, lda, B, ldb, beta, C, ldc, bias.row, bias.column);
+}
+
+// float64 (gradient checks, tests) goes through Eigen.
+template <>
+void gemm<double>(bool trans_a, bool trans_b, int64_t M, int64_t N, int64_t K, double alpha, const double* A,
+                  int64_t lda, const double* B, int64_t ldb, double beta, double* C, int64_t ldc,
+                  GemmBias<double> bias) {
+  using T = double;
+  count_flops(2 * M * N * K);
+  Map<T> c(C, M, N, Eigen::OuterStride<>(ldc));
+  if (K == 0) {
+    if (beta == T(0)) c.setZero();
+    else c *= beta;
+  } else {
+    multiply_into(c, trans_a, trans_b, M, N, K, alpha, A, lda, B, ldb, beta);
+  }
+  if (bias.row) c.colwise() += Eigen::Map<const Eigen::Matrix<T, Eigen::Dynamic, 1>>(bias.row, M);
+  if (bias.column) c.rowwise() += Eigen::Map<const Eigen::Matrix<T, 1, Eigen::Dynamic>>(bias.column, N);
+}
+
 template <>
 void gemm_rows_b<float>(bool trans_a, bool trans_b, int64_t M, int64_t N, int64_t K, float alpha, const float* A,
-                        int64_t lda, const float* const* b_rows, float beta, float* C, int64_t ldc) {
+                        int64_t lda, const float* const* b_rows, float beta, float* C, int64_t ldc,
+                        GemmBias<float> bias) {
   count_flops(2 * M * N * K);
-  sgemm_rows_b(trans_a, trans_b, M, N, K, alpha, A, lda, b_rows, beta, C, ldc);
+  sgemm_rows_b(trans_a, trans_b, M, N, K, alpha, A, lda, b_rows, beta, C, ldc, bias.row, bias.column);
 }
 
 // float64: the rows are gathered into a dense B first (tests only, so the copy does not matter).
 template <>
 void gemm_rows_b<double>(bool trans_a, bool trans_b, int64_t M, int64_t N, int64_t K, double alpha, const double* A,
-                         int64_t lda, const double* const* b_rows, double beta, double* C, int64_t ldc) {
+                         int64_t lda, const double* const* b_rows, double beta, double* C, int64_t ldc,
+                         GemmBias<double> bias) {
   const int64_t rows = trans_b ? N : K, cols = trans_b ? K : N;
   std::vector<double> dense(static_cast<size_t>(rows * cols));
   for (int64_t i = 0; i < rows; ++i) std::copy_n(b_rows[i], cols, dense.data() + i * cols);
-  gemm<double>(trans_a, trans_b, M, N, K, alpha, A, lda, dense.data(), cols, beta, C, ldc);
+  gemm<double>(trans_a, trans_b, M, N, K, alpha, A, lda, dense.data(), cols, beta, C, ldc, bias);
 }
 
 }  // namespace rag6d

@@ -8,15 +8,23 @@
 
 namespace rag6d {
 
+// Biases added to C as the product is stored, so that they cost no pass over C of their own:
+// row[i] on every value of C's row i, column[j] on every value of its column j (either may be null).
+template <class T>
+struct GemmBias {
+  const T* row = nullptr;
+  const T* column = nullptr;
+};
+
 template <class T>
 void gemm(bool trans_a, bool trans_b, int64_t M, int64_t N, int64_t K, T alpha, const T* A, int64_t lda,
-          const T* B, int64_t ldb, T beta, T* C, int64_t ldc);
+          const T* B, int64_t ldb, T beta, T* C, int64_t ldc, GemmBias<T> bias = {});
 
 // As gemm, with B's stored rows given one by one: b_rows[i] for i < K (i < N when trans_b), each
 // of N values (K when trans_b). The convolutions' implicit im2col, whose row for one channel and
 // kernel tap is the padded image shifted by the tap (core/kernels_conv_implicit.cpp).
 template <class T>
 void gemm_rows_b(bool trans_a, bool trans_b, int64_t M, int64_t N, int64_t K, T alpha, const T* A, int64_t lda,
-                 const T* const* b_rows, T beta, T* C, int64_t ldc);
+                 const T* const* b_rows, T beta, T* C, int64_t ldc, GemmBias<T> bias = {});
 
 }  // namespace rag6d

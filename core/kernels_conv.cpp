@@ -236,24 +236,25 @@ void for_each_output_row(const ConvGeometry& g, const PaddedGrid& grid, F&& f) {
 // a buffer, then the output pixels out of it.
 template <class T>
 void implicit_forward_item(const ConvGeometry& g, const PaddedGrid& grid, const T* image_group, const T* weight_group,
-                           T* out_group) {
+                           const T* bias_group, T* out_group) {
   const int64_t R = g.patch_size(), Og = g.group_out_channels(), Q = grid.columns;
   T* on_grid = scratch<T, 1>(Og * Q);
   gemm_rows_b<T>(false, false, Og, Q, R, T(1), weight_group, R, implicit_patches(g, grid, image_group), T(0), on_grid,
-                 Q);
+                 Q, GemmBias<T>{bias_group, nullptr});
   for_each_output_row(g, grid, [&](int64_t compact, int64_t on) {
     std::copy_n(on_grid + on, g.out_width, out_group + compact);
   });
 }
 
+// bias (O) may be null.
 template <class T>
-void implicit_forward(const ConvGeometry& g, const T* image, const T* weight, T* out) {
+void implicit_forward(const ConvGeometry& g, const T* image, const T* weight, const T* bias, T* out) {
   const PaddedGrid grid = padded_grid(g);
   const int64_t items = g.batch * g.groups;
   for_items(items, spread_over_threads(items, g), 4 * num_threads(), [&](int64_t, int64_t i) {
     const int64_t n = i / g.groups, group = i % g.groups;
     implicit_forward_item(g, grid, image + image_offset(g, n, group), weight + weight_offset(g, group),
-                          out + out_offset(g, n, group));
+                          bias ? bias + group * g.group_out_channels() : nullptr, out + out_offset(g, n, group));
   });
 }
 
@@ -306,7 +307,7 @@ void implicit_weight_item(const ConvGeometry& g, const PaddedGrid& grid, const T
 
 // The im2col path: one item per (image, group, tile of output columns).
 template <class T>
-void tiled_forward(const ConvGeometry& g, const T* image, const T* weight, T* out) {
+void tiled_forward(const ConvGeometry& g, const T* image, const T* weight, const T* bias, T* out) {
   const Tiling tiling = tile_columns<T>(g);
   const int64_t items = g.batch * g.groups * tiling.count;
   const bool spread = spread_over_threads(items, g);
@@ -316,7 +317,7 @@ void tiled_forward(const ConvGeometry& g, const T* image, const T* weight, T* ou
     const Item it = item_at(g, tiling, i);
     const Patches<T> p = patches(g, image + image_offset(g, it.n, it.group), it, scratch<T>(scratch_size));
     gemm<T>(false, false, Og, it.p1 - it.p0, R, T(1), weight + weight_offset(g, it.group), R, p.data, p.ld, T(0),
-            out + out_offset(g, it.n, it.group) + it.p0, OHW);
+            out + out_offset(g, it.n, it.group) + it.p0, OHW, GemmBias<T>{bias ? bias + it.group * Og : nullptr, nullptr});
   });
 }
 
@@ -327,10 +328,9 @@ void tiled_forward(const ConvGeometry& g, const T* image, const T* weight, T* ou
 template <class T>
 void conv2d_forward(const ConvGeometry& g, const T* image, const T* weight, const T* bias, T* out) {
   if (implicit_applies(g))
-    implicit_forward(g, image, weight, out);
+    implicit_forward(g, image, weight, bias, out);
   else
-    tiled_forward(g, image, weight, out);
-  if (bias) add_channel_bias(g.batch, g.out_channels, g.out_size(), bias, out);
+    tiled_forward(g, image, weight, bias, out);
 }
 
 // ---- backward input: patches' gradient (R, OHW) = W[group]^T (R, Og) x grad_out (Og, OHW), then col2im
@@ -338,7 +338,7 @@ void conv2d_forward(const ConvGeometry& g, const T* image, const T* weight, cons
 template <class T>
 void conv2d_backward_input(const ConvGeometry& g, const T* grad_out, const T* weight, T* grad_image) {
   if (adjoint_is_implicit(g)) {
-    implicit_forward(adjoint_geometry(g), grad_out, adjoint_weight(g, weight).data(), grad_image);
+    implicit_forward<T>(adjoint_geometry(g), grad_out, adjoint_weight(g, weight).data(), nullptr, grad_image);
     return;
   }
   const Tiling tiling = tile_columns<T>(g);

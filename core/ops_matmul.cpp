@@ -1,5 +1,6 @@
 // Matrix products through core/gemm. Transposed views are passed to GEMM as transposed operands
 // rather than copied; batch dimensions broadcast; a batched x 2-D product is folded into one GEMM.
+#include <algorithm>
 #include <stdexcept>
 
 #include "core/autograd.h"
@@ -117,6 +118,27 @@ Tensor bmm(const Tensor& a, const Tensor& b) {
   return matmul(a, b);
 }
 
+namespace {
+
+// y (rows, out) = x (rows, in) W^T + b in one GEMM, which adds b as it stores y.
+Tensor linear_forward(const Tensor& x, const Tensor& weight, const Tensor& bias) {
+  NoGradGuard no_grad;
+  const int64_t in = x.size(-1), out_features = weight.size(0), rows = x.numel() / std::max<int64_t>(in, 1);
+  Shape out_shape = x.shape();
+  out_shape.back() = out_features;
+  Tensor out = Tensor::empty(out_shape, x.dtype());
+  const MatrixOperand W = matrix_operand(weight.transpose(0, 1));
+  const Tensor b = bias.contiguous();
+  dispatch(x.dtype(), [&](auto zero) {
+    using T = decltype(zero);
+    gemm<T>(false, W.trans, rows, out_features, in, T(1), x.data<T>(), in, W.t.data<T>(), W.ld, T(0), out.data<T>(),
+            out_features, GemmBias<T>{nullptr, b.data<T>()});
+  });
+  return out;
+}
+
+}  // namespace
+
 Tensor linear(const Tensor& x, const Tensor& weight, const Tensor& bias) {
   if (weight.dim() != 2 || x.dim() < 1 || x.size(-1) != weight.size(1))
     throw std::invalid_argument("linear: input " + shape_str(x.shape()) + " does not match weight " +
@@ -125,8 +147,24 @@ Tensor linear(const Tensor& x, const Tensor& weight, const Tensor& bias) {
     throw std::invalid_argument("linear: bias " + shape_str(bias.shape()) + " does not match weight " +
                                 shape_str(weight.shape()));
   Tensor x2 = x.dim() == 1 ? x.unsqueeze(0) : x;
-  Tensor y = matmul(x2, weight.transpose(0, 1));
-  if (bias.defined()) y = add(y, bias);
+  if (!bias.defined() || !x2.is_contiguous()) {
+    Tensor y = matmul(x2, weight.transpose(0, 1));
+    if (bias.defined()) y = add(y, bias);
+    return x.dim() == 1 ? y.squeeze(0) : y;
+  }
+  require_same_dtype(x2, weight, "linear");
+  require_same_dtype(x2, bias, "linear");
+  Tensor y = linear_forward(x2, weight, bias);
+  if (needs_grad({&x2, &weight, &bias})) {
+    SavedTensor sx(x2), sw(weight);
+    const bool gx = x2.requires_grad(), gw = weight.requires_grad();
+    y = record("linear", y, {x2, weight, bias}, [=](const Tensor& g) {
+      const Tensor &xv = sx.get("linear"), &wv = sw.get("linear");
+      Tensor grad_x = gx ? matmul(g, wv) : Tensor();
+      Tensor grad_w = gw ? matmul(g.reshape({-1, g.size(-1)}).transpose(0, 1), xv.reshape({-1, xv.size(-1)})) : Tensor();
+      return Grads{grad_x, grad_w, g};  // the bias gradient: g summed to (out) by the engine
+    });
+  }
   return x.dim() == 1 ? y.squeeze(0) : y;
 }
 

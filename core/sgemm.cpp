@@ -25,6 +25,7 @@ inline void vstore(float* p, Vec v) { _mm512_storeu_ps(p, v); }
 inline Vec vset1(float x) { return _mm512_set1_ps(x); }
 inline Vec vfma(Vec a, Vec b, Vec c) { return _mm512_fmadd_ps(a, b, c); }
 inline Vec vmul(Vec a, Vec b) { return _mm512_mul_ps(a, b); }
+inline Vec vadd(Vec a, Vec b) { return _mm512_add_ps(a, b); }
 #elif defined(__AVX2__) && defined(__FMA__)
 constexpr int W = 8, MR = 6;
 using Vec = __m256;
@@ -34,6 +35,7 @@ inline void vstore(float* p, Vec v) { _mm256_storeu_ps(p, v); }
 inline Vec vset1(float x) { return _mm256_set1_ps(x); }
 inline Vec vfma(Vec a, Vec b, Vec c) { return _mm256_fmadd_ps(a, b, c); }
 inline Vec vmul(Vec a, Vec b) { return _mm256_mul_ps(a, b); }
+inline Vec vadd(Vec a, Vec b) { return _mm256_add_ps(a, b); }
 #else  // portable build: 4-wide vectors the compiler maps to SSE
 constexpr int W = 4, MR = 4;
 typedef float Vec __attribute__((vector_size(16)));
@@ -43,6 +45,7 @@ inline void vstore(float* p, Vec v) { std::memcpy(p, &v, sizeof(v)); }  // clang
 inline Vec vset1(float x) { return Vec{x, x, x, x}; }
 inline Vec vfma(Vec a, Vec b, Vec c) { return a * b + c; }
 inline Vec vmul(Vec a, Vec b) { return a * b; }
+inline Vec vadd(Vec a, Vec b) { return a + b; }
 #endif
 constexpr int NR = 2 * W;
 
@@ -53,11 +56,18 @@ constexpr int64_t NC = 4096;
 // Below this many multiply-adds a product runs on the calling thread only.
 constexpr int64_t kParallelMacs = int64_t(1) << 21;
 
-// ---- the micro-kernel: C (R x cols) = alpha * Ap Bp + beta * C, Ap a sliver of kc x MR values
-// (R used), Bp one of kc x NR values (V vectors used), cols <= V * W. beta = 0 never reads C.
+// How a micro-kernel stores its product P: C = alpha P + beta C (beta = 0 never reads C), plus
+// row_bias[i] on row i and col_bias[j] on column j where given (the sliver's own entries).
+struct Store {
+  float alpha, beta;
+  const float* row_bias;
+  const float* col_bias;
+};
+
+// ---- the micro-kernel: C (R x cols) = Ap Bp stored as `st` says, Ap a sliver of kc x MR values
+// (R used), Bp one of kc x NR values (V vectors used), cols <= V * W.
 template <int R, int V>
-void micro_kernel(int64_t kc, const float* Ap, const float* Bp, float* C, int64_t ldc, float alpha, float beta,
-                  int64_t cols) {
+void micro_kernel(int64_t kc, const float* Ap, const float* Bp, float* C, int64_t ldc, const Store& st, int64_t cols) {
   Vec acc[R][V];
 #pragma GCC unroll 16
   for (int i = 0; i < R; ++i)
@@ -74,30 +84,37 @@ void micro_kernel(int64_t kc, const float* Ap, const float* Bp, float* C, int64_
       for (int v = 0; v < V; ++v) acc[i][v] = vfma(a, b[v], acc[i][v]);
     }
   }
-  const Vec va = vset1(alpha), vb = vset1(beta);
+  const Vec va = vset1(st.alpha), vb = vset1(st.beta);
   if (cols == V * W) {
+    Vec col_bias[V];
+#pragma GCC unroll 2
+    for (int v = 0; v < V; ++v) col_bias[v] = st.col_bias ? vload(st.col_bias + v * W) : vzero();
 #pragma GCC unroll 16
-    for (int i = 0; i < R; ++i)
+    for (int i = 0; i < R; ++i) {
+      const Vec row_bias = st.row_bias ? vset1(st.row_bias[i]) : vzero();
 #pragma GCC unroll 2
       for (int v = 0; v < V; ++v) {
         float* c = C + i * ldc + v * W;
-        const Vec scaled = vmul(va, acc[i][v]);
-        vstore(c, beta == 0.0f ? scaled : vfma(vb, vload(c), scaled));
+        Vec x = vfma(va, acc[i][v], vadd(col_bias[v], row_bias));
+        if (st.beta != 0.0f) x = vfma(vb, vload(c), x);
+        vstore(c, x);
       }
+    }
     return;
   }
   alignas(64) float row[V * W];
   for (int i = 0; i < R; ++i) {
     for (int v = 0; v < V; ++v) vstore(row + v * W, acc[i][v]);
     float* c = C + i * ldc;
-    if (beta == 0.0f)
-      for (int64_t j = 0; j < cols; ++j) c[j] = alpha * row[j];
-    else
-      for (int64_t j = 0; j < cols; ++j) c[j] = alpha * row[j] + beta * c[j];
+    const float row_bias = st.row_bias ? st.row_bias[i] : 0.0f;
+    for (int64_t j = 0; j < cols; ++j) {
+      float x = st.alpha * row[j] + row_bias + (st.col_bias ? st.col_bias[j] : 0.0f);
+      c[j] = st.beta == 0.0f ? x : x + st.beta * c[j];
+    }
   }
 }
 
-using MicroKernel = void (*)(int64_t, const float*, const float*, float*, int64_t, float, float, int64_t);
+using MicroKernel = void (*)(int64_t, const float*, const float*, float*, int64_t, const Store&, int64_t);
 
 // kernels[rows - 1][vectors - 1]: one instance per edge shape.
 template <int... R>
@@ -234,6 +251,8 @@ struct Problem {
   float beta;
   float* C;
   int64_t ldc;
+  const float* row_bias = nullptr;  // (M), added to C's rows
+  const float* col_bias = nullptr;  // (N), added to C's columns
 };
 
 // C[rows, cols) of one task: for every K block, packs its A block and B panel into the running
@@ -250,7 +269,8 @@ void run_task(const Problem& p, int64_t row0, int64_t rows, int64_t col0, int64_
   const int64_t a_count = slivers(rows, MR), b_count = slivers(cols, NR);
   for (int64_t pc = 0; pc < p.K; pc += KC) {
     const int64_t kc = std::min(KC, p.K - pc);
-    const float beta = pc == 0 ? p.beta : 1.0f;  // later K blocks add to the first
+    // The first K block stores alpha A B + beta C + the biases; later ones add to it.
+    const bool first = pc == 0;
     for (int64_t s = 0; s < b_count; ++s)
       pack_b(p.b, pc, kc, col0 + s * NR, std::min<int64_t>(NR, cols - s * NR), Bp + s * kc * NR);
     for (int64_t s = 0; s < a_count; ++s)
@@ -259,8 +279,10 @@ void run_task(const Problem& p, int64_t row0, int64_t rows, int64_t col0, int64_
     for (int64_t jr = 0; jr < b_count; ++jr)
       for (int64_t ir = 0; ir < a_count; ++ir) {
         const int64_t r = std::min<int64_t>(MR, rows - ir * MR), c = std::min<int64_t>(NR, cols - jr * NR);
-        kKernels[r - 1][c > W](kc, Ap + ir * kc * MR, Bp + jr * kc * NR,
-                               p.C + (row0 + ir * MR) * p.ldc + col0 + jr * NR, p.ldc, p.alpha, beta, c);
+        const int64_t i0 = row0 + ir * MR, j0 = col0 + jr * NR;
+        const Store st{p.alpha, first ? p.beta : 1.0f, first && p.row_bias ? p.row_bias + i0 : nullptr,
+                       first && p.col_bias ? p.col_bias + j0 : nullptr};
+        kKernels[r - 1][c > W](kc, Ap + ir * kc * MR, Bp + jr * kc * NR, p.C + i0 * p.ldc + j0, p.ldc, st, c);
       }
   }
 }
@@ -285,20 +307,20 @@ void run_blocks(const Problem& p) {
   });
 }
 
-void scale_c(int64_t M, int64_t N, float beta, float* C, int64_t ldc) {
-  for (int64_t i = 0; i < M; ++i) {
-    float* c = C + i * ldc;
-    if (beta == 0.0f)
-      std::fill_n(c, N, 0.0f);
-    else
-      for (int64_t j = 0; j < N; ++j) c[j] *= beta;
+// C = beta C + the biases, for an empty product.
+void store_without_product(const Problem& p) {
+  for (int64_t i = 0; i < p.M; ++i) {
+    float* c = p.C + i * p.ldc;
+    for (int64_t j = 0; j < p.N; ++j)
+      c[j] = (p.beta == 0.0f ? 0.0f : p.beta * c[j]) + (p.row_bias ? p.row_bias[i] : 0.0f) +
+             (p.col_bias ? p.col_bias[j] : 0.0f);
   }
 }
 
 void run(const Problem& p) {
   if (p.M <= 0 || p.N <= 0) return;
   if (p.K <= 0 || p.alpha == 0.0f) {
-    if (p.beta != 1.0f) scale_c(p.M, p.N, p.beta, p.C, p.ldc);
+    if (p.beta != 1.0f || p.row_bias || p.col_bias) store_without_product(p);
     return;
   }
   run_blocks(p);
@@ -307,13 +329,15 @@ void run(const Problem& p) {
 }  // namespace
 
 void sgemm(bool trans_a, bool trans_b, int64_t M, int64_t N, int64_t K, float alpha, const float* A, int64_t lda,
-           const float* B, int64_t ldb, float beta, float* C, int64_t ldc) {
-  run(Problem{M, N, K, alpha, {A, lda, trans_a}, {B, ldb, trans_b}, beta, C, ldc});
+           const float* B, int64_t ldb, float beta, float* C, int64_t ldc, const float* row_bias,
+           const float* col_bias) {
+  run(Problem{M, N, K, alpha, {A, lda, trans_a}, {B, ldb, trans_b}, beta, C, ldc, row_bias, col_bias});
 }
 
 void sgemm_rows_b(bool trans_a, bool trans_b, int64_t M, int64_t N, int64_t K, float alpha, const float* A,
-                  int64_t lda, const float* const* b_rows, float beta, float* C, int64_t ldc) {
-  run(Problem{M, N, K, alpha, {A, lda, trans_a}, {nullptr, 0, trans_b, b_rows}, beta, C, ldc});
+                  int64_t lda, const float* const* b_rows, float beta, float* C, int64_t ldc,
+                  const float* row_bias, const float* col_bias) {
+  run(Problem{M, N, K, alpha, {A, lda, trans_a}, {nullptr, 0, trans_b, b_rows}, beta, C, ldc, row_bias, col_bias});
 }
 
 }  // namespace rag6d

@@ -26,10 +26,11 @@ std::vector<float> random_values(int64_t n, uint64_t seed) {
 }
 
 // Runs one case with leading dimensions 3 larger than needed and checks every element of C
-// (and that the padding between rows is untouched).
-void check_case(const Case& c) {
+// (and that the padding between rows is untouched); with_row_bias / with_col_bias add random biases.
+void check_case(const Case& c, bool with_row_bias = false, bool with_col_bias = false) {
   INFO("M " << c.M << " N " << c.N << " K " << c.K << " trans " << c.trans_a << c.trans_b << " alpha " << c.alpha
-            << " beta " << c.beta);
+            << " beta " << c.beta << " biases " << with_row_bias << with_col_bias);
+  const std::vector<float> row_bias = random_values(c.M, 4), col_bias = random_values(c.N, 5);
   const int64_t a_rows = c.trans_a ? c.K : c.M, a_cols = c.trans_a ? c.M : c.K;
   const int64_t b_rows = c.trans_b ? c.N : c.K, b_cols = c.trans_b ? c.K : c.N;
   const int64_t lda = a_cols + 3, ldb = b_cols + 3, ldc = c.N + 3;
@@ -38,7 +39,8 @@ void check_case(const Case& c) {
   if (c.beta == 0.0f)  // beta = 0 must not read C
     for (int64_t i = 0; i < c.M; ++i) std::fill_n(C.begin() + i * ldc, c.N, std::numeric_limits<float>::quiet_NaN());
   const std::vector<float> C0 = C;
-  gemm<float>(c.trans_a, c.trans_b, c.M, c.N, c.K, c.alpha, A.data(), lda, B.data(), ldb, c.beta, C.data(), ldc);
+  gemm<float>(c.trans_a, c.trans_b, c.M, c.N, c.K, c.alpha, A.data(), lda, B.data(), ldb, c.beta, C.data(), ldc,
+              {with_row_bias ? row_bias.data() : nullptr, with_col_bias ? col_bias.data() : nullptr});
   double worst = 0;
   for (int64_t i = 0; i < c.M; ++i) {
     for (int64_t j = 0; j < c.N; ++j) {
@@ -46,7 +48,8 @@ void check_case(const Case& c) {
       for (int64_t k = 0; k < c.K; ++k)
         ref +=
             double(c.trans_a ? A[k * lda + i] : A[i * lda + k]) * double(c.trans_b ? B[j * ldb + k] : B[k * ldb + j]);
-      ref = c.alpha * ref + (c.beta == 0.0f ? 0.0 : c.beta * double(C0[i * ldc + j]));
+      ref = c.alpha * ref + (c.beta == 0.0f ? 0.0 : c.beta * double(C0[i * ldc + j])) +
+            (with_row_bias ? row_bias[i] : 0.0) + (with_col_bias ? col_bias[j] : 0.0);
       worst = std::max(worst, std::abs(ref - C[i * ldc + j]) / std::sqrt(double(c.K) + 1));
     }
     for (int64_t j = c.N; j < ldc; ++j) REQUIRE(C[i * ldc + j] == C0[i * ldc + j]);
@@ -68,6 +71,25 @@ TEST_CASE("float32 gemm matches a float64 reference on edge shapes and every tra
                                              {3, 4100, 2, ta, tb, 1, 1},       // two N blocks
                                              {140, 130, 129, ta, tb, 1, 0}})   // threaded
         check_case(c);
+}
+
+TEST_CASE("float32 gemm adds row and column biases as it stores C, once over several K blocks") {
+  for (int biases = 1; biases < 4; ++biases)
+    for (const Case& c : std::vector<Case>{{13, 17, 7, false, true, 1, 0},
+                                           {25, 47, 300, true, false, 1, 0},  // two K blocks: bias added once
+                                           {12, 32, 16, false, false, 0.5f, 1},
+                                           {140, 130, 129, false, true, 1, 0},  // threaded
+                                           {3, 5, 0, false, false, 1, 0.5f}})  // no product: beta C + biases
+      check_case(c, biases & 1, biases & 2);
+}
+
+TEST_CASE("float64 gemm adds row and column biases") {
+  const std::vector<double> A = {1, 2, 3, 4}, B = {1, 0, 0, 1}, row = {10, 20}, col = {100, 200};
+  std::vector<double> C(4, 7);
+  gemm<double>(false, false, 2, 2, 2, 1.0, A.data(), 2, B.data(), 2, 0.0, C.data(), 2, {row.data(), col.data()});
+  CHECK(C == std::vector<double>{111, 212, 123, 224});
+  gemm<double>(false, false, 2, 2, 0, 1.0, nullptr, 2, nullptr, 2, 1.0, C.data(), 2, {nullptr, col.data()});
+  CHECK(C == std::vector<double>{211, 412, 223, 424});
 }
 
 TEST_CASE("float32 gemm with K = 0 scales C by beta") {

@@ -51,3 +51,22 @@ TEST_CASE("gradcheck: views, cat, stack, split, chunk") {
     return sub(parts[0], parts[1]);
   }, {leaf({4, 3}, 11)});
 }
+
+TEST_CASE("linear with a bias (one fused GEMM) equals matmul + add, forward and backward") {
+  Generator gen(21);
+  for (const Shape& shape : {Shape{7}, Shape{3, 7}, Shape{2, 5, 7}}) {
+    Tensor x = randn(shape, gen).requires_grad_(true), w = randn({6, 7}, gen).requires_grad_(true);
+    Tensor b = randn({6}, gen).requires_grad_(true);
+    Tensor x2 = x.detach().requires_grad_(true), w2 = w.detach().requires_grad_(true), b2 = b.detach().requires_grad_(true);
+    Tensor fused = linear(x, w, b);
+    Tensor reference = add(matmul(x2.dim() == 1 ? x2.unsqueeze(0) : x2, w2.transpose(0, 1)), b2);
+    if (x.dim() == 1) reference = reference.squeeze(0);
+    REQUIRE(fused.shape() == reference.shape());
+    CHECK(test::max_diff(fused, reference) < 1e-5);
+    sum(mul(fused, fused)).backward();
+    sum(mul(reference, reference)).backward();
+    CHECK(test::max_diff(x.grad(), x2.grad()) < 1e-4);
+    CHECK(test::max_diff(w.grad(), w2.grad()) < 1e-4);
+    CHECK(test::max_diff(b.grad(), b2.grad()) < 1e-4);
+  }
+}
