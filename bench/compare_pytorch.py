@@ -3,8 +3,8 @@
 thread count, and prints a markdown table: our median ms, PyTorch's, the ratio (ours / PyTorch)
 and the GFLOP/s both reach on the cases with a FLOP count.
 
-    bench/compare_pytorch.py [--cases bench/cases.json] [--threads 2] [--repeat 5]
-                             [--bench build/bench/rag6d-bench] [--only NAME,...] [--peak GFLOPS]
+    bench/compare_pytorch.py [--cases bench/cases.json] [--threads 2] [--repeat 5] [--rounds 1]
+                             [--cpus 0,1] [--bench build/bench/rag6d-bench] [--only NAME,...] [--peak GFLOPS]
 
 PyTorch runs in a child process of /usr/bin/python3 (Debian's python3-torch) with OPENBLAS_CORETYPE
 and OPENBLAS_L2_SIZE removed from its environment only, so that OpenBLAS picks its best kernels, and
@@ -14,10 +14,15 @@ says on stderr which BLAS they ran on, and warns when it is not OpenBLAS).
 Each case is timed like rag6d-bench does it: one warm-up run, then the median wall time of
 `repeat` runs of the forward (no grad), or of forward + backward of the output's sum (infonce:
 of the loss) when the case has "backward": true.
+With --rounds N both sides run N times, alternating (ours, PyTorch, ours, ...): the table gives the
+median over the rounds of each side and the ratio of those, and the per-round ratios beside it, so
+that a shared machine's drift shows. --cpus pins both to those CPUs (a VM's vCPUs can differ in
+speed: pin single-thread comparisons to one).
 """
 import argparse
 import json
 import os
+import statistics
 import subprocess
 import sys
 
@@ -164,6 +169,8 @@ def main():
     p.add_argument("--threads", type=int, default=2)
     p.add_argument("--repeat", type=int, default=5)
     p.add_argument("--bench", default=os.path.join(here, "..", "build", "bench", "rag6d-bench"))
+    p.add_argument("--rounds", type=int, default=1)
+    p.add_argument("--cpus", default="", help="comma-separated CPU numbers to pin both sides to")
     p.add_argument("--only", default="")
     p.add_argument("--peak", type=float, default=0, help="machine FP32 peak in GFLOP/s, for a %% of peak column")
     a = p.parse_args()
@@ -173,24 +180,30 @@ def main():
         wanted = set(a.only.split(","))
         cases = [c for c in cases if c["name"] in wanted]
 
+    if a.cpus:
+        os.sched_setaffinity(0, {int(c) for c in a.cpus.split(",")})  # inherited by both children
     ours_cmd = [a.bench, "--cases", a.cases, "--threads", str(a.threads), "--repeat", str(a.repeat)]
     if a.only:
         ours_cmd += ["--only", a.only]
-    ours = json.loads(subprocess.run(ours_cmd, check=True, stdout=subprocess.PIPE).stdout)
-
     env = {k: v for k, v in os.environ.items() if k not in ("OPENBLAS_CORETYPE", "OPENBLAS_L2_SIZE")}
     env["OMP_NUM_THREADS"] = env["OPENBLAS_NUM_THREADS"] = str(a.threads)
-    torch_out = json.loads(subprocess.run(["/usr/bin/python3", "-c", TORCH_RUNNER, json.dumps(cases), str(a.threads),
-                                           str(a.repeat)], check=True, stdout=subprocess.PIPE, env=env).stdout)
-    theirs = torch_out["times"]
+    torch_cmd = ["/usr/bin/python3", "-c", TORCH_RUNNER, json.dumps(cases), str(a.threads), str(a.repeat)]
+    ours_rounds, theirs_rounds = [], []
+    for _ in range(a.rounds):
+        ours_rounds.append(json.loads(subprocess.run(ours_cmd, check=True, stdout=subprocess.PIPE).stdout))
+        torch_out = json.loads(subprocess.run(torch_cmd, check=True, stdout=subprocess.PIPE, env=env).stdout)
+        theirs_rounds.append(torch_out["times"])
+    ours = {c["name"]: statistics.median(r[c["name"]] for r in ours_rounds) for c in cases}
+    theirs = {c["name"]: statistics.median(r[c["name"]] for r in theirs_rounds) for c in cases}
     print("PyTorch's matmuls ran on %s" % torch_out["blas"], file=sys.stderr)
     if torch_out["blas"] != "OpenBLAS":
         print("warning: not OpenBLAS, so the matmul-based cases do not show PyTorch at its best; "
               "apt-get install libopenblas0-pthread", file=sys.stderr)
 
     print("| case | timed | rag6d ms | PyTorch ms | ratio | rag6d GFLOP/s | PyTorch GFLOP/s |" +
-          (" rag6d % of peak |" if a.peak else ""))
-    print("| --- | --- | ---: | ---: | ---: | ---: | ---: |" + (" ---: |" if a.peak else ""))
+          (" rag6d % of peak |" if a.peak else "") + (" ratio per round |" if a.rounds > 1 else ""))
+    print("| --- | --- | ---: | ---: | ---: | ---: | ---: |" + (" ---: |" if a.peak else "") +
+          (" --- |" if a.rounds > 1 else ""))
     for c in cases:
         n = c["name"]
         timed = "fwd+bwd" if c.get("backward", False) and c["op"] != "vit_block" else "fwd"
@@ -201,6 +214,8 @@ def main():
                  "%.0f" % g_ours if f else "", "%.0f" % g_theirs if f else ""]
         if a.peak:
             cells.append("%.0f%%" % (100 * g_ours / a.peak) if f else "")
+        if a.rounds > 1:
+            cells.append(" / ".join("%.2f" % (o[n] / t[n]) for o, t in zip(ours_rounds, theirs_rounds)))
         print("| " + " | ".join(cells) + " |")
     print("\n%d threads, load average %.1f at the end" % (a.threads, os.getloadavg()[0]), file=sys.stderr)
 

@@ -2,7 +2,9 @@
 // statistics over large groups keep their precision; the elementwise work stays in T.
 #include "core/kernels_norm.h"
 
+#include <algorithm>
 #include <cmath>
+#include <tuple>
 #include <vector>
 
 #include "core/lane_sum.h"
@@ -22,6 +24,20 @@ template <class T>
 T bias_at(const T* bias, int64_t c) {
   return bias ? bias[c] : T(0);
 }
+// dx = rstd (dy w - mean_g - xhat mean_g_xhat) over n values of one row: with one weight for all
+// (a group-norm channel), or one per value (a layer-norm row; null: all 1). The pointers are
+// restrict so that the loops vectorise: otherwise each store could change the next loads.
+template <class T>
+void norm_input_grad(T* __restrict dx, const T* __restrict dy, const T* __restrict x, T w, int64_t n, T mean, T rstd,
+                     T mean_g, T mean_g_xhat) {
+  for (int64_t j = 0; j < n; ++j) dx[j] = rstd * (dy[j] * w - mean_g - (x[j] - mean) * rstd * mean_g_xhat);
+}
+template <class T>
+void norm_input_grad(T* __restrict dx, const T* __restrict dy, const T* __restrict x, const T* __restrict w,
+                     int64_t n, T mean, T rstd, T mean_g, T mean_g_xhat) {
+  if (!w) return norm_input_grad(dx, dy, x, T(1), n, mean, rstd, mean_g, mean_g_xhat);
+  for (int64_t j = 0; j < n; ++j) dx[j] = rstd * (dy[j] * w[j] - mean_g - (x[j] - mean) * rstd * mean_g_xhat);
+}
 }  // namespace
 
 // ---- group norm (and layer norm)
@@ -34,12 +50,12 @@ void group_norm_forward(T* y, T* mean, T* rstd, const T* x, const T* weight, con
     for (int64_t r = begin; r < end; ++r) {
       const T* xr = x + r * n;  // group g of item a is one contiguous chunk of n values
       T* yr = y + r * n;
-      const T m = static_cast<T>(lane_sum<Acc>(n, [&](int64_t j) { return Acc(xr[j]); }) / n);
-      const Acc sum_sq = lane_sum<Acc>(n, [&](int64_t j) {
-        const T d = xr[j] - m;
-        return Acc(d * d);
-      });
-      const T rs = static_cast<T>(1 / std::sqrt(sum_sq / n + eps));
+      // One pass: in double, E[x^2] - E[x]^2 loses nothing a float32 input can show.
+      const auto [sum, sum_sq] = lane_sums<Acc>(n, [&](int64_t j) { return Acc(xr[j]); },
+                                                [&](int64_t j) { return Acc(xr[j]) * Acc(xr[j]); });
+      const Acc mean_acc = sum / n, var = std::max(sum_sq / n - mean_acc * mean_acc, Acc(0));
+      const T m = static_cast<T>(mean_acc);
+      const T rs = static_cast<T>(1 / std::sqrt(var + eps));
       const int64_t c0 = (r % groups) * per_group;
       if (l.S == 1) {  // layer norm: one weight per value
         for (int64_t c = 0; c < per_group; ++c)
@@ -80,8 +96,9 @@ void group_norm_backward(T* dx, T* dweight, T* dbias, const T* dy, const T* x, c
           for (int64_t c = 0; c < per_group; ++c) dw[c0 + c] += Acc(dyr[c] * xhat(c));
         if (db)
           for (int64_t c = 0; c < per_group; ++c) db[c0 + c] += Acc(dyr[c]);
-        sum_g = lane_sum<Acc>(n, [&](int64_t j) { return Acc(dyr[j] * weight_at(weight, c0 + j)); });
-        sum_g_xhat = lane_sum<Acc>(n, [&](int64_t j) { return Acc(dyr[j] * weight_at(weight, c0 + j) * xhat(j)); });
+        std::tie(sum_g, sum_g_xhat) =
+            lane_sums<Acc>(n, [&](int64_t j) { return Acc(dyr[j] * weight_at(weight, c0 + j)); },
+                           [&](int64_t j) { return Acc(dyr[j] * weight_at(weight, c0 + j) * xhat(j)); });
       } else {
         sum_g = sum_g_xhat = 0;
         for (int64_t c = 0; c < per_group; ++c) {
@@ -99,13 +116,11 @@ void group_norm_backward(T* dx, T* dweight, T* dbias, const T* dy, const T* x, c
       const T mean_g = static_cast<T>(sum_g / n), mean_g_xhat = static_cast<T>(sum_g_xhat / n);
       T* dxr = dx + r * n;
       if (S == 1)
-        for (int64_t j = 0; j < n; ++j)
-          dxr[j] = rs * (dyr[j] * weight_at(weight, c0 + j) - mean_g - xhat(j) * mean_g_xhat);
+        norm_input_grad(dxr, dyr, xr, weight ? weight + c0 : nullptr, n, m, rs, mean_g, mean_g_xhat);
       else
-        for (int64_t c = 0; c < per_group; ++c) {
-          const T w = weight_at(weight, c0 + c);
-          for (int64_t s = c * S; s < (c + 1) * S; ++s) dxr[s] = rs * (dyr[s] * w - mean_g - xhat(s) * mean_g_xhat);
-        }
+        for (int64_t c = 0; c < per_group; ++c)
+          norm_input_grad(dxr + c * S, dyr + c * S, xr + c * S, weight_at(weight, c0 + c), S, m, rs, mean_g,
+                          mean_g_xhat);
     }
   });
   for (int64_t c = 0; c < l.C; ++c) {

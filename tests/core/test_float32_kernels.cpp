@@ -65,6 +65,14 @@ TEST_CASE("float32 normalisation kernels agree with float64") {
   check_float32_matches_float64(
       [](const Inputs& in) { return batch_norm(in[0], Tensor(), Tensor(), in[1], in[2], true); },
       {test::constant({6, 4, 7}, 7), test::constant({4}, 8), test::constant({4}, 9)});
+  // Statistics in one pass (E[x^2] - E[x]^2 in double): exact enough far from zero, and rows longer
+  // than the 16 lanes with a remainder.
+  const Tensor offset = add(test::constant({30, 389}, 10), 1000.0);
+  check_float32_matches_float64([](const Inputs& in) { return layer_norm(in[0], in[1], in[2]); },
+                                {offset, test::constant({389}, 11), test::constant({389}, 12)}, 1e-4);
+  check_float32_matches_float64([](const Inputs& in) { return group_norm(in[0], 2, in[1], in[2]); },
+                                {add(test::constant({2, 6, 9, 11}, 13), -500.0), test::constant({6}, 14),
+                                 test::constant({6}, 15)}, 1e-4);
 }
 
 TEST_CASE("float32 cross_entropy agrees with float64") {
