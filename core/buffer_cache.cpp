@@ -34,14 +34,20 @@ void* system_allocate(size_t bytes) {
 
 class Cache {
  public:
+  // A cached buffer of class cls or, failing that, of the next classes up to 1.5 cls: sizes that
+  // vary a little from step to step (positive pixels per image) still find one, without the page
+  // faults of fresh memory. It returns to the cache under the class of its new size, which is
+  // smaller than its own: wasted slack, never too small a buffer.
   void* take(size_t cls) {
     std::lock_guard<std::mutex> lock(mutex_);
-    auto it = free_.find(cls);
-    if (it == free_.end() || it->second.empty()) return nullptr;
-    void* p = it->second.back();
-    it->second.pop_back();
-    cached_ -= cls;
-    return p;
+    for (auto it = free_.lower_bound(cls); it != free_.end() && 2 * it->first <= 3 * cls; ++it) {
+      if (it->second.empty()) continue;
+      void* p = it->second.back();
+      it->second.pop_back();
+      cached_ -= it->first;
+      return p;
+    }
+    return nullptr;
   }
 
   // Keeps p for reuse unless the cache is full; returns false when the caller must free it.

@@ -2,7 +2,8 @@
 // Internal: the allocator behind tensor storage. Large buffers are kept on free lists by size class
 // after release and handed out again, so the steady state of a training step (the same sizes every
 // step) neither calls malloc/mmap nor takes page faults on fresh pages. Size classes are powers of
-// two split in four (at most 25% slack); small buffers go straight to malloc, which is fast for
+// two split in four (at most 25% slack); a request takes a cached buffer of its class or of the
+// classes above it up to 1.5 times its size. Small buffers go straight to malloc, which is fast for
 // them. The cache holds at most an eighth of physical memory; beyond that buffers are freed.
 // Thread-safe. All buffers are 64-byte aligned; buffers of 4 MB and more are 2 MB aligned and
 // marked for transparent huge pages (fewer TLB misses in the GEMMs that stream them).
