@@ -130,6 +130,9 @@ Tensor scatter_add_rows(const Tensor& src, const std::vector<int64_t>& index, in
 // ---- losses (ops_loss.cpp); reductions are means over the batch
 // logits (N, C), target class per row.
 Tensor cross_entropy(const Tensor& logits, const std::vector<int64_t>& target);
+// InfoNCE: cross_entropy of the rows [positive[i], negatives[i, :]] with class 0, without building
+// them: positive (N), negatives (N, M).
+Tensor infonce_cross_entropy(const Tensor& positive, const Tensor& negatives);
 Tensor l1_loss(const Tensor& prediction, const Tensor& target);
 Tensor bce_with_logits(const Tensor& logits, const Tensor& target);
 // Inverted dropout: zeroes with probability p and scales by 1/(1-p); identity when !training.

@@ -1,6 +1,7 @@
 // Losses and dropout. Cross-entropy is one fused kernel pair (log-softmax + NLL) because it is the
 // InfoNCE hot path: (16 x 2048) rows of 2049 logits; forward keeps only the per-row logsumexp.
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -18,22 +19,28 @@ namespace {
 
 using Grads = std::vector<Tensor>;
 
-// Returns sum_i (lse_i - x[i, target_i]) and stores lse_i = log sum_j exp x[i, j] per row.
+// log(exp(first) + sum_j exp(x[j])) over a row of n logits and one more, `first` (-inf: none).
 template <class T>
-double cross_entropy_forward(T* lse, const T* logits, const std::vector<int64_t>& target, int64_t N, int64_t C) {
+T row_logsumexp(const T* x, int64_t n, T first) {
+  T m = first;
+#pragma omp simd reduction(max : m)
+  for (int64_t j = 0; j < n; ++j) m = x[j] > m ? x[j] : m;
+  T sum = fast_exp(first - m);
+#pragma omp simd reduction(+ : sum)
+  for (int64_t j = 0; j < n; ++j) sum += fast_exp(x[j] - m);
+  return m + std::log(sum);
+}
+
+// Returns sum_i (lse_i - target_logit(i)) and stores lse_i, the logsumexp of row i: C logits from
+// `logits`, plus first[i] ahead of them when first is given.
+template <class T, class TargetLogit>
+double cross_entropy_forward(T* lse, const T* logits, const T* first, int64_t N, int64_t C, TargetLogit target_logit) {
   // Per-row losses, summed in row order afterwards: the total does not depend on the threads.
   std::vector<double> row_loss(N);
   parallel_for(N, 4 * C, [&](int64_t begin, int64_t end) {
     for (int64_t i = begin; i < end; ++i) {
-      const T* x = logits + i * C;
-      T m = x[0];
-#pragma omp simd reduction(max : m)
-      for (int64_t j = 1; j < C; ++j) m = x[j] > m ? x[j] : m;
-      T sum = 0;
-#pragma omp simd reduction(+ : sum)
-      for (int64_t j = 0; j < C; ++j) sum += fast_exp(x[j] - m);
-      lse[i] = m + std::log(sum);
-      row_loss[i] = lse[i] - x[target[i]];
+      lse[i] = row_logsumexp(logits + i * C, C, first ? first[i] : -std::numeric_limits<T>::infinity());
+      row_loss[i] = lse[i] - target_logit(i);
     }
   });
   double total = 0;
@@ -41,10 +48,10 @@ double cross_entropy_forward(T* lse, const T* logits, const std::vector<int64_t>
   return total;
 }
 
-// dlogits = scale (softmax(x) - onehot(target)) with scale = dloss / N.
+// dlogits = scale softmax(x) over each row, the lse of the forward given; the caller subtracts
+// scale at the targets.
 template <class T>
-void cross_entropy_backward(T* dlogits, const T* logits, const T* lse, const std::vector<int64_t>& target, int64_t N,
-                            int64_t C, T scale) {
+void softmax_times(T* dlogits, const T* logits, const T* lse, int64_t N, int64_t C, T scale) {
   parallel_for(N, 4 * C, [&](int64_t begin, int64_t end) {
     for (int64_t i = begin; i < end; ++i) {
       const T* x = logits + i * C;
@@ -52,7 +59,6 @@ void cross_entropy_backward(T* dlogits, const T* logits, const T* lse, const std
       const T lse_i = lse[i];
 #pragma omp simd
       for (int64_t j = 0; j < C; ++j) d[j] = fast_exp(x[j] - lse_i) * scale;
-      d[target[i]] -= scale;
     }
   });
 }
@@ -74,7 +80,8 @@ Tensor cross_entropy(const Tensor& logits, const std::vector<int64_t>& target) {
   double total = 0;
   dispatch(x.dtype(), [&](auto zero) {
     using T = decltype(zero);
-    total = cross_entropy_forward<T>(lse.data<T>(), x.data<T>(), target, N, C);
+    const T* px = x.data<T>();
+    total = cross_entropy_forward<T>(lse.data<T>(), px, nullptr, N, C, [&](int64_t i) { return px[i * C + target[i]]; });
   });
   Tensor loss = scalar_tensor(total / N, x.dtype());
   if (!needs_grad({&logits})) return loss;
@@ -84,10 +91,45 @@ Tensor cross_entropy(const Tensor& logits, const std::vector<int64_t>& target) {
     Tensor d = Tensor::empty(xv.shape(), xv.dtype());
     dispatch(xv.dtype(), [&](auto zero) {
       using T = decltype(zero);
-      cross_entropy_backward<T>(d.data<T>(), xv.data<T>(), slse.get("cross_entropy").data<T>(), target, N, C,
-                                static_cast<T>(g.item() / N));
+      const T scale = static_cast<T>(g.item() / N);
+      T* pd = d.data<T>();
+      softmax_times<T>(pd, xv.data<T>(), slse.get("cross_entropy").data<T>(), N, C, scale);
+      for (int64_t i = 0; i < N; ++i) pd[i * C + target[i]] -= scale;
     });
     return Grads{d};
+  });
+}
+
+Tensor infonce_cross_entropy(const Tensor& positive, const Tensor& negatives) {
+  if (positive.dim() != 1 || negatives.dim() != 2 || negatives.size(0) != positive.size(0) || positive.size(0) == 0)
+    throw std::invalid_argument("infonce_cross_entropy: expected positive (N) and negatives (N, M) with N > 0, got " +
+                                shape_str(positive.shape()) + " and " + shape_str(negatives.shape()));
+  require_same_dtype(positive, negatives, "infonce_cross_entropy");
+  const int64_t N = negatives.size(0), M = negatives.size(1);
+  const Tensor p = positive.detach().contiguous(), x = negatives.detach().contiguous();
+  Tensor lse = Tensor::empty({N}, x.dtype());
+  double total = 0;
+  dispatch(x.dtype(), [&](auto zero) {
+    using T = decltype(zero);
+    const T* pp = p.data<T>();
+    total = cross_entropy_forward<T>(lse.data<T>(), x.data<T>(), pp, N, M, [&](int64_t i) { return pp[i]; });
+  });
+  Tensor loss = scalar_tensor(total / N, x.dtype());
+  if (!needs_grad({&positive, &negatives})) return loss;
+  SavedTensor sp(p), sx(x), slse(lse);
+  return record("infonce_cross_entropy", loss, {positive, negatives}, [=](const Tensor& g) {
+    const char* op = "infonce_cross_entropy";
+    const Tensor &pv = sp.get(op), &xv = sx.get(op), &lv = slse.get(op);
+    Tensor dp = Tensor::empty(pv.shape(), pv.dtype()), dx = Tensor::empty(xv.shape(), xv.dtype());
+    dispatch(xv.dtype(), [&](auto zero) {
+      using T = decltype(zero);
+      const T scale = static_cast<T>(g.item() / N);
+      softmax_times<T>(dx.data<T>(), xv.data<T>(), lv.data<T>(), N, M, scale);
+      const T *pp = pv.data<T>(), *pl = lv.data<T>();
+      T* pdp = dp.data<T>();
+      for (int64_t i = 0; i < N; ++i) pdp[i] = (fast_exp(pp[i] - pl[i]) - T(1)) * scale;
+    });
+    return Grads{dp, dx};
   });
 }
 

@@ -30,8 +30,7 @@ Tensor infonce_loss(const Tensor& queries, KeyModel& keys, const std::vector<int
     const Tensor q = index_select(pixel_queries, 0, s.pixels);                           // (n_pos, E)
     const Tensor k_pos = keys.forward(obj_ids[b], noisy(s.positive_coords, key_noise, *noise[b]));
     const Tensor k_neg = keys.forward(obj_ids[b], noisy(s.negative_coords, key_noise, *noise[b]));
-    const Tensor logits = cat({sum(mul(q, k_pos), {1}, true), matmul(q, k_neg.transpose(0, 1))}, 1);
-    const Tensor loss = cross_entropy(logits, std::vector<int64_t>(s.pixels.size(), 0));
+    const Tensor loss = infonce_cross_entropy(sum(mul(q, k_pos), {1}), matmul(q, k_neg.transpose(0, 1)));
     total = total.defined() ? add(total, loss) : loss;
   }
   return mul(total, 1.0 / B);

@@ -75,11 +75,14 @@ TEST_CASE("float32 normalisation kernels agree with float64") {
                                  test::constant({6}, 15)}, 1e-4);
 }
 
-TEST_CASE("float32 cross_entropy agrees with float64") {
+TEST_CASE("float32 cross_entropy and infonce_cross_entropy agree with float64") {
   std::vector<int64_t> target;
   for (int i = 0; i < 64; ++i) target.push_back((i * 37) % 129);
   check_float32_matches_float64([&](const Inputs& in) { return cross_entropy(in[0] * 4.0, target); },
                                 {test::constant({64, 129}, 1)});
+  check_float32_matches_float64(
+      [&](const Inputs& in) { return infonce_cross_entropy(in[0] * 4.0, in[1] * 4.0); },
+      {test::constant({64}, 2), test::constant({64, 129}, 3)});
 }
 
 TEST_CASE("float32 GELU (its polynomial erf and exp) forward and backward agree with float64") {

@@ -50,6 +50,9 @@ TEST_CASE("indexing rejects out-of-range indices naming index and shape") {
 TEST_CASE("gradcheck: cross_entropy, l1_loss, bce_with_logits, dropout") {
   CHECK_GRADS([](const Inputs& in) { return cross_entropy(in[0], {2, 0, 4}); }, {leaf({3, 5}, 1)});
   CHECK_GRADS([](const Inputs& in) { return cross_entropy(in[0].transpose(0, 1), {1, 0}); }, {leaf({3, 2}, 2)});
+  CHECK_GRADS([](const Inputs& in) { return infonce_cross_entropy(in[0], in[1]); }, {leaf({3}, 10), leaf({3, 5}, 11)});
+  CHECK_GRADS([](const Inputs& in) { return infonce_cross_entropy(in[0], in[1].transpose(0, 1)); },
+              {leaf({2}, 12), leaf({4, 2}, 13)});
   CHECK_GRADS([](const Inputs& in) { return l1_loss(in[0], in[1]); }, {leaf({3, 4}, 3), leaf({3, 4}, 4)});
   CHECK_GRADS([](const Inputs& in) { return bce_with_logits(in[0], in[1]); },
               {leaf({2, 5}, 5), leaf({2, 5}, 6, 0.0, 1.0)});
@@ -75,6 +78,12 @@ TEST_CASE("loss values and stability") {
   const Tensor nll = neg(mean(gather(log_softmax(x, 1), 1, {0, 6, 3, 3}, {4, 1})));
   CHECK(cross_entropy(x, {0, 6, 3, 3}).item() == Approx(nll.item()).epsilon(1e-12));
 
+  // InfoNCE equals cross_entropy of [positive, negatives] with class 0, and is stable the same way.
+  const Tensor positive = constant({4}, 4), negatives = constant({4, 9}, 5);
+  CHECK(infonce_cross_entropy(positive, negatives).item() ==
+        Approx(cross_entropy(cat({positive.unsqueeze(1), negatives}, 1), {0, 0, 0, 0}).item()).epsilon(1e-12));
+  CHECK(infonce_cross_entropy(from_vector({1000, -1000}, {2}), from_vector({0, 0, 1000, 0}, {2, 2})).item() ==
+        Approx(1000));
   CHECK(l1_loss(from_vector({1, -2}, {2}), from_vector({0, 1}, {2})).item() == Approx(2));
   // BCE equals the textbook formula where that is finite, and stays finite for large logits.
   const Tensor z = from_vector({-3, 0.5, 2}, {3}, DType::F64), t = from_vector({0, 1, 0.25}, {3}, DType::F64);
@@ -111,6 +120,8 @@ TEST_CASE("losses reject bad arguments naming the shapes") {
   REQUIRE_THROWS_WITH(cross_entropy(zeros({2, 3}), {0}), Contains("cross_entropy") && Contains("[2, 3] and 1 targets"));
   REQUIRE_THROWS_WITH(cross_entropy(zeros({2, 3}), {0, 3}),
                       Contains("target 3 of row 1 is not a class of logits [2, 3]"));
+  REQUIRE_THROWS_WITH(infonce_cross_entropy(zeros({3}), zeros({2, 3})),
+                      Contains("infonce_cross_entropy") && Contains("[3] and [2, 3]"));
   REQUIRE_THROWS_WITH(l1_loss(zeros({2}), zeros({3})), Contains("l1_loss") && Contains("[2]") && Contains("[3]"));
   REQUIRE_THROWS_WITH(bce_with_logits(zeros({2, 1}), zeros({2})), Contains("bce_with_logits"));
 }
