@@ -4,49 +4,27 @@
 // buffer and single-threaded GEMMs; with few items they run in order and each GEMM uses every
 // thread (never both).
 // A pointwise convolution (1x1, stride 1, no padding) multiplies the image itself, without im2col;
-// other stride-1 convolutions use an implicit im2col (below) that copies the image once, padded.
+// other stride-1 convolutions use an implicit im2col (below) that copies the image once, padded;
+// 3x3 stride-1 ones with enough channels run Winograd's F(2x2, 3x3) (core/kernels_conv_winograd.h).
 #include <algorithm>
 #include <vector>
 
 #include "core/gemm.h"
 #include "core/kernels_conv.h"
+#include "core/kernels_conv_winograd.h"
+#include "core/kernels_conv_work.h"
 #include "core/parallel.h"
 
 namespace rag6d {
 
 namespace {
 
-constexpr int64_t kTileBytes = 1 << 20;  // im2col block per tile: half of a 2 MB L2
+using conv_work::for_items;
+using conv_work::kTileBytes;
+using conv_work::scratch;
+using conv_work::spread_over_threads;
+
 constexpr int64_t kMinTileColumns = 64;  // below this the GEMMs get too thin
-constexpr int64_t kParallelMacs = 1 << 18;  // below this, waking the threads costs more than it saves
-
-// ---- the parallel driver
-
-// Multiply-adds of the convolution (each of its three products has this many).
-int64_t conv_macs(const ConvGeometry& g) { return g.batch * g.out_channels * g.out_size() * g.patch_size(); }
-
-// Enough items to keep every thread busy (a multiple of the thread count, or many), and enough work.
-bool spread_over_threads(int64_t items, const ConvGeometry& g) {
-  const int threads = num_threads();
-  return threads > 1 && conv_macs(g) >= kParallelMacs &&
-         (items >= 4 * threads || (items >= threads && items % threads == 0));
-}
-
-// Runs body(chunk, item) for every item, in `chunks` contiguous chunks when spread.
-template <class Body>
-void for_items(int64_t items, bool spread, int64_t chunks, Body&& body) {
-  parallel_chunks(items, spread ? chunks : 1, [&](int64_t chunk, int64_t begin, int64_t end) {
-    for (int64_t i = begin; i < end; ++i) body(chunk, i);
-  });
-}
-
-// The running thread's buffer number Slot of at least `size` values, reused across calls.
-template <class T, int Slot = 0>
-T* scratch(int64_t size) {
-  thread_local std::vector<T> buffer;
-  if (static_cast<int64_t>(buffer.size()) < size) buffer.resize(size);
-  return buffer.data();
-}
 
 // ---- tiles of output columns
 
@@ -327,7 +305,9 @@ void tiled_forward(const ConvGeometry& g, const T* image, const T* weight, const
 
 template <class T>
 void conv2d_forward(const ConvGeometry& g, const T* image, const T* weight, const T* bias, T* out) {
-  if (implicit_applies(g))
+  if (winograd_applies(g))
+    winograd_forward(g, image, weight, bias, out);
+  else if (implicit_applies(g))
     implicit_forward(g, image, weight, bias, out);
   else
     tiled_forward(g, image, weight, bias, out);
@@ -338,7 +318,13 @@ void conv2d_forward(const ConvGeometry& g, const T* image, const T* weight, cons
 template <class T>
 void conv2d_backward_input(const ConvGeometry& g, const T* grad_out, const T* weight, T* grad_image) {
   if (adjoint_is_implicit(g)) {
-    implicit_forward<T>(adjoint_geometry(g), grad_out, adjoint_weight(g, weight).data(), nullptr, grad_image);
+    // The input gradient is the convolution of grad_out with the flipped kernel.
+    const ConvGeometry a = adjoint_geometry(g);
+    const std::vector<T> flipped = adjoint_weight(g, weight);
+    if (winograd_applies(a))
+      winograd_forward<T>(a, grad_out, flipped.data(), nullptr, grad_image);
+    else
+      implicit_forward<T>(a, grad_out, flipped.data(), nullptr, grad_image);
     return;
   }
   const Tiling tiling = tile_columns<T>(g);
@@ -373,6 +359,10 @@ void conv2d_backward_input(const ConvGeometry& g, const T* grad_out, const T* we
 
 template <class T>
 void conv2d_backward_weight(const ConvGeometry& g, const T* image, const T* grad_out, T* grad_weight) {
+  if (winograd_applies(g)) {
+    winograd_backward_weight(g, image, grad_out, grad_weight);
+    return;
+  }
   const bool implicit = implicit_applies(g);  // one item per (image, group), else per im2col tile
   const Tiling tiling = implicit ? Tiling{} : tile_columns<T>(g);
   const PaddedGrid grid = implicit ? padded_grid(g) : PaddedGrid{};

@@ -106,6 +106,17 @@ TEST_CASE("gradcheck: conv2d with padding, stride, dilation, groups, bias") {
   CHECK_GRADS(conv(Conv2dOptions::square(2, 0)), {leaf({1, 3, 4, 4}, 16), leaf({2, 3, 1, 1}, 17)});  // strided 1x1
 }
 
+TEST_CASE("gradcheck: conv2d by Winograd F(2x2, 3x3): 16+ channels, odd sizes, padding 0, 1 and 2") {
+  auto conv = [](int pad) {
+    return [=](const Inputs& in) {
+      return conv2d(in[0], in[1], in.size() > 2 ? in[2] : Tensor(), Conv2dOptions::square(1, pad));
+    };
+  };
+  CHECK_GRADS(conv(1), {leaf({1, 16, 5, 6}, 1), leaf({16, 16, 3, 3}, 2), leaf({16}, 3)});
+  CHECK_GRADS(conv(0), {leaf({1, 16, 4, 5}, 4), leaf({17, 16, 3, 3}, 5)});
+  CHECK_GRADS(conv(2), {leaf({1, 18, 3, 4}, 6), leaf({16, 18, 3, 3}, 7)});
+}
+
 TEST_CASE("gradcheck: conv2d on non-contiguous input and weight") {
   auto conv = [](const Inputs& in) {
     return conv2d(in[0].permute({0, 3, 1, 2}), in[1].transpose(0, 1), Tensor(), Conv2dOptions::square(1, 1));
@@ -155,6 +166,13 @@ TEST_CASE("conv2d values and gradients match a naive direct convolution") {
     // Several im2col tiles per image (the tile holds about 1 MB of patches).
     check_conv2d_values({1, 8, 64, 64}, {4, 8, 3, 3}, Conv2dOptions::square(1, 1));
     check_conv2d_values({1, 256, 40, 40}, {4, 256, 1, 1}, {});
+    // Winograd F(2x2, 3x3): odd output sizes, each padding, images spread over the threads, and
+    // images of several bands of tile rows.
+    check_conv2d_values({2, 16, 9, 7}, {24, 16, 3, 3}, Conv2dOptions::square(1, 1));
+    check_conv2d_values({1, 20, 6, 5}, {16, 20, 3, 3}, Conv2dOptions::square(1, 0));
+    check_conv2d_values({1, 16, 5, 8}, {16, 16, 3, 3}, Conv2dOptions::square(1, 2));
+    check_conv2d_values({4, 16, 12, 12}, {16, 16, 3, 3}, Conv2dOptions::square(1, 1));
+    check_conv2d_values({1, 16, 70, 66}, {16, 16, 3, 3}, Conv2dOptions::square(1, 1));
   });
 }
 
