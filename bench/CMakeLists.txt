@@ -10,5 +10,5 @@ if(TARGET bench_render)
   target_compile_definitions(bench_render PRIVATE RAG6D_BENCH_SHARED_DATA="${RAG6D_SHARED_DATA}")
 endif()
 # rag6d-bench: op cases against PyTorch (bench/compare_pytorch.py) and network training steps.
-add_executable(rag6d-bench rag6d_bench.cpp op_cases.cpp network_step.cpp)
+add_executable(rag6d-bench rag6d_bench.cpp op_cases.cpp network_step.cpp fma_peak.cpp)
 target_link_libraries(rag6d-bench PRIVATE rag6d_train rag6d_flags)

@@ -9,6 +9,10 @@
 //       "forward_one_crop_unfolded_ms", "pose_ms"}: one training step (forward, backward, Adam) at
 //       the config's batch size (or B), and the inference of one object (network forward of one
 //       crop with the batch norms folded, as inference runs it, + pose estimation).
+//   rag6d-bench --peak [--threads N]
+//       Prints {"threads", "vector_floats", "fp32_peak_gflops_per_thread", "fp32_peak_gflops"}: the
+//       float32 FMA peak measured with register-resident FMA chains on every thread at once, the
+//       limit the kernels' GFLOP/s are compared with.
 // Threads default to RAG6D_THREADS / OMP_NUM_THREADS / all cores. Exit status 2 on bad flags,
 // 1 on a bad file.
 #include <cstdio>
@@ -20,6 +24,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "bench/fma_peak.h"
 #include "bench/network_step.h"
 #include "bench/op_cases.h"
 #include "core/parallel.h"
@@ -32,11 +37,13 @@ namespace {
 struct Flags {
   std::string cases, step, only;
   int threads = 0, repeat = 5, batch = 0;
+  bool peak = false;
 };
 
 constexpr const char* kUsage =
     "usage: rag6d-bench --cases FILE [--threads N] [--repeat R] [--only NAME,...]\n"
-    "       rag6d-bench --step CONFIG [--threads N] [--repeat R] [--batch B]\n";
+    "       rag6d-bench --step CONFIG [--threads N] [--repeat R] [--batch B]\n"
+    "       rag6d-bench --peak [--threads N]\n";
 
 [[noreturn]] void usage(const std::string& error) {
   std::fprintf(stderr, "rag6d-bench: %s\n%s", error.c_str(), kUsage);
@@ -58,6 +65,10 @@ Flags parse(int argc, char** argv) {
       std::printf("%s", kUsage);
       std::exit(0);
     }
+    if (flag == "--peak") {
+      f.peak = true;
+      continue;
+    }
     if (i + 1 >= argc) usage(flag + " needs a value");
     const char* value = argv[++i];
     if (flag == "--cases") f.cases = value;
@@ -68,7 +79,8 @@ Flags parse(int argc, char** argv) {
     else if (flag == "--batch") f.batch = positive(flag, value);
     else usage("unknown flag " + flag);
   }
-  if (f.cases.empty() == f.step.empty()) usage("give exactly one of --cases FILE and --step CONFIG");
+  if (int(!f.cases.empty()) + int(!f.step.empty()) + int(f.peak) != 1)
+    usage("give exactly one of --cases FILE, --step CONFIG and --peak");
   return f;
 }
 
@@ -124,6 +136,15 @@ void run_step(const Flags& f) {
   std::printf("%s\n", out.dump(1).c_str());
 }
 
+void run_peak() {
+  const bench::Peak p = bench::measure_fma_peak();
+  const json out = {{"threads", p.threads},
+                    {"vector_floats", p.vector_floats},
+                    {"fp32_peak_gflops_per_thread", p.per_thread_gflops},
+                    {"fp32_peak_gflops", p.total_gflops}};
+  std::printf("%s\n", out.dump(1).c_str());
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -131,7 +152,8 @@ int main(int argc, char** argv) {
   if (f.threads > 0) set_num_threads(f.threads);
   try {
     if (!f.cases.empty()) run_cases(f);
-    else run_step(f);
+    else if (!f.step.empty()) run_step(f);
+    else run_peak();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "rag6d-bench: %s\n", e.what());
     return 1;
