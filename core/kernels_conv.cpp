@@ -256,11 +256,12 @@ bool adjoint_is_implicit(const ConvGeometry& g) {
          g.pad_w <= g.dilation_w * (g.kernel_w - 1) && implicit_applies(adjoint_geometry(g));
 }
 
-// weight (O, Cg, KH, KW) -> flipped (C, Og, KH, KW): flipped[g Cg + c][o][kh][kw] = weight[g Og + o][c][-kh][-kw].
+// weight (O, Cg, KH, KW) -> flipped (C, Og, KH, KW): flipped[g Cg + c][o][kh][kw] = weight[g Og + o][c][-kh][-kw],
+// in the running thread's buffer (reused: a fresh one per call would fault in its pages every step).
 template <class T>
-std::vector<T> adjoint_weight(const ConvGeometry& g, const T* weight) {
+const T* adjoint_weight(const ConvGeometry& g, const T* weight) {
   const int64_t Cg = g.group_channels(), Og = g.group_out_channels(), taps = g.kernel_h * g.kernel_w;
-  std::vector<T> flipped(static_cast<size_t>(g.out_channels * g.patch_size()));
+  T* flipped = scratch<T, 7>(g.out_channels * g.patch_size());
   for (int64_t group = 0; group < g.groups; ++group)
     for (int64_t o = 0; o < Og; ++o)
       for (int64_t c = 0; c < Cg; ++c)
@@ -320,11 +321,11 @@ void conv2d_backward_input(const ConvGeometry& g, const T* grad_out, const T* we
   if (adjoint_is_implicit(g)) {
     // The input gradient is the convolution of grad_out with the flipped kernel.
     const ConvGeometry a = adjoint_geometry(g);
-    const std::vector<T> flipped = adjoint_weight(g, weight);
+    const T* flipped = adjoint_weight(g, weight);
     if (winograd_applies(a))
-      winograd_forward<T>(a, grad_out, flipped.data(), nullptr, grad_image);
+      winograd_forward<T>(a, grad_out, flipped, nullptr, grad_image);
     else
-      implicit_forward<T>(a, grad_out, flipped.data(), nullptr, grad_image);
+      implicit_forward<T>(a, grad_out, flipped, nullptr, grad_image);
     return;
   }
   const Tiling tiling = tile_columns<T>(g);

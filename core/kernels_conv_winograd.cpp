@@ -27,7 +27,13 @@ using conv_work::scratch;
 using conv_work::spread_over_threads;
 
 constexpr int kPoints = 16;           // the 4x4 transformed tile
-constexpr int64_t kMinChannels = 16;  // below this the transforms cost more than the GEMMs save
+// Where Winograd beats the implicit im2col (fwd + bwd, measured with rag6d-bench on 1 thread):
+// with 16 or 32 channels the transforms and the GEMMs' short K cost more than the 2.25x fewer
+// multiply-adds save (1.3-1.7x slower); with 64 and more it wins from about 1000 tiles on (64
+// channels: 0.76x at 3136 tiles, level at 1024, 1.1x slower at 256, where the weight transform
+// is not amortised; 192 -> 96 channels at 1568 tiles: 0.69x).
+constexpr int64_t kMinChannels = 64;
+constexpr int64_t kMinTiles = 1024;
 
 // ---- vectors of kLanes<T> tiles (GCC/Clang vector extensions, 32 bytes: AVX registers or what
 // the target has). The transforms run on L tiles of one tile row at a time; the 4x4 input tile
@@ -76,12 +82,11 @@ void interleave(T* p, Vec<T> even, Vec<T> odd, std::integer_sequence<int, I...>)
 
 // The tiling of one convolution's output into 2x2 tiles, and its bands of tile rows.
 struct Tiles {
-  int64_t rows, cols;    // tiles per image, down and across
-  int64_t stride_cols;   // tiles per row in V and M: cols, or one vector when cols is less
+  int64_t rows, cols;    // tiles per image, down and across (cols >= kLanes)
   int64_t band_rows;     // tile rows per work item
   int64_t bands;         // per image
-  int64_t buffer_width;  // of the padded input rows: 2 stride_cols + 2
-  int64_t per_band() const { return band_rows * stride_cols; }
+  int64_t buffer_width;  // of the padded input rows: 2 cols + 2
+  int64_t per_band() const { return band_rows * cols; }
 };
 
 template <class T>
@@ -89,22 +94,21 @@ Tiles tiles_of(const ConvGeometry& g) {
   Tiles t;
   t.rows = (g.out_height + 1) / 2;
   t.cols = (g.out_width + 1) / 2;
-  t.stride_cols = std::max<int64_t>(t.cols, kLanes<T>);
-  t.buffer_width = 2 * t.stride_cols + 2;
+  t.buffer_width = 2 * t.cols + 2;
   // V and M of one band: 16 (C + O) values per tile.
   const int64_t per_tile_bytes = kPoints * (g.channels + g.out_channels) * int64_t(sizeof(T));
-  const int64_t fit_rows = std::max<int64_t>(1, conv_work::kTileBytes / (per_tile_bytes * t.stride_cols));
+  const int64_t fit_rows = std::max<int64_t>(1, conv_work::kTileBytes / (per_tile_bytes * t.cols));
   t.bands = (t.rows + fit_rows - 1) / fit_rows;
   t.band_rows = (t.rows + t.bands - 1) / t.bands;  // equal bands: the last one is not a sliver
   t.bands = (t.rows + t.band_rows - 1) / t.band_rows;
   return t;
 }
 
-// Calls f(first tile) for vectors of L tiles covering a tile row of V or M, [0, stride_cols); the
-// last one ends at the row's end and may overlap the one before (it recomputes the same values).
+// Calls f(first tile) for vectors of L tiles covering a tile row, [0, cols); the last one ends at
+// the row's end and may overlap the one before (it recomputes the same values).
 template <class T, class F>
 void for_each_chunk(const Tiles& t, F&& f) {
-  for (int64_t tc = 0; tc < t.cols; tc += kLanes<T>) f(std::min<int64_t>(tc, t.stride_cols - kLanes<T>));
+  for (int64_t tc = 0; tc < t.cols; tc += kLanes<T>) f(std::min<int64_t>(tc, t.cols - kLanes<T>));
 }
 
 // ---- transforms
@@ -189,7 +193,7 @@ void transform_input(const ConvGeometry& g, const Tiles& t, const T* buffer, T* 
   for (int64_t c = 0; c < g.channels; ++c)
     for (int64_t tr = 0; tr < t.band_rows; ++tr) {
       const T* rows = buffer + (c * height + 2 * tr) * width;
-      T* v = V + c * t.per_band() + tr * t.stride_cols;
+      T* v = V + c * t.per_band() + tr * t.cols;
       for_each_chunk<T>(t, [&](int64_t tc) {
         Vec<T> d[4][4];  // d[i][j]: row i, column j of L tiles' input tiles
         for (int i = 0; i < 4; ++i) {
@@ -213,14 +217,14 @@ void transform_input(const ConvGeometry& g, const Tiles& t, const T* buffer, T* 
 // out rows of the band = A^T M A per tile, plus bias, cropped to the output size.
 template <class T>
 void transform_output(const ConvGeometry& g, const Tiles& t, int64_t band, const T* M, const T* bias, T* out) {
-  const int64_t stride = g.out_channels * t.per_band(), row_width = 2 * t.stride_cols;
+  const int64_t stride = g.out_channels * t.per_band(), row_width = 2 * t.cols;
   T* pair = scratch<T, 4>(2 * row_width);  // two output rows, uncropped
   for (int64_t o = 0; o < g.out_channels; ++o) {
     const Vec<T> b = splat(bias ? bias[o] : T(0));
     for (int64_t tr = 0; tr < t.band_rows; ++tr) {
       const int64_t oh = 2 * (band * t.band_rows + tr);
       if (oh >= g.out_height) break;
-      const T* m = M + o * t.per_band() + tr * t.stride_cols;
+      const T* m = M + o * t.per_band() + tr * t.cols;
       for_each_chunk<T>(t, [&](int64_t tc) {
         Vec<T> s[2][4];  // A^T M: rows 0+1+2, 1-2-3
         for (int j = 0; j < 4; ++j) {
@@ -244,18 +248,17 @@ void transform_output(const ConvGeometry& g, const Tiles& t, int64_t band, const
 // (zero beyond the output), the adjoint of transform_output.
 template <class T>
 void transform_output_grad(const ConvGeometry& g, const Tiles& t, int64_t band, const T* grad_out, T* dM) {
-  const int64_t stride = g.out_channels * t.per_band(), row_width = 2 * t.stride_cols;
+  const int64_t stride = g.out_channels * t.per_band(), row_width = 2 * t.cols;
   T* pair = scratch<T, 4>(2 * row_width);
   for (int64_t o = 0; o < g.out_channels; ++o)
     for (int64_t tr = 0; tr < t.band_rows; ++tr) {
       const int64_t oh = 2 * (band * t.band_rows + tr);
-      T* m = dM + o * t.per_band() + tr * t.stride_cols;
-      // Zero beyond the output: the band's last tile rows and the tiles past cols.
+      T* m = dM + o * t.per_band() + tr * t.cols;
+      // Zero beyond the output (the band's last tile rows, an odd last column).
       std::fill_n(pair, 2 * row_width, T(0));
       const T* src = grad_out + (o * g.out_height + oh) * g.out_width;
       if (oh < g.out_height) std::copy_n(src, g.out_width, pair);
       if (oh + 1 < g.out_height) std::copy_n(src + g.out_width, g.out_width, pair + row_width);
-      // Tiles past cols (when stride_cols > cols) get zeros, so they add nothing to dU.
       for_each_chunk<T>(t, [&](int64_t tc) {
         Vec<T> e[4][2];  // A dY: rows y0, y0 + y1, y0 - y1, -y1
         deinterleave(pair + 2 * tc, e[0][0], e[0][1], LaneIndex<T>{});
@@ -288,26 +291,31 @@ const T* transformed_band(const ConvGeometry& g, const Tiles& t, const T* image,
 
 }  // namespace
 
-bool winograd_applies(const ConvGeometry& g) {
+bool winograd_fits(const ConvGeometry& g) {
   return g.kernel_h == 3 && g.kernel_w == 3 && g.stride_h == 1 && g.stride_w == 1 && g.dilation_h == 1 &&
-         g.dilation_w == 1 && g.groups == 1 && g.channels >= kMinChannels && g.out_channels >= kMinChannels &&
-         g.out_height == g.height + 2 * g.pad_h - 2 && g.out_width == g.width + 2 * g.pad_w - 2 &&
-         g.out_height > 0 && g.out_width > 0;
+         g.dilation_w == 1 && g.groups == 1 && g.out_height == g.height + 2 * g.pad_h - 2 &&
+         g.out_width == g.width + 2 * g.pad_w - 2 && g.out_height > 0 &&
+         g.out_width >= 2 * kLanes<float> - 1;  // a tile row fills a vector
+}
+
+bool winograd_applies(const ConvGeometry& g) {
+  const int64_t tiles = g.batch * ((g.out_height + 1) / 2) * ((g.out_width + 1) / 2);
+  return winograd_fits(g) && std::min(g.channels, g.out_channels) >= kMinChannels && tiles >= kMinTiles;
 }
 
 template <class T>
 void winograd_forward(const ConvGeometry& g, const T* image, const T* weight, const T* bias, T* out) {
   const Tiles t = tiles_of<T>(g);
   const int64_t C = g.channels, O = g.out_channels, P = t.per_band();
-  std::vector<T> U(kPoints * O * C);
-  transform_weight(g, weight, U.data());
+  T* U = scratch<T, 6>(kPoints * O * C);  // reused: no fresh pages per call
+  transform_weight(g, weight, U);
   const int64_t items = g.batch * t.bands;
   for_items(items, spread_over_threads(items, g), 4 * num_threads(), [&](int64_t, int64_t i) {
     const int64_t n = i / t.bands, band = i % t.bands;
     const T* V = transformed_band(g, t, image, n, band);
     T* M = scratch<T, 5>(kPoints * O * P);
     for (int xi = 0; xi < kPoints; ++xi)
-      gemm<T>(false, false, O, P, C, T(1), U.data() + xi * O * C, C, V + xi * C * P, P, T(0), M + xi * O * P, P);
+      gemm<T>(false, false, O, P, C, T(1), U + xi * O * C, C, V + xi * C * P, P, T(0), M + xi * O * P, P);
     transform_output(g, t, band, M, bias, out + n * O * g.out_size());
   });
 }
@@ -321,19 +329,20 @@ void winograd_backward_weight(const ConvGeometry& g, const T* image, const T* gr
   // One dU per chunk (one chunk per thread), summed in chunk order: the result does not depend
   // on the threads.
   const int64_t parts = spread ? num_threads() : 1;
-  std::vector<T> dU(parts * size, T(0));
+  T* dU = scratch<T, 6>(parts * size);  // reused: no fresh pages per call
+  std::fill_n(dU, parts * size, T(0));
   for_items(items, spread, parts, [&](int64_t chunk, int64_t i) {
     const int64_t n = i / t.bands, band = i % t.bands;
     const T* V = transformed_band(g, t, image, n, band);
     T* dM = scratch<T, 5>(kPoints * O * P);
     transform_output_grad(g, t, band, grad_out + n * O * g.out_size(), dM);
-    T* du = dU.data() + chunk * size;
+    T* du = dU + chunk * size;
     for (int xi = 0; xi < kPoints; ++xi)
       gemm<T>(false, true, O, C, P, T(1), dM + xi * O * P, P, V + xi * C * P, P, T(1), du + xi * O * C, C);
   });
   for (int64_t part = 1; part < parts; ++part)
     for (int64_t j = 0; j < size; ++j) dU[j] += dU[part * size + j];
-  untransform_weight_grad(g, dU.data(), grad_weight);
+  untransform_weight_grad(g, dU, grad_weight);
 }
 
 #define RAG6D_INSTANTIATE(T)                                                                   \

@@ -11,7 +11,11 @@
 
 namespace rag6d {
 
-// 3x3 kernel, stride 1, dilation 1, one group, and channels enough for the 16 GEMMs to pay.
+// The shapes the kernels handle: 3x3 kernel, stride 1, dilation 1, one group, rows of at least
+// 15 outputs (one vector of 2x2 tiles).
+bool winograd_fits(const ConvGeometry& g);
+// Those of them where Winograd is faster than the implicit im2col (many channels and tiles):
+// what conv2d runs it for.
 bool winograd_applies(const ConvGeometry& g);
 
 // out = conv(image, weight) + bias (bias may be null), as conv2d_forward.

@@ -3,6 +3,9 @@
 // two threads), and bad-input errors.
 #include <catch2/catch.hpp>
 
+#include <tuple>
+
+#include "core/kernels_conv_winograd.h"
 #include "core/ops.h"
 #include "core/parallel.h"
 #include "grad_helpers.h"
@@ -52,6 +55,16 @@ void check_close(const std::vector<double>& actual, const std::vector<double>& e
   double worst = 0;
   for (size_t i = 0; i < actual.size(); ++i) worst = std::max(worst, std::abs(actual[i] - expected[i]));
   CHECK(worst <= tol);
+}
+
+// The kernel geometry of a 3x3 stride-1 conv2d of x (N, C, H, W) by w (O, C, 3, 3).
+ConvGeometry geometry_of(const Shape& x, const Shape& w, int pad) {
+  ConvGeometry g;
+  g.batch = x[0], g.channels = x[1], g.height = x[2], g.width = x[3];
+  g.out_channels = w[0], g.kernel_h = w[2], g.kernel_w = w[3], g.pad_h = g.pad_w = pad;
+  g.out_height = conv_out_size(x[2], w[2], 1, pad, 1);
+  g.out_width = conv_out_size(x[3], w[3], 1, pad, 1);
+  return g;
 }
 
 // conv2d forward and backward (float32) against the naive loops.
@@ -106,15 +119,35 @@ TEST_CASE("gradcheck: conv2d with padding, stride, dilation, groups, bias") {
   CHECK_GRADS(conv(Conv2dOptions::square(2, 0)), {leaf({1, 3, 4, 4}, 16), leaf({2, 3, 1, 1}, 17)});  // strided 1x1
 }
 
-TEST_CASE("gradcheck: conv2d by Winograd F(2x2, 3x3): 16+ channels, odd sizes, padding 0, 1 and 2") {
-  auto conv = [](int pad) {
-    return [=](const Inputs& in) {
-      return conv2d(in[0], in[1], in.size() > 2 ? in[2] : Tensor(), Conv2dOptions::square(1, pad));
-    };
-  };
-  CHECK_GRADS(conv(1), {leaf({1, 16, 5, 6}, 1), leaf({16, 16, 3, 3}, 2), leaf({16}, 3)});
-  CHECK_GRADS(conv(0), {leaf({1, 16, 4, 5}, 4), leaf({17, 16, 3, 3}, 5)});
-  CHECK_GRADS(conv(2), {leaf({1, 18, 3, 4}, 6), leaf({16, 18, 3, 3}, 7)});
+TEST_CASE("Winograd F(2x2, 3x3) kernels in float64 equal the direct convolution: odd sizes, padding 0-2, bias") {
+  // Called directly, on shapes too small for conv2d to choose Winograd, so that float64 shows
+  // any error beyond rounding.
+  for (const auto& [xs, ws, pad] : std::vector<std::tuple<Shape, Shape, int>>{
+           {{1, 3, 10, 16}, {4, 3, 3, 3}, 1},
+           {{2, 5, 11, 17}, {3, 5, 3, 3}, 0},    // odd output sizes
+           {{1, 2, 7, 15}, {2, 2, 3, 3}, 2},
+           {{1, 4, 200, 33}, {5, 4, 3, 3}, 1}}) {  // several bands of tile rows
+    INFO("x " << shape_str(xs) << " w " << shape_str(ws) << " pad " << pad);
+    const ConvGeometry g = geometry_of(xs, ws, pad);
+    REQUIRE(winograd_fits(g));
+    Generator gen(9);
+    const Tensor x = randn(xs, gen, DType::F64), w = randn(ws, gen, DType::F64), bias = randn({ws[0]}, gen, DType::F64);
+    const Tensor gy = randn({xs[0], ws[0], g.out_height, g.out_width}, gen, DType::F64);
+    const NaiveConv ref = naive_conv2d(x, w, Conv2dOptions::square(1, pad), gy);
+    Tensor y = Tensor::empty(gy.shape(), DType::F64), dw = Tensor::empty(w.shape(), DType::F64);
+    winograd_forward<double>(g, x.data<double>(), w.data<double>(), bias.data<double>(), y.data<double>());
+    winograd_backward_weight<double>(g, x.data<double>(), gy.data<double>(), dw.data<double>());
+    std::vector<double> expected = ref.y;
+    const std::vector<double> b = bias.to_doubles();
+    for (size_t i = 0; i < expected.size(); ++i) expected[i] += b[i / g.out_size() % ws[0]];
+    check_close(y.to_doubles(), expected, 1e-12);
+    check_close(dw.to_doubles(), ref.dw, 1e-10);
+  }
+  CHECK_FALSE(winograd_fits(geometry_of({1, 4, 12, 12}, {4, 4, 3, 3}, 1)));  // rows shorter than a vector
+  // conv2d runs it for many channels and tiles only (core/kernels_conv_winograd.cpp has the measurements).
+  CHECK(winograd_applies(geometry_of({16, 64, 28, 28}, {64, 64, 3, 3}, 1)));
+  CHECK_FALSE(winograd_applies(geometry_of({1, 512, 7, 7}, {512, 512, 3, 3}, 1)));
+  CHECK_FALSE(winograd_applies(geometry_of({16, 32, 64, 64}, {32, 32, 3, 3}, 1)));
 }
 
 TEST_CASE("gradcheck: conv2d on non-contiguous input and weight") {
@@ -166,13 +199,10 @@ TEST_CASE("conv2d values and gradients match a naive direct convolution") {
     // Several im2col tiles per image (the tile holds about 1 MB of patches).
     check_conv2d_values({1, 8, 64, 64}, {4, 8, 3, 3}, Conv2dOptions::square(1, 1));
     check_conv2d_values({1, 256, 40, 40}, {4, 256, 1, 1}, {});
-    // Winograd F(2x2, 3x3): odd output sizes, each padding, images spread over the threads, and
-    // images of several bands of tile rows.
-    check_conv2d_values({2, 16, 9, 7}, {24, 16, 3, 3}, Conv2dOptions::square(1, 1));
-    check_conv2d_values({1, 20, 6, 5}, {16, 20, 3, 3}, Conv2dOptions::square(1, 0));
-    check_conv2d_values({1, 16, 5, 8}, {16, 16, 3, 3}, Conv2dOptions::square(1, 2));
-    check_conv2d_values({4, 16, 12, 12}, {16, 16, 3, 3}, Conv2dOptions::square(1, 1));
-    check_conv2d_values({1, 16, 70, 66}, {16, 16, 3, 3}, Conv2dOptions::square(1, 1));
+    // Winograd through conv2d (float32), images spread over the threads; the input gradient runs
+    // it on the adjoint geometry.
+    REQUIRE(winograd_applies(geometry_of({4, 64, 32, 32}, {64, 64, 3, 3}, 1)));
+    check_conv2d_values({4, 64, 32, 32}, {64, 64, 3, 3}, Conv2dOptions::square(1, 1));
   });
 }
 
