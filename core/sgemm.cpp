@@ -255,40 +255,46 @@ struct Problem {
   const float* col_bias = nullptr;  // (N), added to C's columns
 };
 
-// C[rows, cols) of one task: for every K block, packs its A block and B panel into the running
-// thread's buffers and multiplies them sliver by sliver. Tasks write disjoint parts of C, so they
-// need no synchronisation, and each element of C sums its K blocks in the same order whichever
-// thread runs it. (A task repacks B for its rows only: 1/MC of the multiply-adds.)
-void run_task(const Problem& p, int64_t row0, int64_t rows, int64_t col0, int64_t cols) {
+// C[row0, row_end) x [col0, col0 + cols) of one or more tasks that share their columns: for every
+// K block, packs its B panel once into the running thread's buffer, then for each MC block of
+// rows packs that A block and multiplies them sliver by sliver. Tasks write disjoint parts of C,
+// so they need no synchronisation, and each element of C sums its K blocks in the same order
+// whichever thread runs it. (Tasks on different threads repack B for their rows: 1/MC of the
+// multiply-adds.)
+void run_tasks(const Problem& p, int64_t row0, int64_t row_end, int64_t col0, int64_t cols) {
   thread_local std::vector<float> a_buffer, b_buffer;  // grown once, reused by later products
-  const int64_t kc_max = std::min(KC, p.K);
-  const size_t a_size = kc_max * slivers(rows, MR) * MR, b_size = kc_max * slivers(cols, NR) * NR;
+  const int64_t kc_max = std::min(KC, p.K), block_rows = std::min(MC, row_end - row0);
+  const size_t a_size = kc_max * slivers(block_rows, MR) * MR, b_size = kc_max * slivers(cols, NR) * NR;
   if (a_buffer.size() < a_size) a_buffer.resize(a_size);
   if (b_buffer.size() < b_size) b_buffer.resize(b_size);
   float *Ap = a_buffer.data(), *Bp = b_buffer.data();
-  const int64_t a_count = slivers(rows, MR), b_count = slivers(cols, NR);
+  const int64_t b_count = slivers(cols, NR);
   for (int64_t pc = 0; pc < p.K; pc += KC) {
     const int64_t kc = std::min(KC, p.K - pc);
     // The first K block stores alpha A B + beta C + the biases; later ones add to it.
     const bool first = pc == 0;
     for (int64_t s = 0; s < b_count; ++s)
       pack_b(p.b, pc, kc, col0 + s * NR, std::min<int64_t>(NR, cols - s * NR), Bp + s * kc * NR);
-    for (int64_t s = 0; s < a_count; ++s)
-      pack_a(p.a, row0 + s * MR, std::min<int64_t>(MR, rows - s * MR), pc, kc, Ap + s * kc * MR);
-    // B-sliver-major, so that one B sliver stays in L1 while the A block streams from L2.
-    for (int64_t jr = 0; jr < b_count; ++jr)
-      for (int64_t ir = 0; ir < a_count; ++ir) {
-        const int64_t r = std::min<int64_t>(MR, rows - ir * MR), c = std::min<int64_t>(NR, cols - jr * NR);
-        const int64_t i0 = row0 + ir * MR, j0 = col0 + jr * NR;
-        const Store st{p.alpha, first ? p.beta : 1.0f, first && p.row_bias ? p.row_bias + i0 : nullptr,
-                       first && p.col_bias ? p.col_bias + j0 : nullptr};
-        kKernels[r - 1][c > W](kc, Ap + ir * kc * MR, Bp + jr * kc * NR, p.C + i0 * p.ldc + j0, p.ldc, st, c);
-      }
+    for (int64_t block = row0; block < row_end; block += MC) {
+      const int64_t rows = std::min(MC, row_end - block), a_count = slivers(rows, MR);
+      for (int64_t s = 0; s < a_count; ++s)
+        pack_a(p.a, block + s * MR, std::min<int64_t>(MR, rows - s * MR), pc, kc, Ap + s * kc * MR);
+      // B-sliver-major, so that one B sliver stays in L1 while the A block streams from L2.
+      for (int64_t jr = 0; jr < b_count; ++jr)
+        for (int64_t ir = 0; ir < a_count; ++ir) {
+          const int64_t r = std::min<int64_t>(MR, rows - ir * MR), c = std::min<int64_t>(NR, cols - jr * NR);
+          const int64_t i0 = block + ir * MR, j0 = col0 + jr * NR;
+          const Store st{p.alpha, first ? p.beta : 1.0f, first && p.row_bias ? p.row_bias + i0 : nullptr,
+                         first && p.col_bias ? p.col_bias + j0 : nullptr};
+          kKernels[r - 1][c > W](kc, Ap + ir * kc * MR, Bp + jr * kc * NR, p.C + i0 * p.ldc + j0, p.ldc, st, c);
+        }
+    }
   }
 }
 
 // Splits C into row blocks of MC and column groups: NC wide on one thread; with several, narrow
-// enough (but at least 4 slivers) for about four tasks per thread.
+// enough (but at least 4 slivers) for about four tasks per thread. Tasks are numbered column group
+// by column group, so that a chunk's consecutive tasks of one column group share one B panel.
 void run_blocks(const Problem& p) {
   const int64_t row_blocks = slivers(p.M, MC);
   const int threads = num_threads();
@@ -298,16 +304,18 @@ void run_blocks(const Problem& p) {
     group = std::clamp<int64_t>(slivers(slivers(p.N, groups_wanted), NR) * NR, 4 * NR, NC);
   }
   const int64_t col_groups = slivers(p.N, group), tasks = row_blocks * col_groups;
-  const int64_t chunks = p.M * p.N * p.K >= kParallelMacs ? tasks : 1;
+  const int64_t chunks = threads > 1 && p.M * p.N * p.K >= kParallelMacs ? tasks : 1;
   parallel_chunks(tasks, chunks, [&](int64_t, int64_t begin, int64_t end) {
-    for (int64_t t = begin; t < end; ++t) {
-      const int64_t row0 = (t / col_groups) * MC, col0 = (t % col_groups) * group;
-      run_task(p, row0, std::min(MC, p.M - row0), col0, std::min(group, p.N - col0));
+    for (int64_t t = begin; t < end;) {
+      const int64_t col_group = t / row_blocks, last = std::min(end, (col_group + 1) * row_blocks);
+      const int64_t col0 = col_group * group;
+      run_tasks(p, (t % row_blocks) * MC, std::min(p.M, ((last - 1) % row_blocks + 1) * MC), col0,
+                std::min(group, p.N - col0));
+      t = last;
     }
   });
 }
 
-// C = beta C + the biases, for an empty product.
 void store_without_product(const Problem& p) {
   for (int64_t i = 0; i < p.M; ++i) {
     float* c = p.C + i * p.ldc;

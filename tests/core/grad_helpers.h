@@ -7,9 +7,22 @@
 
 #include "core/gradcheck.h"
 #include "core/ops.h"
+#include "core/parallel.h"
 #include "core/random.h"
 
 namespace rag6d::test {
+
+// Runs body once single-threaded and once with two threads (the kernels' serial and threaded paths).
+template <class Body>
+void with_one_and_two_threads(Body&& body) {
+  const int saved = num_threads();
+  for (int threads : {1, 2}) {
+    INFO("threads " << threads);
+    set_num_threads(threads);
+    body();
+  }
+  set_num_threads(saved);
+}
 
 // A float64 leaf requiring grad, filled with N(0, 1) (or U[lo, hi) when lo < hi).
 inline Tensor leaf(const Shape& shape, uint64_t seed, double lo = 0, double hi = 0) {

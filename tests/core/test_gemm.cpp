@@ -7,6 +7,7 @@
 
 #include "core/gemm.h"
 #include "core/random.h"
+#include "grad_helpers.h"
 
 using namespace rag6d;
 
@@ -81,6 +82,15 @@ TEST_CASE("float32 gemm adds row and column biases as it stores C, once over sev
                                            {140, 130, 129, false, true, 1, 0},  // threaded
                                            {3, 5, 0, false, false, 1, 0.5f}})  // no product: beta C + biases
       check_case(c, biases & 1, biases & 2);
+}
+
+TEST_CASE("float32 gemm on one and two threads: row blocks that share a packed B panel, over K blocks") {
+  test::with_one_and_two_threads([] {
+    for (const Case& c : std::vector<Case>{{500, 40, 300, false, false, 1, 0},     // two row blocks, two K blocks
+                                           {1100, 70, 300, true, true, 1, 0.5f},   // three row blocks
+                                           {1000, 4200, 20, false, true, 1, 0}})  // and two column groups
+      check_case(c, true, true);
+  });
 }
 
 TEST_CASE("float64 gemm adds row and column biases") {

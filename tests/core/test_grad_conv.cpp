@@ -92,18 +92,6 @@ void check_conv2d_values(const Shape& xs, const Shape& ws, const Conv2dOptions& 
   check_close(b.grad().to_doubles(), db, sum_tol);
 }
 
-// Runs body once single-threaded and once with two threads (the batch-spread and GEMM-threaded paths).
-template <class Body>
-void with_one_and_two_threads(Body&& body) {
-  const int saved = num_threads();
-  for (int threads : {1, 2}) {
-    INFO("threads " << threads);
-    set_num_threads(threads);
-    body();
-  }
-  set_num_threads(saved);
-}
-
 }  // namespace
 
 TEST_CASE("gradcheck: conv2d with padding, stride, dilation, groups, bias") {
@@ -188,7 +176,7 @@ TEST_CASE("gradcheck: conv_transpose2d with stride, padding, output_padding, dil
 }
 
 TEST_CASE("conv2d values and gradients match a naive direct convolution") {
-  with_one_and_two_threads([] {
+  test::with_one_and_two_threads([] {
     check_conv2d_values({3, 5, 9, 8}, {4, 5, 3, 3}, Conv2dOptions::square(1, 1));
     check_conv2d_values({2, 6, 11, 10}, {6, 2, 3, 3}, {2, 1, 1, 2, 1, 2, 3});     // stride, dilation, groups
     check_conv2d_values({2, 3, 17, 17}, {8, 3, 7, 7}, Conv2dOptions::square(2, 3));  // a stem-like 7x7
@@ -240,7 +228,7 @@ TEST_CASE("conv_transpose2d values: hand-computed cases and the adjoint of conv2
     REQUIRE(cv.shape() == u.shape());
     CHECK(sum(mul(t, v)).item() == Approx(sum(mul(u, cv)).item()).epsilon(1e-4));
   };
-  with_one_and_two_threads([&] {
+  test::with_one_and_two_threads([&] {
     check_adjoint({2, 6, 4, 3}, {6, 2, 3, 3}, 2, 1, 1, 3, {2, 6, 8, 6});
     check_adjoint({4, 16, 12, 12}, {16, 8, 4, 4}, 2, 1, 0, 1, {4, 8, 24, 24});  // a decoder's 2x upsampling
   });
