@@ -12,7 +12,6 @@
 #include <algorithm>
 #include <cstring>
 #include <utility>
-#include <vector>
 
 #include "core/gemm.h"
 #include "core/kernels_conv_work.h"
