@@ -37,23 +37,45 @@ void cpu_relax() {
 thread_local bool t_in_chunk = false;  // this thread is running a chunk (or is a worker)
 thread_local int t_worker = 0;
 
-// One parallel loop: chunks are claimed from `next`; `done` counts the finished ones.
+// One parallel loop. Participant p (the caller 0, worker i) owns the p-th of `participants` equal
+// runs of chunks and claims its own first, in order, then what is left of the others'. The same
+// loop shape thus gives a thread the same part of the data op after op, which stays in that core's
+// cache (2 threads on the AMD EPYC VM: layer norm fwd+bwd 0.46 -> 0.30 ms; with chunks going to
+// whichever thread came first, the data moved between the cores every op); and a thread that has
+// not started yet still costs nothing: the others take its chunks. `done` counts finished chunks.
 struct Job {
+  struct alignas(64) Run {  // one participant's chunks, on a cache line of its own
+    std::atomic<int64_t> next{0};
+    int64_t end = 0;
+  };
   detail::ChunkFn fn;
   void* body;
   int64_t n, chunks;
-  std::atomic<int64_t> next{0}, done{0};
+  int participants;
+  std::unique_ptr<Run[]> runs;
+  std::atomic<int64_t> done{0};
   std::atomic<bool> failed{false};
   std::exception_ptr error;  // the first exception of a chunk, rethrown by the caller
 
-  void work() {
-    for (int64_t c; (c = next.fetch_add(1, std::memory_order_relaxed)) < chunks;) {
-      try {
-        fn(body, c, n * c / chunks, n * (c + 1) / chunks);
-      } catch (...) {
-        if (!failed.exchange(true)) error = std::current_exception();
+  Job(detail::ChunkFn f, void* b, int64_t n_, int64_t chunks_, int participants_)
+      : fn(f), body(b), n(n_), chunks(chunks_), participants(participants_), runs(new Run[participants_]) {
+    for (int p = 0; p < participants; ++p) {
+      runs[p].next.store(chunks * p / participants, std::memory_order_relaxed);
+      runs[p].end = chunks * (p + 1) / participants;
+    }
+  }
+
+  void work(int self) {
+    for (int k = 0; k < participants; ++k) {
+      Run& run = runs[(self + k) % participants];
+      for (int64_t c; (c = run.next.fetch_add(1, std::memory_order_relaxed)) < run.end;) {
+        try {
+          fn(body, c, n * c / chunks, n * (c + 1) / chunks);
+        } catch (...) {
+          if (!failed.exchange(true)) error = std::current_exception();
+        }
+        done.fetch_add(1, std::memory_order_release);
       }
-      done.fetch_add(1, std::memory_order_release);
     }
   }
 };
@@ -72,6 +94,8 @@ class Pool {
     for (std::thread& t : threads_) t.join();
   }
 
+  int size() const { return static_cast<int>(threads_.size()); }
+
   // Runs the job with the workers when the pool is free; returns false when another thread holds it.
   bool run(const std::shared_ptr<Job>& job) {
     std::unique_lock<std::mutex> owner(busy_, std::try_to_lock);
@@ -83,7 +107,7 @@ class Pool {
     }
     wake_.notify_all();
     t_in_chunk = true;
-    job->work();
+    job->work(0);
     t_in_chunk = false;
     // Wait only for chunks already claimed. A worker that wakes later may still take a reference
     // to the job (hence shared ownership) but finds no chunk left and never calls the body.
@@ -114,7 +138,7 @@ class Pool {
         seen = generation_.load(std::memory_order_relaxed);
         job = job_;
       }
-      if (job) job->work();
+      if (job) job->work(index);
     }
   }
 
@@ -164,12 +188,9 @@ namespace detail {
 bool in_parallel_region() { return t_in_chunk; }
 
 void run_chunks(int64_t n, int64_t chunks, ChunkFn fn, void* body) {
-  auto job = std::make_shared<Job>();
-  job->fn = fn;
-  job->body = body;
-  job->n = n;
-  job->chunks = chunks;
-  if (!pool().run(job)) {
+  Pool& workers = pool();
+  auto job = std::make_shared<Job>(fn, body, n, chunks, workers.size() + 1);
+  if (!workers.run(job)) {
     for (int64_t c = 0; c < chunks; ++c) fn(body, c, n * c / chunks, n * (c + 1) / chunks);
     return;
   }

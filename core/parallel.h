@@ -2,10 +2,11 @@
 // Threads for the kernels: a persistent pool of num_threads() - 1 workers plus the calling thread.
 // Thread count: RAG6D_THREADS, else OMP_NUM_THREADS, else all cores.
 //
-// Work is split into chunks that whichever thread is free claims from a shared counter, and the
-// caller returns as soon as every chunk is done: it never waits for a worker that has not started
-// (on a loaded machine a worker may get no time slice for milliseconds; the caller then simply
-// does all chunks itself). An OpenMP team, by contrast, waits at every region's end for all its
+// Work is split into chunks; each thread first claims the chunks of its own equal share (so that
+// consecutive loops of one shape keep each thread on the same data), then takes what is left of
+// the others'. The caller returns as soon as every chunk is done: it never waits for a worker that
+// has not started (on a loaded machine a worker may get no time slice for milliseconds; the caller
+// then simply does all chunks itself). An OpenMP team, by contrast, waits at every region's end for all its
 // threads, which made small parallel ops many times slower than single-threaded ones under load.
 //
 // Nested calls (from inside a chunk) run on the calling thread, and so do calls while another
