@@ -183,9 +183,9 @@ void set_num_threads(int n) {
 
 int worker_index() { return t_worker; }
 
-namespace detail {
+bool in_parallel_chunk() { return t_in_chunk; }
 
-bool in_parallel_region() { return t_in_chunk; }
+namespace detail {
 
 void run_chunks(int64_t n, int64_t chunks, ChunkFn fn, void* body) {
   Pool& workers = pool();

@@ -23,9 +23,11 @@ void set_num_threads(int n);
 // about 10-20 microseconds, the cost of handing work to another thread.
 constexpr int64_t kMinParallelWork = int64_t(1) << 15;
 
+// True inside a chunk of a parallel loop (or on a pool worker), where loops run serially.
+bool in_parallel_chunk();
+
 namespace detail {
 using ChunkFn = void (*)(void* body, int64_t chunk, int64_t begin, int64_t end);
-bool in_parallel_region();
 void run_chunks(int64_t n, int64_t chunks, ChunkFn fn, void* body);
 }  // namespace detail
 
@@ -36,7 +38,7 @@ template <class Body>
 void parallel_chunks(int64_t n, int64_t chunks, Body&& body) {
   if (n <= 0) return;
   chunks = chunks < 1 ? 1 : (chunks > n ? n : chunks);
-  if (chunks == 1 || num_threads() == 1 || detail::in_parallel_region()) {
+  if (chunks == 1 || num_threads() == 1 || in_parallel_chunk()) {
     for (int64_t c = 0; c < chunks; ++c) body(c, n * c / chunks, n * (c + 1) / chunks);
     return;
   }

@@ -227,12 +227,6 @@ void pack_b(const Operand& b, int64_t k0, int64_t kc, int64_t col0, int64_t cols
 #endif
     for (; k < kc; ++k)
       for (int64_t j = 0; j < cols; ++j) Bp[k * NR + j] = src[j][k];
-  } else if (cols == NR) {  // two vector moves per row: a memmove call costs more than they do
-    for (int64_t k = 0; k < kc; ++k) {
-      const float* src = b.row(k0 + k) + col0;
-      vstore(Bp + k * NR, vload(src));
-      vstore(Bp + k * NR + W, vload(src + W));
-    }
   } else {
     for (int64_t k = 0; k < kc; ++k) std::copy_n(b.row(k0 + k) + col0, cols, Bp + k * NR);
   }
@@ -243,6 +237,29 @@ void pack_b(const Operand& b, int64_t k0, int64_t kc, int64_t col0, int64_t cols
 // ---- the blocked driver
 
 int64_t slivers(int64_t n, int64_t width) { return (n + width - 1) / width; }
+
+// The panel op(B)(k0 .. k0 + kc, col0 .. col0 + cols), sliver s at Bp + s * kc * NR. The full
+// slivers of a non-transposed B are packed eight at a time, k outer: each stored row is then read
+// in runs of 8 * NR floats, which the prefetchers follow, rather than NR floats per row per sliver
+// (with rows far apart, as in a wide B or an im2col, that made packing 30% of a 64 x 8192 x 576
+// product; 8 measured best of 1-32).
+void pack_b_panel(const Operand& b, int64_t k0, int64_t kc, int64_t col0, int64_t cols, float* Bp) {
+  constexpr int64_t kGroup = 8;
+  const int64_t full = b.trans ? 0 : cols / NR;
+  for (int64_t s0 = 0; s0 < full; s0 += kGroup) {
+    const int64_t s1 = std::min(full, s0 + kGroup);
+    for (int64_t k = 0; k < kc; ++k) {
+      const float* src = b.row(k0 + k) + col0 + s0 * NR;
+      for (int64_t s = s0; s < s1; ++s, src += NR) {  // two vector moves: a memmove call costs more
+        float* dst = Bp + (s * kc + k) * NR;
+        vstore(dst, vload(src));
+        vstore(dst + W, vload(src + W));
+      }
+    }
+  }
+  for (int64_t s = full; s < slivers(cols, NR); ++s)
+    pack_b(b, k0, kc, col0 + s * NR, std::min<int64_t>(NR, cols - s * NR), Bp + s * kc * NR);
+}
 
 struct Problem {
   int64_t M, N, K;
@@ -255,13 +272,12 @@ struct Problem {
   const float* col_bias = nullptr;  // (N), added to C's columns
 };
 
-// C[row0, row_end) x [col0, col0 + cols) of one or more tasks that share their columns: for every
-// K block, packs its B panel once into the running thread's buffer, then for each MC block of
-// rows packs that A block and multiplies them sliver by sliver. Tasks write disjoint parts of C,
-// so they need no synchronisation, and each element of C sums its K blocks in the same order
-// whichever thread runs it. (Tasks on different threads repack B for their rows: 1/MC of the
-// multiply-adds.)
-void run_tasks(const Problem& p, int64_t row0, int64_t row_end, int64_t col0, int64_t cols) {
+// C[row0, row_end) x [col0, col0 + cols), cols <= NC, on the calling thread: for every K block,
+// packs its B panel once into the thread's buffer, then for each MC block of rows packs that A
+// block and multiplies them sliver by sliver. Tasks write disjoint parts of C, so they need no
+// synchronisation, and each element of C sums its K blocks in the same order whichever thread
+// runs it.
+void run_column_group(const Problem& p, int64_t row0, int64_t row_end, int64_t col0, int64_t cols) {
   thread_local std::vector<float> a_buffer, b_buffer;  // grown once, reused by later products
   const int64_t kc_max = std::min(KC, p.K), block_rows = std::min(MC, row_end - row0);
   const size_t a_size = kc_max * slivers(block_rows, MR) * MR, b_size = kc_max * slivers(cols, NR) * NR;
@@ -273,8 +289,7 @@ void run_tasks(const Problem& p, int64_t row0, int64_t row_end, int64_t col0, in
     const int64_t kc = std::min(KC, p.K - pc);
     // The first K block stores alpha A B + beta C + the biases; later ones add to it.
     const bool first = pc == 0;
-    for (int64_t s = 0; s < b_count; ++s)
-      pack_b(p.b, pc, kc, col0 + s * NR, std::min<int64_t>(NR, cols - s * NR), Bp + s * kc * NR);
+    pack_b_panel(p.b, pc, kc, col0, cols, Bp);
     for (int64_t block = row0; block < row_end; block += MC) {
       const int64_t rows = std::min(MC, row_end - block), a_count = slivers(rows, MR);
       for (int64_t s = 0; s < a_count; ++s)
@@ -292,27 +307,50 @@ void run_tasks(const Problem& p, int64_t row0, int64_t row_end, int64_t col0, in
   }
 }
 
-// Splits C into row blocks of MC and column groups: NC wide on one thread; with several, narrow
-// enough (but at least 4 slivers) for about four tasks per thread. Tasks are numbered column group
-// by column group, so that a chunk's consecutive tasks of one column group share one B panel.
-void run_blocks(const Problem& p) {
-  const int64_t row_blocks = slivers(p.M, MC);
-  const int threads = num_threads();
-  int64_t group = NC;
-  if (threads > 1 && p.M * p.N * p.K >= kParallelMacs) {
-    const int64_t groups_wanted = slivers(4 * threads, row_blocks);
-    group = std::clamp<int64_t>(slivers(slivers(p.N, groups_wanted), NR) * NR, 4 * NR, NC);
-  }
-  const int64_t col_groups = slivers(p.N, group), tasks = row_blocks * col_groups;
-  const int64_t chunks = threads > 1 && p.M * p.N * p.K >= kParallelMacs ? tasks : 1;
-  parallel_chunks(tasks, chunks, [&](int64_t, int64_t begin, int64_t end) {
-    for (int64_t t = begin; t < end;) {
-      const int64_t col_group = t / row_blocks, last = std::min(end, (col_group + 1) * row_blocks);
-      const int64_t col0 = col_group * group;
-      run_tasks(p, (t % row_blocks) * MC, std::min(p.M, ((last - 1) % row_blocks + 1) * MC), col0,
-                std::min(group, p.N - col0));
-      t = last;
+// C[row0, row_end) x [col0, col_end) on the calling thread, in column groups of at most NC.
+void run_range(const Problem& p, int64_t row0, int64_t row_end, int64_t col0, int64_t col_end) {
+  for (int64_t c = col0; c < col_end; c += NC) run_column_group(p, row0, row_end, c, std::min(NC, col_end - c));
+}
+
+// How a parallel product cuts C: `rows` equal stripes of whole MR slivers times `cols` equal
+// groups of whole NR slivers, one task each.
+struct Grid {
+  int64_t rows, cols;
+};
+
+// Of the grids of up to four tasks per thread, the one whose slowest thread costs least: its
+// tasks' multiply-adds plus their packing, since every task packs its own A stripe and B group (a
+// packed float costs about as much as kPackCost multiply-adds). Cutting rows repacks B, cutting
+// columns repacks A, so this mostly picks one task per thread, cut along the long side. Measured on
+// the 2-vCPU AMD VM against four tasks per thread (which let a fast thread take a slow one's
+// work): one per thread was as fast or faster on every shape tried (1024^3 6.7 -> 6.2 ms,
+// 1024 x 1024 x 64 0.52 -> 0.39 ms).
+Grid choose_grid(const Problem& p, int threads) {
+  constexpr int64_t kPackCost = 16;
+  const int64_t most = 4 * int64_t(threads), row_slivers = slivers(p.M, MR), col_slivers = slivers(p.N, NR);
+  Grid best{1, 1};
+  int64_t best_cost = -1;
+  for (int64_t rows = 1; rows <= std::min(most, row_slivers); ++rows)
+    for (int64_t cols = 1; cols <= std::min(col_slivers, most / rows); ++cols) {
+      const int64_t task_rows = std::min(p.M, slivers(row_slivers, rows) * MR);
+      const int64_t task_cols = std::min(p.N, slivers(col_slivers, cols) * NR);
+      const int64_t cost = slivers(rows * cols, threads) * (task_rows * task_cols + kPackCost * (task_rows + task_cols));
+      if (best_cost < 0 || cost < best_cost) best = {rows, cols}, best_cost = cost;
     }
+  return best;
+}
+
+// One thread (or inside a parallel chunk): C in one piece, so that each B panel is packed once.
+// Several: a grid of tasks of near-equal size, on the thread pool.
+void run_blocks(const Problem& p) {
+  const int threads = num_threads();
+  if (threads == 1 || p.M * p.N * p.K < kParallelMacs || in_parallel_chunk()) return run_range(p, 0, p.M, 0, p.N);
+  const Grid grid = choose_grid(p, threads);
+  const int64_t row_slivers = slivers(p.M, MR), col_slivers = slivers(p.N, NR), tasks = grid.rows * grid.cols;
+  parallel_chunks(tasks, tasks, [&](int64_t task, int64_t, int64_t) {
+    const int64_t r = task / grid.cols, c = task % grid.cols;
+    run_range(p, std::min(p.M, row_slivers * r / grid.rows * MR), std::min(p.M, row_slivers * (r + 1) / grid.rows * MR),
+              std::min(p.N, col_slivers * c / grid.cols * NR), std::min(p.N, col_slivers * (c + 1) / grid.cols * NR));
   });
 }
 

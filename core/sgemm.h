@@ -4,9 +4,10 @@
 // a register-blocked MR x NR micro-kernel (two SIMD vectors wide) multiplies one sliver pair with
 // the accumulators in registers. Edge slivers run a micro-kernel instance of exactly their size,
 // so a thin product (M = 1, N = 3) does no padded work. Packing buffers are per calling thread and
-// reused, so steady-state calls do not allocate. Large products are cut into tasks (row blocks x
-// column groups of C) run on the thread pool (core/parallel.h); small ones, and calls from inside
-// a parallel chunk, run on the calling thread, because handing work over costs more than they do.
+// reused, so steady-state calls do not allocate. Large products are cut into a grid of near-equal
+// tasks (row stripes x column groups of C) run on the thread pool (core/parallel.h); small ones,
+// and calls from inside a parallel chunk, run on the calling thread in one piece, because handing
+// work over costs more than they do.
 #include <cstdint>
 
 namespace rag6d {

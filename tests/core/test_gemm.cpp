@@ -88,7 +88,13 @@ TEST_CASE("float32 gemm on one and two threads: row blocks that share a packed B
   test::with_one_and_two_threads([] {
     for (const Case& c : std::vector<Case>{{500, 40, 300, false, false, 1, 0},     // two row blocks, two K blocks
                                            {1100, 70, 300, true, true, 1, 0.5f},   // three row blocks
-                                           {1000, 4200, 20, false, true, 1, 0}})  // and two column groups
+                                           {1000, 4200, 20, false, true, 1, 0},   // and two column groups
+                                           // On two threads: cut into columns only (the B slivers packed
+                                           // eight at a time, then an edge sliver), into rows only, and
+                                           // across two NC column groups.
+                                           {64, 1000, 600, false, false, 1, 0},
+                                           {2000, 40, 100, true, false, 1, 0},
+                                           {7, 9000, 50, false, false, 1, 0.5f}})
       check_case(c, true, true);
   });
 }
