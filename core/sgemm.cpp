@@ -292,13 +292,16 @@ void run_column_group(const Problem& p, int64_t row0, int64_t row_end, int64_t c
     pack_b_panel(p.b, pc, kc, col0, cols, Bp);
     for (int64_t block = row0; block < row_end; block += MC) {
       const int64_t rows = std::min(MC, row_end - block), a_count = slivers(rows, MR);
+      // Near-equal slivers: a 64-row block runs six of 10-11 rows rather than five of 12 and one
+      // of 4, whose kernel costs most of a full one.
+      const auto sliver_row = [&](int64_t s) { return block + rows * s / a_count; };
       for (int64_t s = 0; s < a_count; ++s)
-        pack_a(p.a, block + s * MR, std::min<int64_t>(MR, rows - s * MR), pc, kc, Ap + s * kc * MR);
+        pack_a(p.a, sliver_row(s), sliver_row(s + 1) - sliver_row(s), pc, kc, Ap + s * kc * MR);
       // B-sliver-major, so that one B sliver stays in L1 while the A block streams from L2.
       for (int64_t jr = 0; jr < b_count; ++jr)
         for (int64_t ir = 0; ir < a_count; ++ir) {
-          const int64_t r = std::min<int64_t>(MR, rows - ir * MR), c = std::min<int64_t>(NR, cols - jr * NR);
-          const int64_t i0 = block + ir * MR, j0 = col0 + jr * NR;
+          const int64_t i0 = sliver_row(ir), r = sliver_row(ir + 1) - i0;
+          const int64_t j0 = col0 + jr * NR, c = std::min<int64_t>(NR, cols - jr * NR);
           const Store st{p.alpha, first ? p.beta : 1.0f, first && p.row_bias ? p.row_bias + i0 : nullptr,
                          first && p.col_bias ? p.col_bias + j0 : nullptr};
           kKernels[r - 1][c > W](kc, Ap + ir * kc * MR, Bp + jr * kc * NR, p.C + i0 * p.ldc + j0, p.ldc, st, c);
