@@ -192,17 +192,16 @@ void pack_a(const Operand& a, int64_t row0, int64_t rows, int64_t k0, int64_t kc
   for (int64_t i = 0; i < rows; ++i) src[i] = a.row(row0 + i) + k0;
   int64_t k = 0;
 #if defined(__AVX512F__)
-  // A full sliver: 16 values of each row transposed in registers (4 zero rows complete the
-  // 16 x 16 block), rather than gathered one float at a time. The weights of a convolution
-  // are packed this way on every call.
-  if (rows == MR)
-    for (; k + W <= kc; k += W) {
-      Vec block[W];
-      for (int i = 0; i < MR; ++i) block[i] = vload(src[i] + k);
-      for (int i = MR; i < W; ++i) block[i] = vzero();
-      transpose16(block);
-      for (int j = 0; j < W; ++j) _mm512_mask_storeu_ps(Ap + (k + j) * MR, (1u << MR) - 1, block[j]);
-    }
+  // 16 values of each row transposed in registers (zero rows complete the 16 x 16 block), rather
+  // than gathered one float at a time. The weights of a convolution are packed this way on every
+  // call.
+  for (; k + W <= kc; k += W) {
+    Vec block[W];
+    for (int i = 0; i < rows; ++i) block[i] = vload(src[i] + k);
+    for (int i = rows; i < W; ++i) block[i] = vzero();
+    transpose16(block);
+    for (int j = 0; j < W; ++j) _mm512_mask_storeu_ps(Ap + (k + j) * MR, (1u << MR) - 1, block[j]);
+  }
 #endif
   for (; k < kc; ++k)
     for (int64_t i = 0; i < rows; ++i) Ap[k * MR + i] = src[i][k];
