@@ -5,7 +5,8 @@
 // thread (never both).
 // A pointwise convolution (1x1, stride 1, no padding) multiplies the image itself, without im2col;
 // other stride-1 convolutions use an implicit im2col (below) that copies the image once, padded;
-// 3x3 stride-1 ones with enough channels run Winograd's F(2x2, 3x3) (core/kernels_conv_winograd.h).
+// 3x3 stride-1 ones with enough channels run Winograd's F(2x2, 3x3) (core/kernels_conv_winograd.h);
+// images with few output pixels share their GEMMs (several images per item, below).
 #include <algorithm>
 #include <vector>
 
@@ -91,12 +92,13 @@ void for_each_segment(const ConvGeometry& g, int64_t p0, int64_t p1, F&& f) {
       }
 }
 
-// col (patch_size, p1 - p0) = the image patches of output columns [p0, p1); image is one group.
+// col (patch_size, p1 - p0; rows ld apart) = the image patches of output columns [p0, p1); image
+// is one group.
 template <class T>
-void im2col(const ConvGeometry& g, const T* image, int64_t p0, int64_t p1, T* col) {
-  const int64_t cols = p1 - p0, stride = g.stride_w;
+void im2col(const ConvGeometry& g, const T* image, int64_t p0, int64_t p1, T* col, int64_t ld) {
+  const int64_t stride = g.stride_w;
   for_each_segment(g, p0, p1, [&](int64_t row, const Segment& s) {
-    T* out = col + row * cols + s.col;
+    T* out = col + row * ld + s.col;
     std::fill_n(out, s.zeros_before, T(0));
     out += s.zeros_before;
     const T* in = image + s.pixel;
@@ -108,12 +110,12 @@ void im2col(const ConvGeometry& g, const T* image, int64_t p0, int64_t p1, T* co
   });
 }
 
-// image += the adjoint of im2col applied to col (patch_size, p1 - p0).
+// image += the adjoint of im2col applied to col (patch_size, p1 - p0; rows ld apart).
 template <class T>
-void col2im(const ConvGeometry& g, const T* col, int64_t p0, int64_t p1, T* image) {
-  const int64_t cols = p1 - p0, stride = g.stride_w;
+void col2im(const ConvGeometry& g, const T* col, int64_t p0, int64_t p1, T* image, int64_t ld) {
+  const int64_t stride = g.stride_w;
   for_each_segment(g, p0, p1, [&](int64_t row, const Segment& s) {
-    const T* in = col + row * cols + s.col + s.zeros_before;
+    const T* in = col + row * ld + s.col + s.zeros_before;
     T* out = image + s.pixel;
     for (int64_t i = 0; i < s.valid; ++i) out[i * stride] += in[i];
   });
@@ -130,7 +132,7 @@ struct Patches {
 template <class T>
 Patches<T> patches(const ConvGeometry& g, const T* image_group, const Item& it, T* scratch) {
   if (g.pointwise()) return {image_group + it.p0, g.image_size()};
-  im2col(g, image_group, it.p0, it.p1, scratch);
+  im2col(g, image_group, it.p0, it.p1, scratch, it.p1 - it.p0);
   return {scratch, it.p1 - it.p0};
 }
 
@@ -300,6 +302,109 @@ void tiled_forward(const ConvGeometry& g, const T* image, const T* weight, const
   });
 }
 
+// ---- small images: several images per GEMM
+// A GEMM per image is thin when an image has few output pixels (4 in the last ResNet stage of a
+// 64-pixel crop), and it repacks the whole weight matrix for those few columns (the GEMM's A
+// packing was 8% of the tiny.json training step). Here the im2col blocks of consecutive images sit
+// side by side and one GEMM serves them all; a work item is one (block of images, group).
+
+constexpr int64_t kBlockColumns = 256;  // output pixels per GEMM aimed at
+
+bool blocks_apply(const ConvGeometry& g) { return g.batch > 1 && 2 * g.out_size() <= kBlockColumns; }
+
+struct ImageBlocks {
+  int64_t images = 1;  // per block
+  int64_t count = 1;
+};
+
+ImageBlocks image_blocks(const ConvGeometry& g) {
+  const int64_t wanted = std::clamp<int64_t>(kBlockColumns / std::max<int64_t>(g.out_size(), 1), 1, g.batch);
+  const int64_t count = (g.batch + wanted - 1) / wanted;
+  return {(g.batch + count - 1) / count, count};  // equal blocks, so the last is not a sliver
+}
+
+// Images [n0, n1) and one group.
+struct BlockItem {
+  int64_t n0, n1, group;
+};
+
+BlockItem block_item(const ConvGeometry& g, const ImageBlocks& b, int64_t i) {
+  const int64_t n0 = i / g.groups * b.images;
+  return {n0, std::min(g.batch, n0 + b.images), i % g.groups};
+}
+
+int64_t block_columns(const ConvGeometry& g, const BlockItem& it) { return (it.n1 - it.n0) * g.out_size(); }
+
+// col (R, columns) = the im2col blocks of the item's images, side by side.
+template <class T>
+void block_im2col(const ConvGeometry& g, const T* image, const BlockItem& it, T* col) {
+  const int64_t P = g.out_size(), cols = block_columns(g, it);
+  for (int64_t n = it.n0; n < it.n1; ++n)
+    im2col(g, image + image_offset(g, n, it.group), 0, P, col + (n - it.n0) * P, cols);
+}
+
+// block (Og, columns) <-> the item's (Og, OHW) planes of an output-side array x.
+template <class T>
+void gather_planes(const ConvGeometry& g, const T* x, const BlockItem& it, T* block) {
+  const int64_t P = g.out_size(), cols = block_columns(g, it);
+  for (int64_t n = it.n0; n < it.n1; ++n)
+    for (int64_t o = 0; o < g.group_out_channels(); ++o)
+      std::copy_n(x + out_offset(g, n, it.group) + o * P, P, block + o * cols + (n - it.n0) * P);
+}
+template <class T>
+void scatter_planes(const ConvGeometry& g, const T* block, const BlockItem& it, T* x) {
+  const int64_t P = g.out_size(), cols = block_columns(g, it);
+  for (int64_t n = it.n0; n < it.n1; ++n)
+    for (int64_t o = 0; o < g.group_out_channels(); ++o)
+      std::copy_n(block + o * cols + (n - it.n0) * P, P, x + out_offset(g, n, it.group) + o * P);
+}
+
+template <class T>
+void blocked_forward(const ConvGeometry& g, const T* image, const T* weight, const T* bias, T* out) {
+  const ImageBlocks blocks = image_blocks(g);
+  const int64_t items = blocks.count * g.groups, R = g.patch_size(), Og = g.group_out_channels();
+  for_items(items, spread_over_threads(items, g), 4 * num_threads(), [&](int64_t, int64_t i) {
+    const BlockItem it = block_item(g, blocks, i);
+    const int64_t cols = block_columns(g, it);
+    T* col = scratch<T, 0>(R * cols);
+    block_im2col(g, image, it, col);
+    T* y = scratch<T, 1>(Og * cols);
+    gemm<T>(false, false, Og, cols, R, T(1), weight + weight_offset(g, it.group), R, col, cols, T(0), y, cols,
+            GemmBias<T>{bias ? bias + it.group * Og : nullptr, nullptr});
+    scatter_planes(g, y, it, out);
+  });
+}
+
+template <class T>
+void blocked_backward_input(const ConvGeometry& g, const T* grad_out, const T* weight, T* grad_image) {
+  const ImageBlocks blocks = image_blocks(g);
+  const int64_t items = blocks.count * g.groups, R = g.patch_size(), Og = g.group_out_channels(), P = g.out_size();
+  for_items(items, spread_over_threads(items, g), 4 * num_threads(), [&](int64_t, int64_t i) {
+    const BlockItem it = block_item(g, blocks, i);
+    const int64_t cols = block_columns(g, it);
+    T* dy = scratch<T, 1>(Og * cols);
+    gather_planes(g, grad_out, it, dy);
+    T* dcol = scratch<T, 0>(R * cols);
+    gemm<T>(true, false, R, cols, Og, T(1), weight + weight_offset(g, it.group), R, dy, cols, T(0), dcol, cols);
+    for (int64_t n = it.n0; n < it.n1; ++n) {
+      T* dx = grad_image + image_offset(g, n, it.group);
+      std::fill_n(dx, g.group_channels() * g.image_size(), T(0));
+      col2im(g, dcol + (n - it.n0) * P, 0, P, dx, cols);
+    }
+  });
+}
+
+// dw (Og, R) += the item's grad_out block x its im2col block^T.
+template <class T>
+void blocked_weight_item(const ConvGeometry& g, const T* image, const T* grad_out, const BlockItem& it, T* dw) {
+  const int64_t cols = block_columns(g, it), R = g.patch_size(), Og = g.group_out_channels();
+  T* dy = scratch<T, 1>(Og * cols);
+  gather_planes(g, grad_out, it, dy);
+  T* col = scratch<T, 0>(R * cols);
+  block_im2col(g, image, it, col);
+  gemm<T>(false, true, Og, R, cols, T(1), dy, cols, col, cols, T(1), dw, R);
+}
+
 }  // namespace
 
 // ---- forward: out[n, group] (Og, OHW) = W[group] (Og, R) x patches (R, OHW)
@@ -308,6 +413,8 @@ template <class T>
 void conv2d_forward(const ConvGeometry& g, const T* image, const T* weight, const T* bias, T* out) {
   if (winograd_applies(g))
     winograd_forward(g, image, weight, bias, out);
+  else if (blocks_apply(g))
+    blocked_forward(g, image, weight, bias, out);
   else if (implicit_applies(g))
     implicit_forward(g, image, weight, bias, out);
   else
@@ -318,6 +425,10 @@ void conv2d_forward(const ConvGeometry& g, const T* image, const T* weight, cons
 
 template <class T>
 void conv2d_backward_input(const ConvGeometry& g, const T* grad_out, const T* weight, T* grad_image) {
+  if (blocks_apply(g)) {
+    blocked_backward_input(g, grad_out, weight, grad_image);
+    return;
+  }
   if (adjoint_is_implicit(g)) {
     // The input gradient is the convolution of grad_out with the flipped kernel.
     const ConvGeometry a = adjoint_geometry(g);
@@ -351,7 +462,7 @@ void conv2d_backward_input(const ConvGeometry& g, const T* grad_out, const T* we
       const Item it = item_at(g, tiling, i * tiles_per_item + t);
       const int64_t cols = it.p1 - it.p0;
       gemm<T>(true, false, R, cols, Og, T(1), w, R, dy + it.p0, OHW, T(0), dcol, cols);
-      col2im(g, dcol, it.p0, it.p1, dx);
+      col2im(g, dcol, it.p0, it.p1, dx, cols);
     }
   });
 }
@@ -364,14 +475,17 @@ void conv2d_backward_weight(const ConvGeometry& g, const T* image, const T* grad
     winograd_backward_weight(g, image, grad_out, grad_weight);
     return;
   }
-  const bool implicit = implicit_applies(g);  // one item per (image, group), else per im2col tile
-  const Tiling tiling = implicit ? Tiling{} : tile_columns<T>(g);
+  // One item per (block of images, group), or per (image, group) on the implicit im2col, else per
+  // im2col tile.
+  const bool blocked = blocks_apply(g), implicit = !blocked && implicit_applies(g);
+  const ImageBlocks blocks = blocked ? image_blocks(g) : ImageBlocks{};
+  const Tiling tiling = implicit || blocked ? Tiling{} : tile_columns<T>(g);
   const PaddedGrid grid = implicit ? padded_grid(g) : PaddedGrid{};
-  const int64_t items = g.batch * g.groups * tiling.count;
+  const int64_t items = blocked ? blocks.count * g.groups : g.batch * g.groups * tiling.count;
   const bool spread = spread_over_threads(items, g);
   const int64_t R = g.patch_size(), Og = g.group_out_channels(), OHW = g.out_size();
   const int64_t weight_size = g.out_channels * R;
-  const int64_t scratch_size = g.pointwise() || implicit ? 0 : R * tiling.columns;
+  const int64_t scratch_size = g.pointwise() || implicit || blocked ? 0 : R * tiling.columns;
   // Spread items accumulate into one buffer per chunk (one chunk per thread: the buffers are
   // weight-sized), summed in chunk order, so the result does not depend on the threads.
   const int64_t parts = spread ? num_threads() : 1;
@@ -379,6 +493,11 @@ void conv2d_backward_weight(const ConvGeometry& g, const T* image, const T* grad
   std::fill_n(grad_weight, weight_size, T(0));
   for_items(items, spread, parts, [&](int64_t chunk, int64_t i) {
     T* dw = spread ? partial.data() + chunk * weight_size : grad_weight;
+    if (blocked) {
+      const BlockItem it = block_item(g, blocks, i);
+      blocked_weight_item(g, image, grad_out, it, dw + weight_offset(g, it.group));
+      return;
+    }
     if (implicit) {
       const int64_t n = i / g.groups, group = i % g.groups;
       implicit_weight_item(g, grid, image + image_offset(g, n, group), grad_out + out_offset(g, n, group),

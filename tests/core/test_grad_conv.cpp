@@ -181,6 +181,12 @@ TEST_CASE("conv2d values and gradients match a naive direct convolution") {
     check_conv2d_values({2, 6, 11, 10}, {6, 2, 3, 3}, {2, 1, 1, 2, 1, 2, 3});     // stride, dilation, groups
     check_conv2d_values({2, 3, 17, 17}, {8, 3, 7, 7}, Conv2dOptions::square(2, 3));  // a stem-like 7x7
     check_conv2d_values({4, 6, 5, 7}, {3, 6, 1, 1}, {});                              // pointwise
+    // The same small images one at a time: one GEMM per image (batches of small images share
+    // their GEMMs, below).
+    check_conv2d_values({1, 5, 9, 8}, {4, 5, 3, 3}, Conv2dOptions::square(1, 1));
+    check_conv2d_values({1, 6, 11, 10}, {6, 2, 3, 3}, {2, 1, 1, 2, 1, 2, 3});
+    check_conv2d_values({1, 3, 17, 17}, {8, 3, 7, 7}, Conv2dOptions::square(2, 3));
+    check_conv2d_values({1, 6, 5, 7}, {3, 6, 1, 1}, {});
     // Enough work to spread images (and groups) over the threads.
     check_conv2d_values({4, 8, 16, 16}, {8, 8, 3, 3}, Conv2dOptions::square(1, 1));
     check_conv2d_values({4, 16, 16, 16}, {16, 4, 3, 3}, Conv2dOptions::square(1, 1, 1, 4));
@@ -191,6 +197,18 @@ TEST_CASE("conv2d values and gradients match a naive direct convolution") {
     // it on the adjoint geometry.
     REQUIRE(winograd_applies(geometry_of({4, 64, 32, 32}, {64, 64, 3, 3}, 1)));
     check_conv2d_values({4, 64, 32, 32}, {64, 64, 3, 3}, Conv2dOptions::square(1, 1));
+  });
+}
+
+TEST_CASE("conv2d on batches of small images (128 output pixels or fewer) shares GEMMs between images") {
+  test::with_one_and_two_threads([] {
+    check_conv2d_values({9, 4, 8, 8}, {6, 4, 3, 3}, Conv2dOptions::square(1, 1));      // 3 blocks of 3 images
+    check_conv2d_values({7, 8, 6, 5}, {8, 2, 3, 3}, {1, 2, 1, 0, 1, 1, 4});           // groups, asymmetric
+    check_conv2d_values({16, 16, 4, 4}, {32, 16, 3, 3}, Conv2dOptions::square(2, 1));  // 2 x 2 outputs, one block
+    check_conv2d_values({6, 3, 6, 6}, {4, 3, 1, 1}, {});                               // pointwise
+    check_conv2d_values({5, 2, 7, 7}, {3, 2, 3, 3}, Conv2dOptions::square(1, 2, 2));   // dilation
+    // Enough work for the blocks to be spread over the threads: 8 blocks of 4 images.
+    check_conv2d_values({32, 32, 8, 8}, {32, 32, 3, 3}, Conv2dOptions::square(1, 1));
   });
 }
 
