@@ -343,47 +343,51 @@ void block_im2col(const ConvGeometry& g, const T* image, const BlockItem& it, T*
     im2col(g, image + image_offset(g, n, it.group), 0, P, col + (n - it.n0) * P, cols);
 }
 
-// block (Og, columns) <-> the item's (Og, OHW) planes of an output-side array x.
-template <class T>
-void gather_planes(const ConvGeometry& g, const T* x, const BlockItem& it, T* block) {
+// f(in_block, in_array) for each of the item's (Og, OHW) planes of an output-side array: the
+// plane's offsets in the item's (Og, columns) block and in the array.
+template <class F>
+void for_each_plane(const ConvGeometry& g, const BlockItem& it, F&& f) {
   const int64_t P = g.out_size(), cols = block_columns(g, it);
   for (int64_t n = it.n0; n < it.n1; ++n)
-    for (int64_t o = 0; o < g.group_out_channels(); ++o)
-      std::copy_n(x + out_offset(g, n, it.group) + o * P, P, block + o * cols + (n - it.n0) * P);
+    for (int64_t o = 0; o < g.group_out_channels(); ++o) f(o * cols + (n - it.n0) * P, out_offset(g, n, it.group) + o * P);
 }
+
+// block (Og, columns) = the item's planes of the output-side array x.
 template <class T>
-void scatter_planes(const ConvGeometry& g, const T* block, const BlockItem& it, T* x) {
-  const int64_t P = g.out_size(), cols = block_columns(g, it);
-  for (int64_t n = it.n0; n < it.n1; ++n)
-    for (int64_t o = 0; o < g.group_out_channels(); ++o)
-      std::copy_n(block + o * cols + (n - it.n0) * P, P, x + out_offset(g, n, it.group) + o * P);
+void gather_block(const ConvGeometry& g, const T* x, const BlockItem& it, T* block) {
+  for_each_plane(g, it, [&](int64_t in_block, int64_t in_x) { std::copy_n(x + in_x, g.out_size(), block + in_block); });
+}
+
+// f(item, columns) for every (block of images, group), spread over the threads when there are enough.
+template <class F>
+void for_block_items(const ConvGeometry& g, F&& f) {
+  const ImageBlocks blocks = image_blocks(g);
+  const int64_t items = blocks.count * g.groups;
+  for_items(items, spread_over_threads(items, g), 4 * num_threads(), [&](int64_t, int64_t i) {
+    const BlockItem it = block_item(g, blocks, i);
+    f(it, block_columns(g, it));
+  });
 }
 
 template <class T>
 void blocked_forward(const ConvGeometry& g, const T* image, const T* weight, const T* bias, T* out) {
-  const ImageBlocks blocks = image_blocks(g);
-  const int64_t items = blocks.count * g.groups, R = g.patch_size(), Og = g.group_out_channels();
-  for_items(items, spread_over_threads(items, g), 4 * num_threads(), [&](int64_t, int64_t i) {
-    const BlockItem it = block_item(g, blocks, i);
-    const int64_t cols = block_columns(g, it);
+  const int64_t R = g.patch_size(), Og = g.group_out_channels(), P = g.out_size();
+  for_block_items(g, [&](const BlockItem& it, int64_t cols) {
     T* col = scratch<T, 0>(R * cols);
     block_im2col(g, image, it, col);
     T* y = scratch<T, 1>(Og * cols);
     gemm<T>(false, false, Og, cols, R, T(1), weight + weight_offset(g, it.group), R, col, cols, T(0), y, cols,
             GemmBias<T>{bias ? bias + it.group * Og : nullptr, nullptr});
-    scatter_planes(g, y, it, out);
+    for_each_plane(g, it, [&](int64_t in_block, int64_t in_out) { std::copy_n(y + in_block, P, out + in_out); });
   });
 }
 
 template <class T>
 void blocked_backward_input(const ConvGeometry& g, const T* grad_out, const T* weight, T* grad_image) {
-  const ImageBlocks blocks = image_blocks(g);
-  const int64_t items = blocks.count * g.groups, R = g.patch_size(), Og = g.group_out_channels(), P = g.out_size();
-  for_items(items, spread_over_threads(items, g), 4 * num_threads(), [&](int64_t, int64_t i) {
-    const BlockItem it = block_item(g, blocks, i);
-    const int64_t cols = block_columns(g, it);
+  const int64_t R = g.patch_size(), Og = g.group_out_channels(), P = g.out_size();
+  for_block_items(g, [&](const BlockItem& it, int64_t cols) {
     T* dy = scratch<T, 1>(Og * cols);
-    gather_planes(g, grad_out, it, dy);
+    gather_block(g, grad_out, it, dy);
     T* dcol = scratch<T, 0>(R * cols);
     gemm<T>(true, false, R, cols, Og, T(1), weight + weight_offset(g, it.group), R, dy, cols, T(0), dcol, cols);
     for (int64_t n = it.n0; n < it.n1; ++n) {
@@ -399,7 +403,7 @@ template <class T>
 void blocked_weight_item(const ConvGeometry& g, const T* image, const T* grad_out, const BlockItem& it, T* dw) {
   const int64_t cols = block_columns(g, it), R = g.patch_size(), Og = g.group_out_channels();
   T* dy = scratch<T, 1>(Og * cols);
-  gather_planes(g, grad_out, it, dy);
+  gather_block(g, grad_out, it, dy);
   T* col = scratch<T, 0>(R * cols);
   block_im2col(g, image, it, col);
   gemm<T>(false, true, Og, R, cols, T(1), dy, cols, col, cols, T(1), dw, R);
