@@ -43,11 +43,14 @@ include(Dependencies)
 # Where the shared real data lives (tests that need it skip when it is absent).
 set(RAG6D_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Folder with the shared LM-O data")
 
-# Dependencies point one way: core <- nn <- models <- train <- apps; render and pose stand beside.
+# Dependencies point one way: core <- nn <- models <- train <- apps; render, pose, bop and synth stand
+# beside (pose above render, bop above pose, synth above bop, all below train).
 add_subdirectory(core)
 add_subdirectory(nn)
 add_subdirectory(render)
 add_subdirectory(pose)
+add_subdirectory(bop)
+add_subdirectory(synth)
 add_subdirectory(models)
 add_subdirectory(train)
 add_subdirectory(apps)

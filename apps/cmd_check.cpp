@@ -1,8 +1,8 @@
-// rag6d check: whether a BOP split is complete and consistent (train/bop_split_check.h).
+// rag6d check: whether a BOP split is complete and consistent (bop/bop_split_check.h).
 #include <cstdio>
 
 #include "apps/commands.h"
-#include "train/bop_split_check.h"
+#include "bop/bop_split_check.h"
 
 namespace rag6d::cli {
 

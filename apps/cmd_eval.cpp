@@ -1,4 +1,4 @@
-// rag6d eval: BOP19 scores of a results CSV on a BOP dataset split (see train/evaluation.h).
+// rag6d eval: BOP19 scores of a results CSV on a BOP dataset split (see bop/evaluation.h).
 #include <algorithm>
 #include <cctype>
 #include <chrono>
@@ -9,8 +9,8 @@
 
 #include "apps/commands.h"
 #include "core/atomic_file.h"
-#include "train/evaluation.h"
-#include "train/json_file.h"
+#include "bop/evaluation.h"
+#include "bop/json_file.h"
 
 namespace rag6d::cli {
 

@@ -2,8 +2,8 @@
 #include <cstdio>
 
 #include "apps/commands.h"
-#include "train/gt_info.h"
-#include "train/split_gt_info.h"
+#include "bop/gt_info.h"
+#include "bop/split_gt_info.h"
 
 namespace rag6d::cli {
 

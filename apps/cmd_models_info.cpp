@@ -3,7 +3,7 @@
 #include <filesystem>
 
 #include "apps/commands.h"
-#include "train/bop_models_info.h"
+#include "bop/bop_models_info.h"
 
 namespace rag6d::cli {
 

@@ -1,9 +1,9 @@
-// rag6d objects: writes the built-in procedural CAD set (train/builtin_objects.h) in BOP layout.
+// rag6d objects: writes the built-in procedural CAD set (synth/builtin_objects.h) in BOP layout.
 #include <cstdio>
 #include <filesystem>
 
 #include "apps/commands.h"
-#include "train/builtin_models_folder.h"
+#include "synth/builtin_models_folder.h"
 
 namespace rag6d::cli {
 

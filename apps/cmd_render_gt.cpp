@@ -14,9 +14,9 @@
 #include "core/atomic_file.h"
 #include "render/pose_overlay.h"
 #include "render/renderer.h"
-#include "train/bop_dataset.h"
-#include "train/bop_images.h"
-#include "train/bop_scene.h"
+#include "bop/bop_dataset.h"
+#include "bop/bop_images.h"
+#include "bop/bop_scene.h"
 
 namespace rag6d::cli {
 namespace {

@@ -1,9 +1,9 @@
-// rag6d synth: synthetic BOP scenes from a models folder (train/synth_dataset.h).
+// rag6d synth: synthetic BOP scenes from a models folder (synth/synth_dataset.h).
 #include <cstdio>
 
 #include "apps/commands.h"
-#include "train/bop_camera.h"
-#include "train/synth_dataset.h"
+#include "bop/bop_camera.h"
+#include "synth/synth_dataset.h"
 
 namespace rag6d::cli {
 

@@ -8,7 +8,7 @@
 
 #include "core/parallel.h"
 #include "pose/vsd.h"
-#include "train/evaluation.h"
+#include "bop/evaluation.h"
 
 using namespace rag6d::bop;
 

@@ -10,8 +10,8 @@
 #include <unistd.h>
 
 #include "core/parallel.h"
-#include "train/builtin_models_folder.h"
-#include "train/synth_dataset.h"
+#include "synth/builtin_models_folder.h"
+#include "synth/synth_dataset.h"
 
 namespace fs = std::filesystem;
 using namespace rag6d;

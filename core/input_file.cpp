@@ -60,4 +60,9 @@ std::string read_input_file(const std::string& path) {
   return text.str();
 }
 
+std::string resolve_path(const std::string& path, const std::string& base_dir) {
+  if (path.empty() || std::filesystem::path(path).is_absolute() || base_dir.empty()) return path;
+  return (std::filesystem::path(base_dir) / path).lexically_normal().string();
+}
+
 }  // namespace rag6d

@@ -21,4 +21,7 @@ void check_input_folder(const std::string& path, const std::string& what = "the 
 // The whole file, byte for byte, after check_input_file.
 std::string read_input_file(const std::string& path);
 
+// Resolves `path` against `base_dir` unless it is absolute or empty.
+std::string resolve_path(const std::string& path, const std::string& base_dir);
+
 }  // namespace rag6d

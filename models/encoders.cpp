@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include "core/input_file.h"
 #include "core/random.h"
 #include "nn/state_dict.h"
 
@@ -31,11 +32,6 @@ void load_weights(nn::Module& module, const std::string& path, const std::vector
   if (!report.complete()) throw std::runtime_error(path + ": does not fit the " + what + ": " + report.summary());
 }
 }  // namespace
-
-std::string resolve_path(const std::string& path, const std::string& base_dir) {
-  if (path.empty() || std::filesystem::path(path).is_absolute() || base_dir.empty()) return path;
-  return (std::filesystem::path(base_dir) / path).lexically_normal().string();
-}
 
 std::shared_ptr<nn::VisionTransformer> make_vit(const VitConfig& c, const std::string& base_dir) {
   nn::VitOptions o = nn::VitOptions::dinov2(c.embed_dim, c.depth, c.heads, c.registers);

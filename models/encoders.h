@@ -23,7 +23,4 @@ std::shared_ptr<nn::ResNet> make_resnet(const ResNetConfig& config, int stages, 
 // that a KB built with another encoder is detected.
 std::string weights_fingerprint(const nn::Module& module);
 
-// Resolves `path` against `base_dir` unless it is absolute or empty.
-std::string resolve_path(const std::string& path, const std::string& base_dir);
-
 }  // namespace rag6d

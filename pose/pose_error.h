@@ -3,7 +3,7 @@
 // metrics. Model points are the columns of a 3xN matrix in model coordinates (mm); poses map model to
 // camera coordinates (render/camera.h). Errors are in mm (MSSD, ADD, ADD-S) or pixels (MSPD) and are
 // not normalised here: the BOP19 scoring divides MSSD by the object diameter and scales MSPD by
-// 640 / image width (see train/evaluation.h).
+// 640 / image width (see bop/evaluation.h).
 #include <Eigen/Core>
 #include <vector>
 

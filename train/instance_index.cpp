@@ -7,7 +7,7 @@
 #include <stdexcept>
 
 #include "core/random.h"
-#include "train/bop_scene.h"
+#include "bop/bop_scene.h"
 
 namespace rag6d {
 

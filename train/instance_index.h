@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "render/camera.h"
-#include "train/bop_dataset.h"
+#include "bop/bop_dataset.h"
 
 namespace rag6d {
 

@@ -4,10 +4,10 @@
 
 #include "core/atomic_file.h"
 #include "models/encoders.h"
-#include "models/knowledge_base_builder.h"
+#include "train/knowledge_base_builder.h"
 #include "render/renderer.h"
-#include "train/bop_dataset.h"
-#include "train/bop_models_info.h"
+#include "bop/bop_dataset.h"
+#include "bop/bop_models_info.h"
 
 namespace rag6d {
 

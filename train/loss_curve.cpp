@@ -7,7 +7,7 @@
 #include <cstdio>
 #include <stdexcept>
 
-#include "train/bop_images.h"
+#include "bop/bop_images.h"
 
 namespace rag6d {
 

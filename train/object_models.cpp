@@ -3,8 +3,8 @@
 #include <filesystem>
 #include <stdexcept>
 
-#include "train/bop_dataset.h"
-#include "train/bop_models_info.h"
+#include "bop/bop_dataset.h"
+#include "bop/bop_models_info.h"
 
 namespace rag6d {
 

@@ -2,8 +2,8 @@
 
 #include <filesystem>
 
+#include "core/input_file.h"
 #include "core/strict_json.h"
-#include "models/encoders.h"
 
 namespace rag6d {
 

@@ -2,7 +2,7 @@
 
 #include <filesystem>
 
-#include "train/bop_camera.h"
+#include "bop/bop_camera.h"
 
 namespace rag6d {
 

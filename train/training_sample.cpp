@@ -6,7 +6,7 @@
 #include <numeric>
 #include <stdexcept>
 
-#include "train/bop_images.h"
+#include "bop/bop_images.h"
 #include "train/crop_window.h"
 
 namespace rag6d {

@@ -11,7 +11,7 @@
 #include "models/losses.h"
 #include "render/renderer.h"
 #include "train/augment.h"
-#include "train/bop_dataset.h"
+#include "bop/bop_dataset.h"
 #include "train/crop.h"
 #include "train/instance_index.h"
 #include "train/object_models.h"

@@ -4,7 +4,7 @@
 
 #include "apps/run_command.h"
 #include "test_data.h"
-#include "train/bop_models_info.h"
+#include "bop/bop_models_info.h"
 
 using rag6d::test::run_rag6d;
 

@@ -1,6 +1,6 @@
-// train/bop_targets: test_targets_bop19.json (per object) and test_targets_bop24.json (per image).
+// bop/bop_targets: test_targets_bop19.json (per object) and test_targets_bop24.json (per image).
 #include "fuzz_input.h"
-#include "train/bop_targets.h"
+#include "bop/bop_targets.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   return rag6d::fuzz::parse_input(data, size, "test_targets_bop19.json",

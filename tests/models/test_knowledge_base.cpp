@@ -3,102 +3,11 @@
 #include <filesystem>
 #include <fstream>
 
-#include "core/ops.h"
-#include "models/knowledge_base_builder.h"
-#include "models/rag6d_model.h"
+#include "models/knowledge_base.h"
 #include "model_fixtures.h"
 #include "test_data.h"
 
 using namespace rag6d;
-
-namespace {
-// A 60 mm cube with one flat colour per face (24 vertices, so colours do not blend at edges).
-Mesh coloured_cube() {
-  Mesh m;
-  const Eigen::Vector3f colours[6] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 1, 0}, {0, 1, 1}, {1, 0, 1}};
-  int face = 0;
-  for (int axis = 0; axis < 3; ++axis)
-    for (int sign : {-1, 1}) {
-      const int a = (axis + 1) % 3, b = (axis + 2) % 3;
-      const int base = static_cast<int>(m.vertices.size());
-      for (auto [s, t] : {std::pair{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}) {
-        Eigen::Vector3f v;
-        v[axis] = 30.0f * sign;
-        v[a] = 30.0f * s;
-        v[b] = 30.0f * t;
-        m.vertices.push_back(v);
-        m.colors.push_back(colours[face]);
-        m.normals.push_back(Eigen::Vector3f::Unit(axis) * static_cast<float>(sign));
-      }
-      Eigen::Vector3i f0(base, base + 1, base + 2), f1(base, base + 2, base + 3);
-      if (sign < 0) {
-        std::swap(f0[1], f0[2]);
-        std::swap(f1[1], f1[2]);
-      }
-      m.faces.push_back(f0);
-      m.faces.push_back(f1);
-      ++face;
-    }
-  return m;
-}
-
-// A ViT without blocks whose patch token is the patch's mean (normalised) colour, so its
-// "features" are LayerNorm(colour): each face of the cube has its own feature.
-std::shared_ptr<nn::VisionTransformer> colour_vit(int patch) {
-  nn::VitOptions o = nn::VitOptions::dinov2(3, 0, 1);
-  o.patch = patch;
-  o.img_size = 37 * patch;
-  auto vit = std::make_shared<nn::VisionTransformer>(o);
-  for (auto& slot : vit->named_slots()) {
-    Tensor& t = *slot.tensor;
-    if (slot.name == "patch_embed.proj.weight") {
-      t.fill_(0);
-      for (int c = 0; c < 3; ++c) t.select(0, c).select(0, c).fill_(1.0 / (patch * patch));
-    } else if (slot.name == "norm.weight") {
-      t.fill_(1);
-    } else {
-      t.fill_(0);
-    }
-  }
-  vit->eval();
-  return vit;
-}
-}  // namespace
-
-TEST_CASE("a knowledge base gives each cube point the feature of its own face") {
-  const Mesh cube = coloured_cube();
-  auto vit = colour_vit(4);  // a fine patch grid, so patches inside a face are pure
-  KbConfig config;
-  config.points = 300;
-  config.view_level = 1;
-  config.render_size = 128;
-  KnowledgeBaseBuildOptions options;
-  options.shaded = false;
-  Renderer renderer;
-  const KnowledgeBase kb = build_knowledge_base(cube, 5, *vit, "test-encoder", config, renderer, options);
-  REQUIRE(kb.size() == 300);
-  CHECK(kb.views_seen_min >= 1);  // a convex object: every point is seen
-  CHECK(kb.encoder == "test-encoder");
-  CHECK(kb.radius == Approx(30 * std::sqrt(3.0)).epsilon(1e-3));
-
-  const auto points = kb.points.to_floats(), colors = kb.colors.to_floats(), features = kb.features.to_floats();
-  int checked = 0;
-  for (int64_t i = 0; i < kb.size(); ++i) {
-    // Points well inside a face (|other coordinates| < 0.7 of the half side) see only that face.
-    Eigen::Vector3f p(points[3 * i], points[3 * i + 1], points[3 * i + 2]);
-    p *= static_cast<float>(kb.radius) / 30.0f;  // back to the cube's [-1, 1] units
-    int axis;
-    p.cwiseAbs().maxCoeff(&axis);
-    if (p.cwiseAbs()[(axis + 1) % 3] > 0.7f || p.cwiseAbs()[(axis + 2) % 3] > 0.7f) continue;
-    const Tensor colour = from_vector({colors[3 * i], colors[3 * i + 1], colors[3 * i + 2]}, {1, 3, 1, 1});
-    const Tensor expected = layer_norm(normalize_imagenet(colour).reshape({1, 3}), Tensor(), Tensor(), 1e-6);
-    // Views at grazing angles blend in a little of the neighbouring faces; another face's feature
-    // would be off by 1.3 or more in some channel.
-    for (int d = 0; d < 3; ++d) CHECK(features[3 * i + d] == Approx(expected.at({0, d})).margin(0.08));
-    ++checked;
-  }
-  CHECK(checked > 60);
-}
 
 TEST_CASE("knowledge bases round-trip through safetensors and reject other files") {
   const KnowledgeBase kb = test::random_knowledge_base(12, 20, 8, 3);

@@ -6,10 +6,10 @@
 
 #include "core/random.h"
 #include "render/renderer.h"
-#include "train/builtin_objects.h"
+#include "synth/builtin_objects.h"
 #include "train/crop.h"
 #include "train/crop_window.h"
-#include "train/gt_info.h"
+#include "bop/gt_info.h"
 #include "train/inference_crop.h"
 
 using namespace rag6d;

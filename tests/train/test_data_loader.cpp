@@ -6,9 +6,9 @@
 
 #include "core/ops.h"
 #include "test_data.h"
-#include "train/bop_images.h"
+#include "bop/bop_images.h"
 #include "train/data_loader.h"
-#include "train/json_file.h"
+#include "bop/json_file.h"
 #include "train/training_data.h"
 #include "train/test_datasets.h"
 

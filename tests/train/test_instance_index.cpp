@@ -3,8 +3,8 @@
 #include <filesystem>
 
 #include "test_data.h"
-#include "train/bop_dataset.h"
-#include "train/bop_scene.h"
+#include "bop/bop_dataset.h"
+#include "bop/bop_scene.h"
 #include "train/instance_index.h"
 
 using namespace rag6d;

@@ -4,7 +4,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "test_data.h"
-#include "train/bop_images.h"
+#include "bop/bop_images.h"
 #include "train/test_datasets.h"
 #include "train/training_sample.h"
 

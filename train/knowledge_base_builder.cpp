@@ -1,0 +1,141 @@
+#include "train/knowledge_base_builder.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "core/autograd.h"
+#include "core/ops.h"
+#include "models/rag6d_model.h"
+#include "render/mesh_geometry.h"
+#include "render/view_sampling.h"
+
+namespace rag6d {
+
+namespace {
+
+// The view as the ViT's input: (1, 3, S, S), RGB in [0, 1], ImageNet-normalised.
+Tensor view_tensor(const cv::Mat& bgr) {
+  const int S = bgr.rows;
+  Tensor t = Tensor::empty({1, 3, S, S});
+  float* p = t.data<float>();
+  for (int y = 0; y < S; ++y)
+    for (int x = 0; x < S; ++x) {
+      const cv::Vec3b c = bgr.at<cv::Vec3b>(y, x);
+      for (int ch = 0; ch < 3; ++ch) p[(ch * S + y) * S + x] = c[2 - ch] / 255.0f;
+    }
+  return normalize_imagenet(t);
+}
+
+// Adds to `out` (length D) the bilinear upsampling (align_corners = false) of the P x P grid
+// `grid` (P*P rows of D values) to S x S, evaluated at pixel (u, v).
+void add_upsampled_feature(const float* grid, int P, int D, int S, int u, int v, float* out) {
+  const double scale = static_cast<double>(P) / S;
+  auto source = [&](int i, int& i0, int& i1, float& w1) {
+    const double s = std::max(0.0, (i + 0.5) * scale - 0.5);
+    i0 = std::min(static_cast<int>(s), P - 1);
+    i1 = std::min(i0 + 1, P - 1);
+    w1 = static_cast<float>(s - i0);
+  };
+  int x0, x1, y0, y1;
+  float wx, wy;
+  source(u, x0, x1, wx);
+  source(v, y0, y1, wy);
+  const float w[4] = {(1 - wx) * (1 - wy), wx * (1 - wy), (1 - wx) * wy, wx * wy};
+  const int cells[4] = {y0 * P + x0, y0 * P + x1, y1 * P + x0, y1 * P + x1};
+  for (int k = 0; k < 4; ++k) {
+    const float* f = grid + static_cast<size_t>(cells[k]) * D;
+    for (int d = 0; d < D; ++d) out[d] += w[k] * f[d];
+  }
+}
+
+}  // namespace
+
+KnowledgeBase build_knowledge_base(const Mesh& mesh, int obj_id, nn::VisionTransformer& vit, const std::string& encoder,
+                                   const KbConfig& config, Renderer& renderer, const KnowledgeBaseBuildOptions& options) {
+  const BoundingSphere sphere = bounding_sphere(mesh.vertices);
+  const double object_diameter = diameter(mesh.vertices);
+  const int N = config.points;
+
+  // N well-spread surface points: farthest-point subsampling of a dense area-uniform sample.
+  const SurfaceSamples dense = sample_surface(mesh, std::max(20 * N, 20000), options.seed);
+  const std::vector<int> chosen = farthest_point_subsample(dense.points, N);
+  const int n = static_cast<int>(chosen.size());
+
+  const int S = config.render_size;
+  const int P = S / static_cast<int>(vit.options.patch), D = static_cast<int>(vit.options.embed_dim);
+  const Intrinsics camera{static_cast<double>(S), static_cast<double>(S), (S - 1) / 2.0, (S - 1) / 2.0, S, S};
+  const double distance = distance_to_fit(object_diameter, camera, options.view_fill);
+  const double tolerance = options.depth_tolerance * object_diameter;
+  const MeshHandle handle = renderer.upload(mesh);
+  RenderOptions render_options;
+  render_options.rgb = render_options.depth = true;
+  render_options.labels = false;
+  render_options.lighting.phong = options.shaded;
+
+  std::vector<float> feature_sum(static_cast<size_t>(n) * D, 0.0f);
+  std::vector<int> seen(n, 0);
+  for (const Pose& pose : sample_view_poses(sphere.center, distance, config.view_level)) {
+    const RenderOutput view = renderer.render(camera, handle, pose, render_options);
+    Tensor tokens;
+    {
+      NoGradGuard no_grad;
+      tokens = vit.forward(view_tensor(view.rgb)).patch_tokens.contiguous();  // (1, P*P, D)
+    }
+    const float* grid = tokens.data<float>();
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Vector3d p = pose.apply(dense.points[chosen[i]].cast<double>());
+      if (p.z() <= 0) continue;
+      const Eigen::Vector2d uv = camera.project(p);
+      const int u = static_cast<int>(std::lround(uv.x())), v = static_cast<int>(std::lround(uv.y()));
+      if (u < 0 || v < 0 || u >= S || v >= S) continue;
+      const float depth = view.depth.at<float>(v, u);
+      if (depth <= 0 || std::abs(depth - p.z()) > tolerance) continue;  // hidden in this view
+      add_upsampled_feature(grid, P, D, S, u, v, &feature_sum[static_cast<size_t>(i) * D]);
+      ++seen[i];
+    }
+  }
+
+  KnowledgeBase kb;
+  kb.obj_id = obj_id;
+  kb.center[0] = sphere.center.x();
+  kb.center[1] = sphere.center.y();
+  kb.center[2] = sphere.center.z();
+  kb.radius = sphere.radius;
+  kb.encoder = encoder;
+  kb.views_seen_min = *std::min_element(seen.begin(), seen.end());
+  std::vector<float> points(3 * n), normals(3 * n), colors(3 * n), features(static_cast<size_t>(n) * D);
+  for (int i = 0; i < n; ++i) {
+    const int j = chosen[i];
+    for (int k = 0; k < 3; ++k) {
+      points[3 * i + k] = static_cast<float>((dense.points[j][k] - sphere.center[k]) / sphere.radius);
+      normals[3 * i + k] = dense.normals[j][k];
+      colors[3 * i + k] = dense.colors[j][k];
+    }
+  }
+  for (int i = 0; i < n; ++i) {
+    // An unseen point takes the averaged feature of the nearest seen point.
+    int source = i;
+    if (!seen[i]) {
+      double best = std::numeric_limits<double>::max();
+      for (int j = 0; j < n; ++j) {
+        if (!seen[j]) continue;
+        const double d = (dense.points[chosen[i]] - dense.points[chosen[j]]).squaredNorm();
+        if (d < best) {
+          best = d;
+          source = j;
+        }
+      }
+    }
+    const float inv = seen[source] ? 1.0f / seen[source] : 0.0f;
+    for (int d = 0; d < D; ++d)
+      features[static_cast<size_t>(i) * D + d] = feature_sum[static_cast<size_t>(source) * D + d] * inv;
+  }
+  kb.points = from_vector(points, {n, 3});
+  kb.normals = from_vector(normals, {n, 3});
+  kb.colors = from_vector(colors, {n, 3});
+  kb.features = from_vector(features, {n, D});
+  return kb;
+}
+
+}  // namespace rag6d
