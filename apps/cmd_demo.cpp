@@ -38,10 +38,20 @@ int run_demo(const Args& args) {
 
   run_step(cmd_objects, {{"out", data}, {"resolution", "24"}});
   const std::string per_scene = std::to_string(std::max(1, images / 4));
-  run_step(cmd_synth, {{"models", data + "/models"}, {"out", data}, {"scenes", "4"}, {"images", per_scene},
-                       {"width", "320"}, {"height", "240"}});
-  run_step(cmd_synth, {{"models", data + "/models"}, {"out", data}, {"split", "test"}, {"scenes", "1"},
-                       {"images", "4"}, {"width", "320"}, {"height", "240"}, {"seed", "7"}});
+  run_step(cmd_synth, {{"models", data + "/models"},
+                       {"out", data},
+                       {"scenes", "4"},
+                       {"images", per_scene},
+                       {"width", "320"},
+                       {"height", "240"}});
+  run_step(cmd_synth, {{"models", data + "/models"},
+                       {"out", data},
+                       {"split", "test"},
+                       {"scenes", "1"},
+                       {"images", "4"},
+                       {"width", "320"},
+                       {"height", "240"},
+                       {"seed", "7"}});
 
   // The tiny network of configs/tiny.json over the demo data, time-boxed training.
   nlohmann::json c = read_json_file(std::string(RAG6D_SOURCE_DIR) + "/configs/tiny.json");
@@ -49,8 +59,8 @@ int run_demo(const Args& args) {
   c["kb"]["out"] = "kb";
   // BCE: the paper's L1 mask loss settles on the all-background mask in a few minutes of training,
   // leaving the pose module no pixels (docs/design-decisions.md).
-  c["train"] = {{"out", "run"}, {"batch", 8}, {"steps", 100000}, {"n_pos", 256}, {"n_neg", 256}, {"lr", 1e-3},
-                {"mask_loss", "bce"}, {"checkpoint_every", 50}, {"log_every", 5}};
+  c["train"] = {{"out", "run"}, {"batch", 8},         {"steps", 100000},        {"n_pos", 256},  {"n_neg", 256},
+                {"lr", 1e-3},   {"mask_loss", "bce"}, {"checkpoint_every", 50}, {"log_every", 5}};
   c["infer"] = {{"hypotheses", 2000}, {"scored", 200}, {"surface_points", 5000}, {"downsample", 1}};
   write_text_atomically(config, c.dump(2) + "\n");
 
@@ -60,15 +70,17 @@ int run_demo(const Args& args) {
   if (resume) train.push_back({"resume", ""});
   run_step(cmd_train, train);
   const std::string csv = (out / "rag6ddemo_builtin-test.csv").string(), scores = (out / "scores.json").string();
-  run_step(cmd_infer, {{"config", config}, {"checkpoint", (out / "run" / "checkpoint.safetensors").string()}, {"out", csv},
-                     {"overlays", "4"}});
+  run_step(cmd_infer, {{"config", config},
+                       {"checkpoint", (out / "run" / "checkpoint.safetensors").string()},
+                       {"out", csv},
+                       {"overlays", "4"}});
   run_step(cmd_eval, {{"dataset", data}, {"split", "test"}, {"results", csv}, {"out", scores}});
 
   const nlohmann::json s = read_json_file(scores);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::printf("\n== demo finished in %.0f s\n", seconds);
-  for (const char* key : {"bop19_average_recall", "bop19_average_recall_vsd", "bop19_average_recall_mssd",
-                          "bop19_average_recall_mspd"})
+  for (const char* key :
+       {"bop19_average_recall", "bop19_average_recall_vsd", "bop19_average_recall_mssd", "bop19_average_recall_mspd"})
     if (s.contains(key)) std::printf("  %-28s %.4f\n", key, s[key].get<double>());
   std::printf("  loss curve: %s\n  results:    %s\n  scores:     %s\n  overlays:   %s\n",
               (out / "run" / "loss_curve.png").string().c_str(), csv.c_str(), scores.c_str(),

@@ -8,9 +8,9 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/commands.h"
-#include "core/atomic_file.h"
 #include "bop/evaluation.h"
 #include "bop/json_file.h"
+#include "core/atomic_file.h"
 
 namespace rag6d::cli {
 
@@ -67,7 +67,8 @@ void describe_results_name(const std::string& path, const std::string& split) {
     const ResultsName name = parse_results_filename(path);
     std::cout << "method " << name.method << ", dataset " << name.dataset << ", split " << name.split << "\n";
     if (name.split != split)
-      std::cout << "warning: the results file name says split '" << name.split << "', evaluating split '" << split << "'\n";
+      std::cout << "warning: the results file name says split '" << name.split << "', evaluating split '" << split
+                << "'\n";
   } catch (const std::runtime_error& e) {
     std::cout << "warning: " << e.what() << "\n";
   }
@@ -97,7 +98,8 @@ int run_eval(const Args& args) {
       settings.errors.erase(vsd);
     }
   }
-  if (settings.errors.empty()) throw std::runtime_error("nothing to evaluate: VSD was the only error requested and it was skipped");
+  if (settings.errors.empty())
+    throw std::runtime_error("nothing to evaluate: VSD was the only error requested and it was skipped");
 
   const EvaluationReport report = evaluate_bop19(data, settings);
   describe_results_name(args.get("results"), split);

@@ -26,7 +26,8 @@ int run_infer(const Args& args) {
   if (!r.overlay_files.empty())
     std::printf("pose overlays (estimates green, GT blue): %s ... (%zu images)\n", r.overlay_files.front().c_str(),
                 r.overlay_files.size());
-  for (const auto& [reason, count] : r.not_found) std::printf("  no pose for %d instances: %s\n", count, reason.c_str());
+  for (const auto& [reason, count] : r.not_found)
+    std::printf("  no pose for %d instances: %s\n", count, reason.c_str());
   for (const auto& [reason, count] : r.depth_skipped)
     std::printf("  depth step skipped for %d poses: %s\n", count, reason.c_str());
   return 0;

@@ -21,8 +21,8 @@ int run_kb(const Args& args) {
   const auto start = std::chrono::steady_clock::now();
   auto vit = make_vit(config.config.model.vit, config.base_dir);
   const bool quiet = std::getenv("RAG6D_QUIET") != nullptr;
-  const KnowledgeBaseBuildReport report =
-      build_run_knowledge_bases(config, *vit, args.flag("force"), [&](int done, int total, int id, const std::string& status) {
+  const KnowledgeBaseBuildReport report = build_run_knowledge_bases(
+      config, *vit, args.flag("force"), [&](int done, int total, int id, const std::string& status) {
         if (quiet) return;
         const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         std::printf("[%d/%d] object %d: %s (%.1f s)\n", done, total, id, status.c_str(), s);
@@ -35,11 +35,12 @@ int run_kb(const Args& args) {
 
 }  // namespace
 
-const Command cmd_kb{"kb",
-                     "Build the CAD knowledge base of every object of a run config.\n"
-                     "Renders views, runs the frozen ViT and writes one safetensors file per object into the config's\n"
-                     "kb.out folder. Up-to-date knowledge bases (same encoder and point count) are kept.",
-                     {{"config", "CFG", "run config (JSON)", "", true}, {"force", "", "rebuild even when up to date", ""}},
-                     run_kb};
+const Command cmd_kb{
+    "kb",
+    "Build the CAD knowledge base of every object of a run config.\n"
+    "Renders views, runs the frozen ViT and writes one safetensors file per object into the config's\n"
+    "kb.out folder. Up-to-date knowledge bases (same encoder and point count) are kept.",
+    {{"config", "CFG", "run config (JSON)", "", true}, {"force", "", "rebuild even when up to date", ""}},
+    run_kb};
 
 }  // namespace rag6d::cli

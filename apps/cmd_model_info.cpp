@@ -13,12 +13,12 @@ namespace rag6d::cli {
 
 namespace {
 
-
 int run_model_info(const Args& args) {
   const LoadedConfig loaded = load_run_config(args.get("config"));
   const RunConfig& c = loaded.config;
   // Knowledge bases of the right shape with random content: model-info needs no built KBs.
-  Rag6dModel model(c.model, c.kb, {{1, random_knowledge_base(1, c.kb.points, c.model.vit.embed_dim, 1)}}, loaded.base_dir);
+  Rag6dModel model(c.model, c.kb, {{1, random_knowledge_base(1, c.kb.points, c.model.vit.embed_dim, 1)}},
+                   loaded.base_dir);
 
   FlopProfile profile;
   {
@@ -40,7 +40,8 @@ int run_model_info(const Args& args) {
     total_params += params;
     total_flops += f;
   };
-  if (nn::VisionTransformer* vit = model.vit_encoder()) row("vit (frozen)", vit->num_parameters(), flops["vit (frozen)"]);
+  if (nn::VisionTransformer* vit = model.vit_encoder())
+    row("vit (frozen)", vit->num_parameters(), flops["vit (frozen)"]);
   for (const auto& [name, child] : model.children()) {
     const std::string key = name == "keys" ? "keys (n_pos + n_neg points)" : name;
     row(name == "keys" ? key : name, child->num_parameters(), flops[key]);

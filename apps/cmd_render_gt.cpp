@@ -11,12 +11,12 @@
 #include <ostream>
 
 #include "apps/commands.h"
-#include "core/atomic_file.h"
-#include "render/pose_overlay.h"
-#include "render/renderer.h"
 #include "bop/bop_dataset.h"
 #include "bop/bop_images.h"
 #include "bop/bop_scene.h"
+#include "core/atomic_file.h"
+#include "render/pose_overlay.h"
+#include "render/renderer.h"
 
 namespace rag6d::cli {
 namespace {
@@ -57,7 +57,8 @@ int run(const Args& args) {
   std::vector<RenderInstance> instances;
   for (const bop::GtPose& o : objects) {
     if (!meshes.count(o.obj_id))
-      meshes[o.obj_id] = renderer.upload(load_mesh(dataset.model_path(dataset.root() + "/" + args.get("models"), o.obj_id)));
+      meshes[o.obj_id] =
+          renderer.upload(load_mesh(dataset.model_path(dataset.root() + "/" + args.get("models"), o.obj_id)));
     instances.push_back({meshes[o.obj_id], o.pose, o.obj_id});
   }
   cv::Mat overlay = rgb.clone();
@@ -67,10 +68,12 @@ int run(const Args& args) {
       draw_pose_contours(overlay, renderer, camera, instances, colours, args.get_int("thickness"));
   std::string listed;
   for (size_t i = 0; i < objects.size(); ++i)
-    listed += (listed.empty() ? "" : " ") + std::to_string(objects[i].obj_id) + "(" + std::to_string(visible[i]) + " px)";
+    listed +=
+        (listed.empty() ? "" : " ") + std::to_string(objects[i].obj_id) + "(" + std::to_string(visible[i]) + " px)";
   bop::write_rgb(args.get("out"), overlay);
   if (!std::getenv("RAG6D_QUIET"))
-    std::cout << "wrote " << args.get("out") << ": " << objects.size() << " objects, visible pixels: " << listed << "\n";
+    std::cout << "wrote " << args.get("out") << ": " << objects.size() << " objects, visible pixels: " << listed
+              << "\n";
   return 0;
 }
 

@@ -11,7 +11,8 @@ namespace {
 
 int positive(const Args& args, const std::string& name, int max) {
   const int v = args.get_int(name);
-  if (v < 1 || v > max) throw UsageError("--" + name + " must be in 1.." + std::to_string(max) + ", got " + std::to_string(v));
+  if (v < 1 || v > max)
+    throw UsageError("--" + name + " must be in 1.." + std::to_string(max) + ", got " + std::to_string(v));
   return v;
 }
 

@@ -56,17 +56,17 @@ int run_train(const Args& args) {
 
 }  // namespace
 
-const Command cmd_train{"train",
-                        "Train a run config's network on its dataset's train split.\n"
-                        "Writes train.out/checkpoint.safetensors (atomically, every train.checkpoint_every steps),\n"
-                        "log.jsonl and loss_curve.png. --resume continues a stopped or killed run exactly.\n"
-                        "Data-parallel: mpirun -np K rag6d train --config CFG (docs/distributed.md); train.batch is\n"
-                        "the global batch, rank 0 writes the run folder, --resume works with any K.",
-                        {{"config", "CFG", "run config (JSON)", "", true},
-                         {"resume", "", "continue from the run folder's checkpoint", ""},
-                         {"minutes", "M", "stop after M minutes with a checkpoint (0: run train.steps)", "0"},
-                         {"timeout", "M",
-                          "MPI runs: abort every process when one waits more than M minutes for the others", "10"}},
-                        run_train};
+const Command cmd_train{
+    "train",
+    "Train a run config's network on its dataset's train split.\n"
+    "Writes train.out/checkpoint.safetensors (atomically, every train.checkpoint_every steps),\n"
+    "log.jsonl and loss_curve.png. --resume continues a stopped or killed run exactly.\n"
+    "Data-parallel: mpirun -np K rag6d train --config CFG (docs/distributed.md); train.batch is\n"
+    "the global batch, rank 0 writes the run folder, --resume works with any K.",
+    {{"config", "CFG", "run config (JSON)", "", true},
+     {"resume", "", "continue from the run folder's checkpoint", ""},
+     {"minutes", "M", "stop after M minutes with a checkpoint (0: run train.steps)", "0"},
+     {"timeout", "M", "MPI runs: abort every process when one waits more than M minutes for the others", "10"}},
+    run_train};
 
 }  // namespace rag6d::cli

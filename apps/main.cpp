@@ -13,8 +13,8 @@ namespace rag6d::cli {
 
 const std::vector<const Command*>& all_commands() {
   static const std::vector<const Command*> commands = {
-      &cmd_objects, &cmd_models_info, &cmd_synth,  &cmd_gt_info, &cmd_kb,         &cmd_train,     &cmd_infer,
-      &cmd_eval,    &cmd_demo,        &cmd_config, &cmd_check,   &cmd_forward,    &cmd_model_info, &cmd_render_gt};
+      &cmd_objects, &cmd_models_info, &cmd_synth,  &cmd_gt_info, &cmd_kb,      &cmd_train,      &cmd_infer,
+      &cmd_eval,    &cmd_demo,        &cmd_config, &cmd_check,   &cmd_forward, &cmd_model_info, &cmd_render_gt};
   return commands;
 }
 
@@ -34,8 +34,9 @@ void print_help() {
     const std::string first_line = c->summary.substr(0, c->summary.find('\n'));  // the rest is in <command> --help
     std::cout << name << std::string(name.size() < 16 ? 16 - name.size() : 1, ' ') << first_line << "\n";
   }
-  std::cout << "\nglobal options:\n  --threads N     worker threads (default: RAG6D_THREADS, OMP_NUM_THREADS, or all cores)\n"
-               "  --quiet         no progress output\n  --version       print the version\n";
+  std::cout
+      << "\nglobal options:\n  --threads N     worker threads (default: RAG6D_THREADS, OMP_NUM_THREADS, or all cores)\n"
+         "  --quiet         no progress output\n  --version       print the version\n";
 }
 
 const Command* find_command(const std::string& name) {

@@ -52,8 +52,8 @@ void write_grid(const std::string& path, const TrainingBatch& batch) {
       for (int x = 0; x < size; ++x) {
         const size_t at = static_cast<size_t>(y) * size + x;
         for (int c = 0; c < 3; ++c)  // undo the ImageNet normalisation, RGB to BGR
-          crop.at<cv::Vec3b>(y, x)[2 - c] =
-              cv::saturate_cast<uint8_t>(255 * (images[(static_cast<size_t>(i) * 3 + c) * size * size + at] * stddev[c] + mean[c]));
+          crop.at<cv::Vec3b>(y, x)[2 - c] = cv::saturate_cast<uint8_t>(
+              255 * (images[(static_cast<size_t>(i) * 3 + c) * size * size + at] * stddev[c] + mean[c]));
         mask.at<uint8_t>(y, x) = masks[static_cast<size_t>(i) * size * size + at] > 0 ? 255 : 0;
       }
     cv::resize(crop, crop, cv::Size(cell, cell), 0, 0, cv::INTER_NEAREST);
@@ -63,8 +63,10 @@ void write_grid(const std::string& path, const TrainingBatch& batch) {
     cv::drawContours(crop, contours, -1, cv::Scalar(0, 255, 0), 1);
     for (size_t k = 0; k < batch.samples[i].pixels.size(); k += 16) {
       const int64_t p = batch.samples[i].pixels[k];
-      cv::circle(crop, cv::Point(static_cast<int>(p % size) * scale + scale / 2, static_cast<int>(p / size) * scale + scale / 2),
-                 1, cv::Scalar(0, 0, 255), cv::FILLED);
+      cv::circle(
+          crop,
+          cv::Point(static_cast<int>(p % size) * scale + scale / 2, static_cast<int>(p / size) * scale + scale / 2), 1,
+          cv::Scalar(0, 0, 255), cv::FILLED);
     }
     crop.copyTo(grid(cv::Rect((i % per_row) * cell, (i / per_row) * cell, cell, cell)));
   }
@@ -77,9 +79,12 @@ int run(int argc, char** argv) {
   int batches = 10;
   std::string grid;
   for (int i = 2; i < argc; ++i) {
-    if (std::string(argv[i]) == "--batches" && i + 1 < argc) batches = std::atoi(argv[++i]);
-    else if (std::string(argv[i]) == "--grid" && i + 1 < argc) grid = argv[++i];
-    else configs.push_back(argv[i]);
+    if (std::string(argv[i]) == "--batches" && i + 1 < argc)
+      batches = std::atoi(argv[++i]);
+    else if (std::string(argv[i]) == "--grid" && i + 1 < argc)
+      grid = argv[++i];
+    else
+      configs.push_back(argv[i]);
   }
   if (argc < 3 || configs.empty() || batches < 1) {
     std::fprintf(stderr, "usage: bench_data DATASET CONFIG... [--batches N] [--grid IMAGE]\n");

@@ -6,9 +6,9 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "bop/evaluation.h"
 #include "core/parallel.h"
 #include "pose/vsd.h"
-#include "bop/evaluation.h"
 
 using namespace rag6d::bop;
 

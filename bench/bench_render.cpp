@@ -3,8 +3,8 @@
 // MODELS_DIR defaults to the shared LM-O models. Prints renders per second and CPU time per render.
 #include <chrono>
 #include <cstdio>
-#include <ctime>
 #include <cstdlib>
+#include <ctime>
 #include <string>
 
 #include "render/renderer.h"

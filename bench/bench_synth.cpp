@@ -1,13 +1,13 @@
 // Throughput of `rag6d synth` at 640x480 (LM-O's camera): images per second, with one worker and with
 // every thread, including rendering, GT info and writing the files.
 //   bench_synth [MODELS_DIR] [IMAGES_PER_SCENE]     (default: the built-in objects, 20)
+#include <unistd.h>
 #include <chrono>
-#include <ctime>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <filesystem>
 #include <string>
-#include <unistd.h>
 
 #include "core/parallel.h"
 #include "synth/builtin_models_folder.h"

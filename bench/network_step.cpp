@@ -29,7 +29,8 @@ struct RandomBatch {
 
 RandomBatch random_batch(const RunConfig& c, int batch, Generator& gen) {
   const int S = c.model.crop;
-  RandomBatch b{normalize_imagenet(rand({batch, 3, S, S}, gen)), zeros({batch, 1, S, S}), {}, std::vector<int>(batch, 1)};
+  RandomBatch b{
+      normalize_imagenet(rand({batch, 3, S, S}, gen)), zeros({batch, 1, S, S}), {}, std::vector<int>(batch, 1)};
   b.samples.resize(batch);
   for (ContrastiveSamples& s : b.samples) {
     for (int i = 0; i < c.train.n_pos; ++i) s.pixels.push_back(gen.randint(0, S * S));

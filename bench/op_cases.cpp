@@ -56,7 +56,8 @@ Prepared prepare_attention(const json& c) {
 
 Prepared prepare_vit_block(const json& c) {
   const Shape xs = shape_at(c, "x");
-  auto block = std::make_shared<nn::VitBlock>(xs.back(), c.at("heads").get<int64_t>(), c.at("mlp_ratio").get<double>(), 1.0);
+  auto block =
+      std::make_shared<nn::VitBlock>(xs.back(), c.at("heads").get<int64_t>(), c.at("mlp_ratio").get<double>(), 1.0);
   Tensor x = leaf(xs, 1);
   std::vector<Tensor> leaves = block->parameters();
   leaves.push_back(x);

@@ -17,8 +17,8 @@ namespace rag6d::bench {
 
 struct CaseResult {
   std::string name;
-  Timing forward;   // forward alone
-  Timing total;     // forward + backward when the case asks for backward, else forward
+  Timing forward;  // forward alone
+  Timing total;    // forward + backward when the case asks for backward, else forward
   bool backward = false;
 };
 

@@ -71,13 +71,20 @@ Flags parse(int argc, char** argv) {
     }
     if (i + 1 >= argc) usage(flag + " needs a value");
     const char* value = argv[++i];
-    if (flag == "--cases") f.cases = value;
-    else if (flag == "--step") f.step = value;
-    else if (flag == "--only") f.only = value;
-    else if (flag == "--threads") f.threads = positive(flag, value);
-    else if (flag == "--repeat") f.repeat = positive(flag, value);
-    else if (flag == "--batch") f.batch = positive(flag, value);
-    else usage("unknown flag " + flag);
+    if (flag == "--cases")
+      f.cases = value;
+    else if (flag == "--step")
+      f.step = value;
+    else if (flag == "--only")
+      f.only = value;
+    else if (flag == "--threads")
+      f.threads = positive(flag, value);
+    else if (flag == "--repeat")
+      f.repeat = positive(flag, value);
+    else if (flag == "--batch")
+      f.batch = positive(flag, value);
+    else
+      usage("unknown flag " + flag);
   }
   if (int(!f.cases.empty()) + int(!f.step.empty()) + int(f.peak) != 1)
     usage("give exactly one of --cases FILE, --step CONFIG and --peak");
@@ -151,9 +158,12 @@ int main(int argc, char** argv) {
   const Flags f = parse(argc, argv);
   if (f.threads > 0) set_num_threads(f.threads);
   try {
-    if (!f.cases.empty()) run_cases(f);
-    else if (!f.step.empty()) run_step(f);
-    else run_peak();
+    if (!f.cases.empty())
+      run_cases(f);
+    else if (!f.step.empty())
+      run_step(f);
+    else
+      run_peak();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "rag6d-bench: %s\n", e.what());
     return 1;

@@ -22,8 +22,9 @@ DatasetCamera read_camera(const std::string& path) {
 
 void write_camera(const std::string& path, const DatasetCamera& camera) {
   const Intrinsics& k = camera.intrinsics;
-  const nlohmann::json j = {{"cx", k.cx}, {"cy", k.cy}, {"depth_scale", camera.depth_scale}, {"fx", k.fx},
-                            {"fy", k.fy}, {"height", k.height}, {"width", k.width}};
+  const nlohmann::json j = {{"cx", k.cx},      {"cy", k.cy}, {"depth_scale", camera.depth_scale},
+                            {"fx", k.fx},      {"fy", k.fy}, {"height", k.height},
+                            {"width", k.width}};
   // One key per line, as the toolkit writes it.
   std::string text = "{\n";
   size_t i = 0;

@@ -7,8 +7,8 @@
 namespace rag6d::bop {
 
 struct DatasetCamera {
-  Intrinsics intrinsics;    // fx, fy, cx, cy, width, height
-  double depth_scale = 1;   // depth png value * depth_scale = mm
+  Intrinsics intrinsics;   // fx, fy, cx, cy, width, height
+  double depth_scale = 1;  // depth png value * depth_scale = mm
 };
 
 DatasetCamera read_camera(const std::string& path);

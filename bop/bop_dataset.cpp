@@ -37,7 +37,8 @@ std::vector<int> BopDataset::scene_ids(const std::string& split) const {
   std::vector<int> ids;
   for (const auto& entry : fs::directory_iterator(dir)) {
     const std::string name = entry.path().filename().string();
-    if (entry.is_directory() && !name.empty() && name.size() <= 9 && name.find_first_not_of("0123456789") == std::string::npos)
+    if (entry.is_directory() && !name.empty() && name.size() <= 9 &&
+        name.find_first_not_of("0123456789") == std::string::npos)
       ids.push_back(std::stoi(name));
   }
   std::sort(ids.begin(), ids.end());
@@ -58,7 +59,8 @@ std::string BopDataset::depth_path(const std::string& split, int scene_id, int i
   return scene_dir(split, scene_id) + "/depth/" + six_digits(im_id) + ".png";
 }
 
-std::string BopDataset::mask_path(const std::string& split, int scene_id, int im_id, int gt_id, bool visible_part) const {
+std::string BopDataset::mask_path(const std::string& split, int scene_id, int im_id, int gt_id,
+                                  bool visible_part) const {
   return scene_dir(split, scene_id) + (visible_part ? "/mask_visib/" : "/mask/") + six_digits(im_id) + "_" +
          six_digits(gt_id) + ".png";
 }

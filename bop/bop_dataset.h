@@ -20,7 +20,9 @@ class BopDataset {
   std::string models_dir() const { return root_ + "/models"; }
   std::string model_path(const std::string& models_dir, int obj_id) const;
   std::string camera_path() const { return root_ + "/camera.json"; }
-  std::string targets_path(const std::string& filename = "test_targets_bop19.json") const { return root_ + "/" + filename; }
+  std::string targets_path(const std::string& filename = "test_targets_bop19.json") const {
+    return root_ + "/" + filename;
+  }
 
   std::string split_dir(const std::string& split) const { return root_ + "/" + split; }
   // The numeric scene folders of a split, ascending; throws when the split folder is missing.

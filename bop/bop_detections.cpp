@@ -31,8 +31,9 @@ Rle read_rle(const JsonAt& j) {
   uint64_t total = 0;
   for (uint32_t c : rle.counts) total += c;
   if (rle.height < 0 || rle.width < 0 || total != static_cast<uint64_t>(rle.height) * rle.width)
-    counts.fail("run lengths summing to height * width = " + std::to_string(static_cast<long long>(rle.height) * rle.width) +
-                " (they sum to " + std::to_string(total) + ")");
+    counts.fail(
+        "run lengths summing to height * width = " + std::to_string(static_cast<long long>(rle.height) * rle.width) +
+        " (they sum to " + std::to_string(total) + ")");
   return rle;
 }
 
@@ -52,7 +53,8 @@ std::vector<Detection> read_detections(const std::string& path) {
     d.score = j.at("score").as_double();
     const std::vector<double> b = j.at("bbox").as_doubles(4);
     d.bbox = {b[0], b[1], b[2], b[3]};
-    if (j.has("segmentation") && !j.at("segmentation").value().is_null()) d.segmentation = read_rle(j.at("segmentation"));
+    if (j.has("segmentation") && !j.at("segmentation").value().is_null())
+      d.segmentation = read_rle(j.at("segmentation"));
     if (j.has("time")) d.time = j.at("time").as_double();
     out.push_back(std::move(d));
   }

@@ -17,8 +17,8 @@ struct Detection {
   int category_id = 0;
   double score = 0;
   std::array<double, 4> bbox{0, 0, 0, 0};  // x, y, width, height
-  std::optional<Rle> segmentation;          // decode with rle_decode()
-  double time = -1;                         // seconds for the image; -1 when the file has none
+  std::optional<Rle> segmentation;         // decode with rle_decode()
+  double time = -1;                        // seconds for the image; -1 when the file has none
 };
 
 // Accepts compressed (string) and uncompressed (list) RLE counts; errors name the file and entry.

@@ -1,9 +1,9 @@
 #include "bop/bop_images.h"
 
+#include <unistd.h>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 #include <stdexcept>
-#include <unistd.h>
 
 namespace rag6d::bop {
 

@@ -6,7 +6,7 @@
 
 namespace rag6d::bop {
 
-cv::Mat read_rgb(const std::string& path);                          // CV_8UC3, BGR as OpenCV
+cv::Mat read_rgb(const std::string& path);                           // CV_8UC3, BGR as OpenCV
 cv::Mat read_depth_mm(const std::string& path, double depth_scale);  // CV_32F, mm, 0 = no data
 cv::Mat read_mask(const std::string& path);                          // CV_8U, 0 or 255
 

@@ -3,10 +3,10 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "bop/json_file.h"
 #include "core/input_file.h"
 #include "render/mesh.h"
 #include "render/mesh_geometry.h"
-#include "bop/json_file.h"
 
 namespace rag6d::bop {
 
@@ -51,8 +51,7 @@ ModelInfo read_model_info(const JsonAt& j) {
   if (j.has("symmetries_continuous")) {
     const JsonAt list = j.at("symmetries_continuous");
     list.expect_array();
-    for (size_t i = 0; i < list.size(); ++i)
-      info.symmetries.continuous.push_back(read_continuous_symmetry(list.at(i)));
+    for (size_t i = 0; i < list.size(); ++i) info.symmetries.continuous.push_back(read_continuous_symmetry(list.at(i)));
   }
   return info;
 }
@@ -81,8 +80,8 @@ nlohmann::json model_info_json(const ModelInfo& info) {
   if (!info.symmetries.continuous.empty()) {
     nlohmann::json list = nlohmann::json::array();
     for (const ContinuousSymmetry& s : info.symmetries.continuous)
-      list.push_back({{"axis", {s.axis.x(), s.axis.y(), s.axis.z()}},
-                      {"offset", {s.offset.x(), s.offset.y(), s.offset.z()}}});
+      list.push_back(
+          {{"axis", {s.axis.x(), s.axis.y(), s.axis.z()}}, {"offset", {s.offset.x(), s.offset.y(), s.offset.z()}}});
     j["symmetries_continuous"] = list;
   }
   return j;
@@ -95,8 +94,7 @@ ModelsInfo read_models_info(const std::string& path) {
   const JsonAt j(root, path);
   j.expect_object();
   ModelsInfo out;
-  for (const auto& item : root.items())
-    out[JsonAt::key_to_int(item.key(), path)] = read_model_info(j.at(item.key()));
+  for (const auto& item : root.items()) out[JsonAt::key_to_int(item.key(), path)] = read_model_info(j.at(item.key()));
   return out;
 }
 

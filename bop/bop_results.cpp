@@ -7,8 +7,8 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "core/input_file.h"
 #include "bop/json_file.h"
+#include "core/input_file.h"
 
 namespace rag6d::bop {
 
@@ -97,7 +97,8 @@ std::vector<PoseEstimate> read_results(const std::string& path, const ResultsChe
   std::istringstream in(read_input_file(path));
   std::string text;
   int line = 0;
-  if (!std::getline(in, text)) throw std::runtime_error(path + ":1: the file is empty (expected the header " + kHeader + ")");
+  if (!std::getline(in, text))
+    throw std::runtime_error(path + ":1: the file is empty (expected the header " + kHeader + ")");
   ++line;
   if (trim(text) != kHeader)
     throw std::runtime_error(path + ":1: expected the header '" + std::string(kHeader) + "', got '" + trim(text) + "'");
@@ -112,7 +113,8 @@ std::vector<PoseEstimate> read_results(const std::string& path, const ResultsChe
     if (!check.obj_ids.empty() && !check.obj_ids.count(e.obj_id))
       row.fail("obj_id " + std::to_string(e.obj_id) + " is not an object of the dataset");
     if (check.has_image && !check.has_image(e.scene_id, e.im_id))
-      row.fail("scene " + std::to_string(e.scene_id) + " image " + std::to_string(e.im_id) + " is not in the dataset split");
+      row.fail("scene " + std::to_string(e.scene_id) + " image " + std::to_string(e.im_id) +
+               " is not in the dataset split");
     const auto key = std::make_pair(e.scene_id, e.im_id);
     const auto it = image_time.find(key);
     if (it == image_time.end()) {
@@ -135,8 +137,8 @@ void write_results(const std::string& path, const std::vector<PoseEstimate>& est
     const auto [it, inserted] = image_time.emplace(std::make_pair(e.scene_id, e.im_id), e.time);
     if (!inserted && it->second != e.time)
       throw std::runtime_error(path + ": estimates of scene " + std::to_string(e.scene_id) + " image " +
-                               std::to_string(e.im_id) + " have different times (" + format_number(it->second) +
-                               ", " + format_number(e.time) + "); BOP results have one time per image");
+                               std::to_string(e.im_id) + " have different times (" + format_number(it->second) + ", " +
+                               format_number(e.time) + "); BOP results have one time per image");
     out << e.scene_id << "," << e.im_id << "," << e.obj_id << "," << format_number(e.score) << ",";
     for (int i = 0; i < 9; ++i) out << (i ? " " : "") << format_number(e.pose.R(i / 3, i % 3));
     out << ",";

@@ -23,7 +23,7 @@ struct PoseEstimate {
 
 // What a results file is checked against while it is read; empty members check nothing.
 struct ResultsCheck {
-  std::set<int> obj_ids;                                  // the dataset's objects
+  std::set<int> obj_ids;                                   // the dataset's objects
   std::function<bool(int scene_id, int im_id)> has_image;  // whether the split has that image
 };
 

@@ -57,8 +57,8 @@ SceneCamera read_scene_camera(const std::string& path) {
     cam.K = rotation_from_row_major(j.at("cam_K").as_doubles(9));
     if (j.has("depth_scale")) cam.depth_scale = j.at("depth_scale").as_double();
     if (j.has("cam_R_w2c") || j.has("cam_t_w2c"))
-      cam.world_to_camera = Pose{rotation_from_row_major(j.at("cam_R_w2c").as_doubles(9)),
-                                 vector3(j.at("cam_t_w2c").as_doubles(3))};
+      cam.world_to_camera =
+          Pose{rotation_from_row_major(j.at("cam_R_w2c").as_doubles(9)), vector3(j.at("cam_t_w2c").as_doubles(3))};
     return cam;
   });
 }

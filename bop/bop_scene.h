@@ -23,15 +23,15 @@ struct GtPose {
 };
 
 struct GtInfo {
-  std::array<int, 4> bbox_obj{-1, -1, -1, -1};    // x, y, width, height; -1 when not visible at all
+  std::array<int, 4> bbox_obj{-1, -1, -1, -1};  // x, y, width, height; -1 when not visible at all
   std::array<int, 4> bbox_visib{-1, -1, -1, -1};
   int px_count_all = 0, px_count_valid = 0, px_count_visib = 0;
   double visib_fract = 0;
 };
 
-using SceneCamera = std::map<int, ImageCamera>;           // by im_id
-using SceneGt = std::map<int, std::vector<GtPose>>;       // by im_id, in gt_id order
-using SceneGtInfo = std::map<int, std::vector<GtInfo>>;   // by im_id, in gt_id order
+using SceneCamera = std::map<int, ImageCamera>;          // by im_id
+using SceneGt = std::map<int, std::vector<GtPose>>;      // by im_id, in gt_id order
+using SceneGtInfo = std::map<int, std::vector<GtInfo>>;  // by im_id, in gt_id order
 
 SceneCamera read_scene_camera(const std::string& path);
 SceneGt read_scene_gt(const std::string& path);

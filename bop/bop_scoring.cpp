@@ -27,8 +27,8 @@ std::vector<bool> valid_gt_instances(const std::vector<GtPose>& gts, const std::
   return valid;
 }
 
-int count_true_positives(const std::vector<ScoredEstimate>& estimates, const std::vector<bool>& gt_valid,
-                         size_t index, double threshold) {
+int count_true_positives(const std::vector<ScoredEstimate>& estimates, const std::vector<bool>& gt_valid, size_t index,
+                         double threshold) {
   std::vector<size_t> order(estimates.size());
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(),

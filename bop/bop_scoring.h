@@ -26,8 +26,8 @@ std::vector<bool> valid_gt_instances(const std::vector<GtPose>& gts, const std::
 // equal scores), each estimate takes, among the valid GT instances not matched yet, the one with
 // the smallest error strictly below `threshold` (error element `index`). Returns the number of
 // matched GT instances (the true positives).
-int count_true_positives(const std::vector<ScoredEstimate>& estimates, const std::vector<bool>& gt_valid,
-                         size_t index, double threshold);
+int count_true_positives(const std::vector<ScoredEstimate>& estimates, const std::vector<bool>& gt_valid, size_t index,
+                         double threshold);
 
 // np.mean of a float64 array, with NumPy's summation order (the first element, plus the pairwise
 // sum of the rest in blocks of 8), so averages reproduce the toolkit's digits.

@@ -62,14 +62,15 @@ void check_scene(const BopDataset& dataset, const std::string& split, int scene_
     check.instances += static_cast<int>(poses.size());
     if (infos.at(im_id).size() != poses.size())
       check.problems.push_back(file("scene_gt_info.json") + ": image " + std::to_string(im_id) + " has " +
-                               std::to_string(infos.at(im_id).size()) + " entries for " +
-                               std::to_string(poses.size()) + " GT instances");
+                               std::to_string(infos.at(im_id).size()) + " entries for " + std::to_string(poses.size()) +
+                               " GT instances");
     const cv::Size size = check_image(dataset.rgb_path(split, scene_id, im_id), {}, check.problems);
     if (depth) check_image(dataset.depth_path(split, scene_id, im_id), size, check.problems);
     for (int visible = 0; visible < 2; ++visible)
       if (masks[visible])
         for (size_t g = 0; g < poses.size(); ++g)
-          check_image(dataset.mask_path(split, scene_id, im_id, static_cast<int>(g), visible == 1), size, check.problems);
+          check_image(dataset.mask_path(split, scene_id, im_id, static_cast<int>(g), visible == 1), size,
+                      check.problems);
   }
 }
 

@@ -12,8 +12,8 @@
 namespace rag6d::bop {
 
 struct Rle {
-  int height = 0, width = 0;      // "size": [height, width]
-  std::vector<uint32_t> counts;   // uncompressed run lengths
+  int height = 0, width = 0;     // "size": [height, width]
+  std::vector<uint32_t> counts;  // uncompressed run lengths
 };
 
 // mask: CV_8U (non-zero = foreground) of any size.

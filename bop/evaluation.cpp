@@ -8,23 +8,26 @@
 #include <stdexcept>
 #include <tuple>
 
+#include "bop/bop_camera.h"
+#include "bop/bop_images.h"
+#include "bop/bop_scoring.h"
+#include "bop/model_depth_renderer.h"
 #include "core/parallel.h"
 #include "pose/pose_error.h"
 #include "pose/symmetry.h"
 #include "pose/vsd.h"
 #include "render/mesh.h"
-#include "bop/bop_camera.h"
-#include "bop/bop_images.h"
-#include "bop/bop_scoring.h"
-#include "bop/model_depth_renderer.h"
 
 namespace rag6d::bop {
 
 std::string error_name(PoseErrorType type) {
   switch (type) {
-    case PoseErrorType::vsd: return "vsd";
-    case PoseErrorType::mssd: return "mssd";
-    case PoseErrorType::mspd: return "mspd";
+    case PoseErrorType::vsd:
+      return "vsd";
+    case PoseErrorType::mssd:
+      return "mssd";
+    case PoseErrorType::mspd:
+      return "mspd";
   }
   return "?";
 }
@@ -35,10 +38,14 @@ std::vector<PoseErrorType> parse_error_types(const std::string& list) {
   std::string name;
   while (std::getline(in, name, ',')) {
     PoseErrorType t;
-    if (name == "vsd") t = PoseErrorType::vsd;
-    else if (name == "mssd") t = PoseErrorType::mssd;
-    else if (name == "mspd") t = PoseErrorType::mspd;
-    else throw std::invalid_argument("unknown pose error '" + name + "' (expected vsd, mssd or mspd)");
+    if (name == "vsd")
+      t = PoseErrorType::vsd;
+    else if (name == "mssd")
+      t = PoseErrorType::mssd;
+    else if (name == "mspd")
+      t = PoseErrorType::mspd;
+    else
+      throw std::invalid_argument("unknown pose error '" + name + "' (expected vsd, mssd or mspd)");
     if (std::find(out.begin(), out.end(), t) != out.end())
       throw std::invalid_argument("pose error '" + name + "' is listed twice");
     out.push_back(t);
@@ -83,8 +90,10 @@ std::vector<TargetImage> organise_targets(const std::vector<TestTarget>& targets
   std::map<ImageKey, size_t> index;
   for (const TestTarget& t : targets) {
     if (t.image_level())
-      throw std::runtime_error("BOP19 evaluation needs per-object targets (obj_id, inst_count); got an image-level target "
-                               "for scene " + std::to_string(t.scene_id) + " image " + std::to_string(t.im_id));
+      throw std::runtime_error(
+          "BOP19 evaluation needs per-object targets (obj_id, inst_count); got an image-level target "
+          "for scene " +
+          std::to_string(t.scene_id) + " image " + std::to_string(t.im_id));
     const ImageKey key{t.scene_id, t.im_id};
     auto [it, inserted] = index.emplace(key, images.size());
     if (inserted) images.push_back({key, {}});
@@ -106,7 +115,8 @@ std::string image_name(const ImageKey& key) {
 
 // The inst_count estimates with the highest score (stable for equal scores, as Python's sorted).
 std::vector<const PoseEstimate*> top_estimates(std::vector<const PoseEstimate*> ests, int count) {
-  std::stable_sort(ests.begin(), ests.end(), [](const PoseEstimate* a, const PoseEstimate* b) { return a->score > b->score; });
+  std::stable_sort(ests.begin(), ests.end(),
+                   [](const PoseEstimate* a, const PoseEstimate* b) { return a->score > b->score; });
   if (static_cast<int>(ests.size()) > count) ests.resize(count);
   return ests;
 }
@@ -161,24 +171,27 @@ class ErrorComputer {
 
     cv::Mat depth;
     DepthCache renders(data_);
-    const bool vsd = std::find(settings_.errors.begin(), settings_.errors.end(), PoseErrorType::vsd) != settings_.errors.end();
+    const bool vsd =
+        std::find(settings_.errors.begin(), settings_.errors.end(), PoseErrorType::vsd) != settings_.errors.end();
     if (vsd) {
-      if (!data_.test_depth || !data_.render_depth) throw std::runtime_error("VSD needs a test-depth reader and a depth renderer");
+      if (!data_.test_depth || !data_.render_depth)
+        throw std::runtime_error("VSD needs a test-depth reader and a depth renderer");
       depth = data_.test_depth(scene_id, im_id);
     }
 
     for (const auto& [obj_id, inst_count] : target.inst_count_by_obj) {
       const auto it = by_target_.find({scene_id, im_id, obj_id});
       if (it == by_target_.end()) continue;
-      const ModelInfo& info = lookup(data_.models_info, obj_id, "obj_id " + std::to_string(obj_id) + " is not in models_info.json");
+      const ModelInfo& info =
+          lookup(data_.models_info, obj_id, "obj_id " + std::to_string(obj_id) + " is not in models_info.json");
       for (const PoseEstimate* est : top_estimates(it->second, inst_count)) {
         ++out.evaluated;
         for (size_t ti = 0; ti < settings_.errors.size(); ++ti) {
           ScoredEstimate scored{est->score, {}};
           for (size_t gt_id = 0; gt_id < gts.size(); ++gt_id)
             if (gts[gt_id].obj_id == obj_id)
-              scored.errors.emplace_back(static_cast<int>(gt_id),
-                                         errors(settings_.errors[ti], *est, gts[gt_id].pose, info, cam, depth, renders));
+              scored.errors.emplace_back(static_cast<int>(gt_id), errors(settings_.errors[ti], *est, gts[gt_id].pose,
+                                                                         info, cam, depth, renders));
           out.by_type[ti][obj_id].push_back(std::move(scored));
         }
       }
@@ -200,7 +213,8 @@ class ErrorComputer {
         if (!((est.pose.t - gt.t).norm() < info.diameter)) return {std::numeric_limits<double>::infinity()};
         return {mssd(est.pose, gt, points(est.obj_id), symmetries_.at(est.obj_id)) / info.diameter};
       case PoseErrorType::mspd:
-        return {(640.0 / data_.image_width) * mspd(est.pose, gt, cam.K, points(est.obj_id), symmetries_.at(est.obj_id))};
+        return {(640.0 / data_.image_width) *
+                mspd(est.pose, gt, cam.K, points(est.obj_id), symmetries_.at(est.obj_id))};
       case PoseErrorType::vsd: {
         const Intrinsics k = Intrinsics::from_K(cam.K, depth.cols, depth.rows);
         const DepthRenderer render = [&](const Pose& pose) { return renders.depth(est.obj_id, pose, k); };
@@ -228,7 +242,8 @@ std::vector<ImageErrors> compute_errors(const std::vector<TargetImage>& images, 
 }
 
 ErrorRecalls score_error(size_t type_index, PoseErrorType type, const std::vector<ImageErrors>& images,
-                         const EvaluationSettings& settings, int instances, const std::map<int, int>& object_instances) {
+                         const EvaluationSettings& settings, int instances,
+                         const std::map<int, int>& object_instances) {
   const std::vector<double>& thresholds = type == PoseErrorType::vsd    ? settings.vsd_thresholds
                                           : type == PoseErrorType::mssd ? settings.mssd_thresholds
                                                                         : settings.mspd_thresholds;
@@ -275,11 +290,13 @@ EvaluationReport evaluate_bop19(const EvaluationData& data, const EvaluationSett
       }
   }
   for (size_t ti = 0; ti < settings.errors.size(); ++ti)
-    report.errors.push_back(score_error(ti, settings.errors[ti], images, settings, report.instances, report.object_instances));
+    report.errors.push_back(
+        score_error(ti, settings.errors[ti], images, settings, report.instances, report.object_instances));
 
   std::map<PoseErrorType, double> ar;
   for (const ErrorRecalls& e : report.errors) ar[e.type] = e.average_recall;
-  if (ar.size() == 3) report.average_recall = numpy_mean({ar[PoseErrorType::vsd], ar[PoseErrorType::mssd], ar[PoseErrorType::mspd]});
+  if (ar.size() == 3)
+    report.average_recall = numpy_mean({ar[PoseErrorType::vsd], ar[PoseErrorType::mssd], ar[PoseErrorType::mspd]});
   report.average_time_per_image = average_time_per_image(data.estimates);
   return report;
 }
@@ -302,8 +319,9 @@ EvaluationData load_evaluation_data(const BopDataset& dataset, const std::string
   data.targets = read_targets(targets_path.empty() ? dataset.targets_path() : targets_path);
 
   const std::string models_dir = dataset.eval_models_dir();
-  const std::string info_path = fs::exists(models_dir + "/models_info.json") ? models_dir + "/models_info.json"
-                                                                             : dataset.models_dir() + "/models_info.json";
+  const std::string info_path = fs::exists(models_dir + "/models_info.json")
+                                    ? models_dir + "/models_info.json"
+                                    : dataset.models_dir() + "/models_info.json";
   data.models_info = read_models_info(info_path);
   data.image_width = read_camera(dataset.camera_path()).intrinsics.width;
 
@@ -340,7 +358,8 @@ EvaluationData load_evaluation_data(const BopDataset& dataset, const std::string
   data.estimates = read_results(results_path, check);
 
   const bool vsd = std::find(errors.begin(), errors.end(), PoseErrorType::vsd) != errors.end();
-  const bool point_errors = std::any_of(errors.begin(), errors.end(), [](PoseErrorType t) { return t != PoseErrorType::vsd; });
+  const bool point_errors =
+      std::any_of(errors.begin(), errors.end(), [](PoseErrorType t) { return t != PoseErrorType::vsd; });
   std::map<int, Mesh> meshes;
   if (vsd || point_errors)
     for (int obj_id : target_objects) {
@@ -354,7 +373,9 @@ EvaluationData load_evaluation_data(const BopDataset& dataset, const std::string
     }
   if (vsd) {
     auto renderer = std::make_shared<ModelDepthRenderer>(std::move(meshes));
-    data.render_depth = [renderer](int obj_id, const Pose& pose, const Intrinsics& k) { return renderer->render(obj_id, pose, k); };
+    data.render_depth = [renderer](int obj_id, const Pose& pose, const Intrinsics& k) {
+      return renderer->render(obj_id, pose, k);
+    };
   }
 
   std::map<std::pair<int, int>, double> depth_scales;
@@ -375,8 +396,8 @@ std::string vsd_unavailable_reason(const BopDataset& dataset, const std::string&
     if (!std::filesystem::exists(dataset.depth_path(split, scene_id, im_id)) && missing++ == 0)
       first = dataset.depth_path(split, scene_id, im_id);
   if (missing == 0) return data.render_depth ? "" : "no depth renderer is available";
-  return std::to_string(missing) + " of " + std::to_string(images.size()) + " target images have no depth image (first: " +
-         first + ")";
+  return std::to_string(missing) + " of " + std::to_string(images.size()) +
+         " target images have no depth image (first: " + first + ")";
 }
 
 }  // namespace rag6d::bop

@@ -67,15 +67,15 @@ struct EvaluationData {
 
 struct ErrorRecalls {
   PoseErrorType type = PoseErrorType::mssd;
-  std::vector<double> recalls;  // one per threshold; VSD: tau-major, then threshold
-  double average_recall = 0;    // bop19_average_recall_<type>
+  std::vector<double> recalls;                  // one per threshold; VSD: tau-major, then threshold
+  double average_recall = 0;                    // bop19_average_recall_<type>
   std::map<int, double> object_average_recall;  // per object with instances: mean recall over thresholds
 };
 
 struct EvaluationReport {
-  std::vector<ErrorRecalls> errors;     // in the order of EvaluationSettings::errors
-  std::optional<double> average_recall; // bop19_average_recall, when VSD, MSSD and MSPD were all computed
-  double average_time_per_image = -1;   // bop19_average_time_per_image
+  std::vector<ErrorRecalls> errors;      // in the order of EvaluationSettings::errors
+  std::optional<double> average_recall;  // bop19_average_recall, when VSD, MSSD and MSPD were all computed
+  double average_time_per_image = -1;    // bop19_average_time_per_image
   int images = 0;                        // target images
   int instances = 0;                     // GT instances that count (the recall's denominator)
   std::map<int, int> object_instances;   // the same per object

@@ -7,10 +7,10 @@
 #include <array>
 #include <opencv2/core.hpp>
 
+#include "bop/bop_scene.h"
 #include "render/camera.h"
 #include "render/mesh_geometry.h"
 #include "render/renderer.h"
-#include "bop/bop_scene.h"
 
 namespace rag6d {
 
@@ -50,7 +50,7 @@ struct SceneDepth {
 SceneDepth scene_depth(const cv::Mat& depth_mm, const Intrinsics& camera);
 
 struct GtInstance {
-  bop::GtInfo info;  // the scene_gt_info.json entry
+  bop::GtInfo info;    // the scene_gt_info.json entry
   cv::Mat mask;        // CV_8U 0/255: the silhouette in the image (mask/)
   cv::Mat mask_visib;  // CV_8U 0/255: its visible part (mask_visib/)
 };

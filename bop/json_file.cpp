@@ -3,14 +3,14 @@
 #include "core/atomic_file.h"
 #include "core/strict_json.h"
 
+#include <unistd.h>
 #include <cmath>
 #include <cstdio>
-#include <limits>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
-#include <unistd.h>
 
 namespace rag6d::bop {
 
@@ -103,7 +103,8 @@ int JsonAt::key_to_int(const std::string& key, const std::string& where) {
   } catch (const std::exception&) {
     used = 0;
   }
-  if (used == 0 || used != key.size()) throw std::runtime_error(where + ": expected an integer id as key, got \"" + key + "\"");
+  if (used == 0 || used != key.size())
+    throw std::runtime_error(where + ": expected an integer id as key, got \"" + key + "\"");
   return id;
 }
 

@@ -20,7 +20,7 @@ class JsonAt {
 
   JsonAt at(const std::string& key) const;  // throws when the key is missing
   JsonAt at(size_t index) const;
-  size_t size() const;                      // of an array or object
+  size_t size() const;  // of an array or object
   void expect_object() const;
   void expect_array() const;
 
@@ -35,7 +35,8 @@ class JsonAt {
   [[noreturn]] void fail(const std::string& expected) const;
 
  private:
-  JsonAt(const nlohmann::json& value, std::string where, bool root) : value_(&value), where_(std::move(where)), root_(root) {}
+  JsonAt(const nlohmann::json& value, std::string where, bool root)
+      : value_(&value), where_(std::move(where)), root_(root) {}
   std::string child(const std::string& part, bool is_key) const;
 
   const nlohmann::json* value_;

@@ -3,12 +3,12 @@
 #include <filesystem>
 #include <map>
 
-#include "core/progress_bar.h"
-#include "render/mesh_geometry.h"
-#include "render/renderer.h"
 #include "bop/bop_images.h"
 #include "bop/bop_scene.h"
 #include "bop/gt_info.h"
+#include "core/progress_bar.h"
+#include "render/mesh_geometry.h"
+#include "render/renderer.h"
 
 namespace rag6d {
 
@@ -40,7 +40,8 @@ SplitGtInfoReport compute_split_gt_info(const bop::BopDataset& dataset, const st
   for (int scene : scenes) {
     const bop::SceneCamera cameras = bop::read_scene_camera(dataset.scene_file(split, scene, "scene_camera.json"));
     if (write_masks)
-      for (const char* sub : {"/mask", "/mask_visib"}) std::filesystem::create_directories(dataset.scene_dir(split, scene) + sub);
+      for (const char* sub : {"/mask", "/mask_visib"})
+        std::filesystem::create_directories(dataset.scene_dir(split, scene) + sub);
     bop::SceneGtInfo infos;
     for (const auto& [im_id, poses] : gts[scene]) {
       const auto cam = cameras.find(im_id);

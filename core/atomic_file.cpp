@@ -55,7 +55,8 @@ void check_output_file(const std::string& path) {
 void create_output_folder(const std::string& path, const std::string& what) {
   namespace fs = std::filesystem;
   std::error_code ec;
-  if (fs::exists(path, ec) && !fs::is_directory(path, ec)) throw std::runtime_error(path + ": is a file, expected " + what);
+  if (fs::exists(path, ec) && !fs::is_directory(path, ec))
+    throw std::runtime_error(path + ": is a file, expected " + what);
   // A file among the parents makes create_directories fail with a bare "Not a directory".
   const std::string blocker = file_in_the_way(path);
   if (!blocker.empty()) throw std::runtime_error(path + ": " + blocker + " is not a folder");
@@ -94,7 +95,8 @@ FolderWriter::FolderWriter(std::string path) : path_(std::move(path)) {
   while (path_.size() > 1 && path_.back() == '/') path_.pop_back();
   temp_ = temp_path_of(path_);
   std::error_code ec;
-  if (fs::exists(path_, ec) && !fs::is_directory(path_, ec)) throw std::runtime_error(path_ + ": is a file, expected a folder");
+  if (fs::exists(path_, ec) && !fs::is_directory(path_, ec))
+    throw std::runtime_error(path_ + ": is a file, expected a folder");
   remove_stale_temporaries(path_);
   fs::remove_all(temp_, ec);
   if (!fs::create_directory(temp_, ec))

@@ -22,8 +22,8 @@ SavedTensor::SavedTensor(const Tensor& t)
 
 const Tensor& SavedTensor::get(const char* op) const {
   if (tensor_.defined() && tensor_.storage()->version != version_)
-    throw std::runtime_error(std::string("autograd: a tensor of shape ") + shape_str(tensor_.shape()) +
-                             " saved by " + op +
+    throw std::runtime_error(std::string("autograd: a tensor of shape ") + shape_str(tensor_.shape()) + " saved by " +
+                             op +
                              " for backward was modified in place afterwards; clone it before the in-place change");
   return tensor_;
 }
@@ -67,11 +67,14 @@ Tensor record(const char* name, Tensor output, const std::vector<Tensor>& inputs
 Tensor sum_to_shape(const Tensor& grad, const Shape& shape) {
   if (grad.shape() == shape) return grad;
   const int64_t lead = grad.dim() - static_cast<int64_t>(shape.size());
-  if (lead < 0) throw std::logic_error("sum_to_shape: gradient " + shape_str(grad.shape()) + " has lower rank than " + shape_str(shape));
+  if (lead < 0)
+    throw std::logic_error("sum_to_shape: gradient " + shape_str(grad.shape()) + " has lower rank than " +
+                           shape_str(shape));
   std::vector<int64_t> dims;
   for (int64_t d = 0; d < grad.dim(); ++d) {
     const bool leading = d < lead;
-    if (leading || (shape[d - lead] == 1 && grad.shape()[d] != 1)) dims.push_back(d);
+    if (leading || (shape[d - lead] == 1 && grad.shape()[d] != 1))
+      dims.push_back(d);
     else if (!leading && shape[d - lead] != grad.shape()[d])
       throw std::logic_error("sum_to_shape: cannot reduce " + shape_str(grad.shape()) + " to " + shape_str(shape));
   }

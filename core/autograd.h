@@ -18,7 +18,8 @@ class SavedTensor {
  public:
   SavedTensor() = default;
   explicit SavedTensor(const Tensor& t);
-  // The saved data, detached from the graph (backward runs without grad); throws when its storage was modified in place since it was saved.
+  // The saved data, detached from the graph (backward runs without grad); throws when its storage was modified in place
+  // since it was saved.
   const Tensor& get(const char* op) const;
 
  private:

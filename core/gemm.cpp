@@ -68,8 +68,10 @@ void gemm<double>(bool trans_a, bool trans_b, int64_t M, int64_t N, int64_t K, d
   count_flops(2 * M * N * K);
   Map<T> c(C, M, N, Eigen::OuterStride<>(ldc));
   if (K == 0) {
-    if (beta == T(0)) c.setZero();
-    else c *= beta;
+    if (beta == T(0))
+      c.setZero();
+    else
+      c *= beta;
   } else {
     multiply_into(c, trans_a, trans_b, M, N, K, alpha, A, lda, B, ldb, beta);
   }

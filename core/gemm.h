@@ -17,8 +17,8 @@ struct GemmBias {
 };
 
 template <class T>
-void gemm(bool trans_a, bool trans_b, int64_t M, int64_t N, int64_t K, T alpha, const T* A, int64_t lda,
-          const T* B, int64_t ldb, T beta, T* C, int64_t ldc, GemmBias<T> bias = {});
+void gemm(bool trans_a, bool trans_b, int64_t M, int64_t N, int64_t K, T alpha, const T* A, int64_t lda, const T* B,
+          int64_t ldb, T beta, T* C, int64_t ldc, GemmBias<T> bias = {});
 
 // As gemm, with B's stored rows given one by one: b_rows[i] for i < K (i < N when trans_b), each
 // of N values (K when trans_b). The convolutions' implicit im2col, whose row for one channel and

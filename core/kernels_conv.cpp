@@ -143,10 +143,7 @@ int64_t image_offset(const ConvGeometry& g, int64_t n, int64_t group) {
 int64_t out_offset(const ConvGeometry& g, int64_t n, int64_t group) {
   return (n * g.out_channels + group * g.group_out_channels()) * g.out_size();
 }
-int64_t weight_offset(const ConvGeometry& g, int64_t group) {
-  return group * g.group_out_channels() * g.patch_size();
-}
-
+int64_t weight_offset(const ConvGeometry& g, int64_t group) { return group * g.group_out_channels() * g.patch_size(); }
 
 // ---- stride 1: implicit im2col
 // With stride 1, the im2col row of channel c and tap (kh, kw) is the zero-padded image shifted by
@@ -209,7 +206,8 @@ const T* const* implicit_patches(const ConvGeometry& g, const PaddedGrid& grid, 
 template <class F>
 void for_each_output_row(const ConvGeometry& g, const PaddedGrid& grid, F&& f) {
   for (int64_t o = 0; o < g.group_out_channels(); ++o)
-    for (int64_t oh = 0; oh < g.out_height; ++oh) f((o * g.out_height + oh) * g.out_width, o * grid.columns + oh * grid.width);
+    for (int64_t oh = 0; oh < g.out_height; ++oh)
+      f((o * g.out_height + oh) * g.out_width, o * grid.columns + oh * grid.width);
 }
 
 // out (Og, OH, OW) = conv(image, weight) of one (image, group): the GEMM on the padded grid into
@@ -221,9 +219,8 @@ void implicit_forward_item(const ConvGeometry& g, const PaddedGrid& grid, const 
   T* on_grid = scratch<T, 1>(Og * Q);
   gemm_rows_b<T>(false, false, Og, Q, R, T(1), weight_group, R, implicit_patches(g, grid, image_group), T(0), on_grid,
                  Q, GemmBias<T>{bias_group, nullptr});
-  for_each_output_row(g, grid, [&](int64_t compact, int64_t on) {
-    std::copy_n(on_grid + on, g.out_width, out_group + compact);
-  });
+  for_each_output_row(
+      g, grid, [&](int64_t compact, int64_t on) { std::copy_n(on_grid + on, g.out_width, out_group + compact); });
 }
 
 // bias (O) may be null.
@@ -279,9 +276,8 @@ void implicit_weight_item(const ConvGeometry& g, const PaddedGrid& grid, const T
   const int64_t R = g.patch_size(), Og = g.group_out_channels(), Q = grid.columns;
   T* dy = scratch<T, 1>(Og * Q);
   std::fill_n(dy, Og * Q, T(0));
-  for_each_output_row(g, grid, [&](int64_t compact, int64_t on) {
-    std::copy_n(grad_out_group + compact, g.out_width, dy + on);
-  });
+  for_each_output_row(
+      g, grid, [&](int64_t compact, int64_t on) { std::copy_n(grad_out_group + compact, g.out_width, dy + on); });
   gemm_rows_b<T>(false, true, Og, R, Q, T(1), dy, Q, implicit_patches(g, grid, image_group), T(1), grad_weight_group,
                  R);
 }
@@ -298,7 +294,8 @@ void tiled_forward(const ConvGeometry& g, const T* image, const T* weight, const
     const Item it = item_at(g, tiling, i);
     const Patches<T> p = patches(g, image + image_offset(g, it.n, it.group), it, scratch<T>(scratch_size));
     gemm<T>(false, false, Og, it.p1 - it.p0, R, T(1), weight + weight_offset(g, it.group), R, p.data, p.ld, T(0),
-            out + out_offset(g, it.n, it.group) + it.p0, OHW, GemmBias<T>{bias ? bias + it.group * Og : nullptr, nullptr});
+            out + out_offset(g, it.n, it.group) + it.p0, OHW,
+            GemmBias<T>{bias ? bias + it.group * Og : nullptr, nullptr});
   });
 }
 
@@ -349,7 +346,8 @@ template <class F>
 void for_each_plane(const ConvGeometry& g, const BlockItem& it, F&& f) {
   const int64_t P = g.out_size(), cols = block_columns(g, it);
   for (int64_t n = it.n0; n < it.n1; ++n)
-    for (int64_t o = 0; o < g.group_out_channels(); ++o) f(o * cols + (n - it.n0) * P, out_offset(g, n, it.group) + o * P);
+    for (int64_t o = 0; o < g.group_out_channels(); ++o)
+      f(o * cols + (n - it.n0) * P, out_offset(g, n, it.group) + o * P);
 }
 
 // block (Og, columns) = the item's planes of the output-side array x.
@@ -550,11 +548,11 @@ void channel_bias_backward(int64_t batch, int64_t channels, int64_t spatial, con
   });
 }
 
-#define RAG6D_INSTANTIATE(T)                                                                         \
-  template void conv2d_forward<T>(const ConvGeometry&, const T*, const T*, const T*, T*);           \
-  template void conv2d_backward_input<T>(const ConvGeometry&, const T*, const T*, T*);              \
-  template void conv2d_backward_weight<T>(const ConvGeometry&, const T*, const T*, T*);             \
-  template void add_channel_bias<T>(int64_t, int64_t, int64_t, const T*, T*);                       \
+#define RAG6D_INSTANTIATE(T)                                                              \
+  template void conv2d_forward<T>(const ConvGeometry&, const T*, const T*, const T*, T*); \
+  template void conv2d_backward_input<T>(const ConvGeometry&, const T*, const T*, T*);    \
+  template void conv2d_backward_weight<T>(const ConvGeometry&, const T*, const T*, T*);   \
+  template void add_channel_bias<T>(int64_t, int64_t, int64_t, const T*, T*);             \
   template void channel_bias_backward<T>(int64_t, int64_t, int64_t, const T*, T*);
 RAG6D_INSTANTIATE(float)
 RAG6D_INSTANTIATE(double)

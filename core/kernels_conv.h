@@ -8,8 +8,8 @@
 namespace rag6d {
 
 struct ConvGeometry {
-  int64_t batch = 1, channels = 1, height = 1, width = 1;           // the image side
-  int64_t out_channels = 1, out_height = 1, out_width = 1;          // the reduced side
+  int64_t batch = 1, channels = 1, height = 1, width = 1;   // the image side
+  int64_t out_channels = 1, out_height = 1, out_width = 1;  // the reduced side
   int64_t kernel_h = 1, kernel_w = 1, stride_h = 1, stride_w = 1, pad_h = 0, pad_w = 0;
   int64_t dilation_h = 1, dilation_w = 1, groups = 1;
 

@@ -25,7 +25,7 @@ using conv_work::for_items;
 using conv_work::scratch;
 using conv_work::spread_over_threads;
 
-constexpr int kPoints = 16;           // the 4x4 transformed tile
+constexpr int kPoints = 16;  // the 4x4 transformed tile
 // Where Winograd beats the implicit im2col (fwd + bwd, measured with rag6d-bench on 1 thread):
 // with 16 or 32 channels the transforms and the GEMMs' short K cost more than the 2.25x fewer
 // multiply-adds save (1.3-1.7x slower); with 64 and more it wins from about 1000 tiles on (64
@@ -344,7 +344,7 @@ void winograd_backward_weight(const ConvGeometry& g, const T* image, const T* gr
   untransform_weight_grad(g, dU, grad_weight);
 }
 
-#define RAG6D_INSTANTIATE(T)                                                                   \
+#define RAG6D_INSTANTIATE(T)                                                                \
   template void winograd_forward<T>(const ConvGeometry&, const T*, const T*, const T*, T*); \
   template void winograd_backward_weight<T>(const ConvGeometry&, const T*, const T*, T*);
 RAG6D_INSTANTIATE(float)

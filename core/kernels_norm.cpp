@@ -33,8 +33,8 @@ void norm_input_grad(T* __restrict dx, const T* __restrict dy, const T* __restri
   for (int64_t j = 0; j < n; ++j) dx[j] = rstd * (dy[j] * w - mean_g - (x[j] - mean) * rstd * mean_g_xhat);
 }
 template <class T>
-void norm_input_grad(T* __restrict dx, const T* __restrict dy, const T* __restrict x, const T* __restrict w,
-                     int64_t n, T mean, T rstd, T mean_g, T mean_g_xhat) {
+void norm_input_grad(T* __restrict dx, const T* __restrict dy, const T* __restrict x, const T* __restrict w, int64_t n,
+                     T mean, T rstd, T mean_g, T mean_g_xhat) {
   if (!w) return norm_input_grad(dx, dy, x, T(1), n, mean, rstd, mean_g, mean_g_xhat);
   for (int64_t j = 0; j < n; ++j) dx[j] = rstd * (dy[j] * w[j] - mean_g - (x[j] - mean) * rstd * mean_g_xhat);
 }
@@ -51,8 +51,8 @@ void group_norm_forward(T* y, T* mean, T* rstd, const T* x, const T* weight, con
       const T* xr = x + r * n;  // group g of item a is one contiguous chunk of n values
       T* yr = y + r * n;
       // One pass: in double, E[x^2] - E[x]^2 loses nothing a float32 input can show.
-      const auto [sum, sum_sq] = lane_sums<Acc>(n, [&](int64_t j) { return Acc(xr[j]); },
-                                                [&](int64_t j) { return Acc(xr[j]) * Acc(xr[j]); });
+      const auto [sum, sum_sq] = lane_sums<Acc>(
+          n, [&](int64_t j) { return Acc(xr[j]); }, [&](int64_t j) { return Acc(xr[j]) * Acc(xr[j]); });
       const Acc mean_acc = sum / n, var = std::max(sum_sq / n - mean_acc * mean_acc, Acc(0));
       const T m = static_cast<T>(mean_acc);
       const T rs = static_cast<T>(1 / std::sqrt(var + eps));
@@ -96,9 +96,9 @@ void group_norm_backward(T* dx, T* dweight, T* dbias, const T* dy, const T* x, c
           for (int64_t c = 0; c < per_group; ++c) dw[c0 + c] += Acc(dyr[c] * xhat(c));
         if (db)
           for (int64_t c = 0; c < per_group; ++c) db[c0 + c] += Acc(dyr[c]);
-        std::tie(sum_g, sum_g_xhat) =
-            lane_sums<Acc>(n, [&](int64_t j) { return Acc(dyr[j] * weight_at(weight, c0 + j)); },
-                           [&](int64_t j) { return Acc(dyr[j] * weight_at(weight, c0 + j) * xhat(j)); });
+        std::tie(sum_g, sum_g_xhat) = lane_sums<Acc>(
+            n, [&](int64_t j) { return Acc(dyr[j] * weight_at(weight, c0 + j)); },
+            [&](int64_t j) { return Acc(dyr[j] * weight_at(weight, c0 + j) * xhat(j)); });
       } else {
         sum_g = sum_g_xhat = 0;
         for (int64_t c = 0; c < per_group; ++c) {
@@ -216,14 +216,15 @@ void batch_norm_input_grad(T* dx, const T* dy, const T* x, const T* weight, cons
   });
 }
 
-#define RAG6D_NORM_KERNELS(T)                                                                                    \
-  template void group_norm_forward<T>(T*, T*, T*, const T*, const T*, const T*, NormLayout, int64_t, T);         \
-  template void group_norm_backward<T>(T*, T*, T*, const T*, const T*, const T*, const T*, const T*, NormLayout, \
-                                       int64_t);                                                                 \
-  template void batch_norm_stats<T>(T*, T*, const T*, NormLayout);                                               \
-  template void batch_norm_forward<T>(T*, const T*, const T*, const T*, const T*, const T*, NormLayout);         \
-  template void batch_norm_backward<T>(T*, T*, T*, const T*, const T*, const T*, const T*, const T*, NormLayout, bool); \
-  template void batch_norm_input_grad<T>(T*, const T*, const T*, const T*, const T*, const T*, const T*, const T*,   \
+#define RAG6D_NORM_KERNELS(T)                                                                                      \
+  template void group_norm_forward<T>(T*, T*, T*, const T*, const T*, const T*, NormLayout, int64_t, T);           \
+  template void group_norm_backward<T>(T*, T*, T*, const T*, const T*, const T*, const T*, const T*, NormLayout,   \
+                                       int64_t);                                                                   \
+  template void batch_norm_stats<T>(T*, T*, const T*, NormLayout);                                                 \
+  template void batch_norm_forward<T>(T*, const T*, const T*, const T*, const T*, const T*, NormLayout);           \
+  template void batch_norm_backward<T>(T*, T*, T*, const T*, const T*, const T*, const T*, const T*, NormLayout,   \
+                                       bool);                                                                      \
+  template void batch_norm_input_grad<T>(T*, const T*, const T*, const T*, const T*, const T*, const T*, const T*, \
                                          NormLayout);
 RAG6D_NORM_KERNELS(float)
 RAG6D_NORM_KERNELS(double)

@@ -97,10 +97,10 @@ void avg_pool2d_backward(const PoolGeometry& g, const T* dy, T* dx) {
   });
 }
 
-#define RAG6D_INSTANTIATE(T)                                                                  \
-  template void max_pool2d_forward<T>(const PoolGeometry&, const T*, T*, int32_t*);          \
-  template void max_pool2d_backward<T>(const PoolGeometry&, const T*, const int32_t*, T*);   \
-  template void avg_pool2d_forward<T>(const PoolGeometry&, const T*, T*);                    \
+#define RAG6D_INSTANTIATE(T)                                                               \
+  template void max_pool2d_forward<T>(const PoolGeometry&, const T*, T*, int32_t*);        \
+  template void max_pool2d_backward<T>(const PoolGeometry&, const T*, const int32_t*, T*); \
+  template void avg_pool2d_forward<T>(const PoolGeometry&, const T*, T*);                  \
   template void avg_pool2d_backward<T>(const PoolGeometry&, const T*, T*);
 RAG6D_INSTANTIATE(float)
 RAG6D_INSTANTIATE(double)

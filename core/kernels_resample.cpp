@@ -28,7 +28,7 @@ void split_position(double position, int64_t in, int64_t& index, double& fractio
 }
 
 constexpr double kCubicA = -0.75;
-double cubic_near(double d) { return ((kCubicA + 2) * d - (kCubicA + 3)) * d * d + 1; }          // |d| <= 1
+double cubic_near(double d) { return ((kCubicA + 2) * d - (kCubicA + 3)) * d * d + 1; }                   // |d| <= 1
 double cubic_far(double d) { return ((kCubicA * d - 5 * kCubicA) * d + 8 * kCubicA) * d - 4 * kCubicA; }  // 1 < |d| < 2
 
 }  // namespace
@@ -125,8 +125,8 @@ void for_each_plane(int64_t planes, int64_t height, const ResampleAxis& rows, co
 // Two passes per plane: along each input row into a (H, OW) buffer, then along the columns of
 // the buffer into the output. The backward runs the adjoint passes in reverse order.
 template <class T>
-void resample_forward(int64_t planes, int64_t height, int64_t width, const ResampleAxis& rows,
-                      const ResampleAxis& cols, const T* x, T* y) {
+void resample_forward(int64_t planes, int64_t height, int64_t width, const ResampleAxis& rows, const ResampleAxis& cols,
+                      const T* x, T* y) {
   const int64_t OW = cols.size();
   const std::vector<T> wr = weights_as<T>(rows), wc = weights_as<T>(cols);
   const auto gather = cols.taps == 2 ? gather_columns<2, T> : gather_columns<4, T>;
@@ -148,7 +148,8 @@ void resample_backward(int64_t planes, int64_t height, int64_t width, const Resa
     spread_rows(dy + p * rows.size() * OW, OW, rows, wr.data(), buffer);
     T* grad = dx + p * height * width;
     std::fill_n(grad, height * width, T(0));
-    for (int64_t ih = 0; ih < height; ++ih) scatter(buffer + ih * OW, OW, cols.index.data(), wc.data(), grad + ih * width);
+    for (int64_t ih = 0; ih < height; ++ih)
+      scatter(buffer + ih * OW, OW, cols.index.data(), wc.data(), grad + ih * width);
   });
 }
 
@@ -254,12 +255,12 @@ void grid_sample_backward(const GridSampleGeometry& g, const T* dy, const T* x, 
   });
 }
 
-#define RAG6D_INSTANTIATE(T)                                                                                   \
-  template void resample_forward<T>(int64_t, int64_t, int64_t, const ResampleAxis&, const ResampleAxis&,      \
-                                    const T*, T*);                                                             \
-  template void resample_backward<T>(int64_t, int64_t, int64_t, const ResampleAxis&, const ResampleAxis&,     \
-                                     const T*, T*);                                                            \
-  template void grid_sample_forward<T>(const GridSampleGeometry&, const T*, const T*, T*);                    \
+#define RAG6D_INSTANTIATE(T)                                                                                        \
+  template void resample_forward<T>(int64_t, int64_t, int64_t, const ResampleAxis&, const ResampleAxis&, const T*,  \
+                                    T*);                                                                            \
+  template void resample_backward<T>(int64_t, int64_t, int64_t, const ResampleAxis&, const ResampleAxis&, const T*, \
+                                     T*);                                                                           \
+  template void grid_sample_forward<T>(const GridSampleGeometry&, const T*, const T*, T*);                          \
   template void grid_sample_backward<T>(const GridSampleGeometry&, const T*, const T*, const T*, T*, T*);
 RAG6D_INSTANTIATE(float)
 RAG6D_INSTANTIATE(double)

@@ -25,8 +25,8 @@ ResampleAxis bicubic_axis(int64_t in, int64_t out, bool align_corners, double sc
 
 // y (planes, OH, OW) from x (planes, H, W); the backward assigns dx.
 template <class T>
-void resample_forward(int64_t planes, int64_t height, int64_t width, const ResampleAxis& rows,
-                      const ResampleAxis& cols, const T* x, T* y);
+void resample_forward(int64_t planes, int64_t height, int64_t width, const ResampleAxis& rows, const ResampleAxis& cols,
+                      const T* x, T* y);
 template <class T>
 void resample_backward(int64_t planes, int64_t height, int64_t width, const ResampleAxis& rows,
                        const ResampleAxis& cols, const T* dy, T* dx);

@@ -67,8 +67,7 @@ struct Conv2dOptions {
     return {stride, stride, pad, pad, dilation, dilation, groups};
   }
 };
-Tensor conv2d(const Tensor& x, const Tensor& weight, const Tensor& bias = Tensor(),
-              const Conv2dOptions& options = {});
+Tensor conv2d(const Tensor& x, const Tensor& weight, const Tensor& bias = Tensor(), const Conv2dOptions& options = {});
 // x (N, C, L), weight (out, C/groups, k)
 Tensor conv1d(const Tensor& x, const Tensor& weight, const Tensor& bias = Tensor(), int stride = 1, int pad = 0,
               int dilation = 1, int groups = 1);
@@ -97,8 +96,8 @@ Tensor grid_sample(const Tensor& x, const Tensor& grid, bool align_corners);
 Tensor layer_norm(const Tensor& x, const Tensor& weight, const Tensor& bias, double eps = 1e-5);
 // x (N, C, ...). In training mode uses batch statistics and updates the running buffers in place
 // (momentum, unbiased variance) when they are given; in eval mode uses the running statistics.
-Tensor batch_norm(const Tensor& x, Tensor running_mean, Tensor running_var, const Tensor& weight,
-                  const Tensor& bias, bool training, double momentum = 0.1, double eps = 1e-5);
+Tensor batch_norm(const Tensor& x, Tensor running_mean, Tensor running_var, const Tensor& weight, const Tensor& bias,
+                  bool training, double momentum = 0.1, double eps = 1e-5);
 // Training-mode batch norm over a batch split across processes. all_sum(values, n) sums n doubles in
 // place over the processes (train/process_group.h): the statistics, the running-buffer update and the
 // mean terms of the input gradient are those of the whole batch; the weight and bias gradients are

@@ -203,7 +203,8 @@ Tensor conv_transpose2d(const Tensor& x, const Tensor& weight, const Tensor& bia
   const char* op = "conv_transpose2d";
   const Shape image = check_conv_transpose(x, weight, bias, stride, pad, output_padding, dilation, groups);
   // The convolution this op is the adjoint of maps the output (image) back to x's shape.
-  const ConvGeometry g = geometry(image, weight.shape(), x.shape(), Conv2dOptions::square(stride, pad, dilation, groups));
+  const ConvGeometry g =
+      geometry(image, weight.shape(), x.shape(), Conv2dOptions::square(stride, pad, dilation, groups));
   const Tensor xc = contiguous_for_kernel(x), wc = contiguous_for_kernel(weight), bc = contiguous_for_kernel(bias);
   Tensor out = expand_to_image(g, xc, wc);
   if (bc.defined())
@@ -218,8 +219,7 @@ Tensor conv_transpose2d(const Tensor& x, const Tensor& weight, const Tensor& bia
   return record(op, out, {x, weight, bias}, [=](const Tensor& grad) {
     const Tensor gy = contiguous_for_kernel(grad);
     return Grads{gx ? reduce_image(g, gy, sw.get(op), Tensor()) : Tensor(),
-                 gw ? weight_gradient(g, gy, sx.get(op), weight_shape) : Tensor(),
-                 gb ? bias_gradient(gy) : Tensor()};
+                 gw ? weight_gradient(g, gy, sx.get(op), weight_shape) : Tensor(), gb ? bias_gradient(gy) : Tensor()};
   });
 }
 

@@ -137,61 +137,72 @@ T normal_cdf(T x) {
 }  // namespace
 
 Tensor exp(const Tensor& a) {
-  return unary_op("exp", a, [](auto x) { return std::exp(x); }, [](auto y) { return y; }, false);
+  return unary_op(
+      "exp", a, [](auto x) { return std::exp(x); }, [](auto y) { return y; }, false);
 }
 Tensor log(const Tensor& a) {
-  return unary_op("log", a, [](auto x) { return std::log(x); }, [](auto x) { return 1 / x; }, true);
+  return unary_op(
+      "log", a, [](auto x) { return std::log(x); }, [](auto x) { return 1 / x; }, true);
 }
 Tensor sqrt(const Tensor& a) {
-  return unary_op("sqrt", a, [](auto x) { return std::sqrt(x); }, [](auto y) { return decltype(y)(0.5) / y; }, false);
+  return unary_op(
+      "sqrt", a, [](auto x) { return std::sqrt(x); }, [](auto y) { return decltype(y)(0.5) / y; }, false);
 }
 Tensor abs(const Tensor& a) {
-  return unary_op("abs", a, [](auto x) { return std::abs(x); },
-                  [](auto x) { return decltype(x)(x > 0 ? 1 : (x < 0 ? -1 : 0)); }, true);
+  return unary_op(
+      "abs", a, [](auto x) { return std::abs(x); }, [](auto x) { return decltype(x)(x > 0 ? 1 : (x < 0 ? -1 : 0)); },
+      true);
 }
 Tensor sin(const Tensor& a) {
-  return unary_op("sin", a, [](auto x) { return fast_sin(x); }, [](auto x) { return fast_cos(x); }, true);
+  return unary_op(
+      "sin", a, [](auto x) { return fast_sin(x); }, [](auto x) { return fast_cos(x); }, true);
 }
 Tensor cos(const Tensor& a) {
-  return unary_op("cos", a, [](auto x) { return fast_cos(x); }, [](auto x) { return -fast_sin(x); }, true);
+  return unary_op(
+      "cos", a, [](auto x) { return fast_cos(x); }, [](auto x) { return -fast_sin(x); }, true);
 }
 Tensor tanh(const Tensor& a) {
-  return unary_op("tanh", a, [](auto x) { return std::tanh(x); }, [](auto y) { return 1 - y * y; }, false);
+  return unary_op(
+      "tanh", a, [](auto x) { return std::tanh(x); }, [](auto y) { return 1 - y * y; }, false);
 }
 Tensor sigmoid(const Tensor& a) {
-  return unary_op("sigmoid", a, [](auto x) { return 1 / (1 + fast_exp(-x)); }, [](auto y) { return y * (1 - y); },
-                  false);
+  return unary_op(
+      "sigmoid", a, [](auto x) { return 1 / (1 + fast_exp(-x)); }, [](auto y) { return y * (1 - y); }, false);
 }
 Tensor relu(const Tensor& a) {
-  return unary_op("relu", a, [](auto x) { return x > 0 ? x : decltype(x)(0); },
-                  [](auto y) { return decltype(y)(y > 0 ? 1 : 0); }, false);
+  return unary_op(
+      "relu", a, [](auto x) { return x > 0 ? x : decltype(x)(0); }, [](auto y) { return decltype(y)(y > 0 ? 1 : 0); },
+      false);
 }
 Tensor gelu(const Tensor& a) {
-  return unary_op("gelu", a, [](auto x) { return x * normal_cdf(x); },
-                  [](auto x) {
-                    using T = decltype(x);
-                    const T pdf = fast_exp(T(-0.5) * x * x) * T(0.3989422804014327);  // 1/sqrt(2 pi)
-                    return normal_cdf(x) + x * pdf;
-                  },
-                  true);
+  return unary_op(
+      "gelu", a, [](auto x) { return x * normal_cdf(x); },
+      [](auto x) {
+        using T = decltype(x);
+        const T pdf = fast_exp(T(-0.5) * x * x) * T(0.3989422804014327);  // 1/sqrt(2 pi)
+        return normal_cdf(x) + x * pdf;
+      },
+      true);
 }
 Tensor softplus(const Tensor& a, double beta, double threshold) {
-  return unary_op("softplus", a,
-                  [=](auto x) {
-                    using T = decltype(x);
-                    const T bx = T(beta) * x;
-                    return bx > T(threshold) ? x : std::log1p(std::exp(bx)) / T(beta);
-                  },
-                  [=](auto x) {
-                    using T = decltype(x);
-                    const T bx = T(beta) * x;
-                    return bx > T(threshold) ? T(1) : 1 / (1 + std::exp(-bx));
-                  },
-                  true);
+  return unary_op(
+      "softplus", a,
+      [=](auto x) {
+        using T = decltype(x);
+        const T bx = T(beta) * x;
+        return bx > T(threshold) ? x : std::log1p(std::exp(bx)) / T(beta);
+      },
+      [=](auto x) {
+        using T = decltype(x);
+        const T bx = T(beta) * x;
+        return bx > T(threshold) ? T(1) : 1 / (1 + std::exp(-bx));
+      },
+      true);
 }
 Tensor clamp(const Tensor& a, double lo, double hi) {
-  return unary_op("clamp", a, [=](auto x) { return std::min(std::max(x, decltype(x)(lo)), decltype(x)(hi)); },
-                  [=](auto x) { return decltype(x)(x >= lo && x <= hi ? 1 : 0); }, true);
+  return unary_op(
+      "clamp", a, [=](auto x) { return std::min(std::max(x, decltype(x)(lo)), decltype(x)(hi)); },
+      [=](auto x) { return decltype(x)(x >= lo && x <= hi ? 1 : 0); }, true);
 }
 
 }  // namespace rag6d

@@ -81,7 +81,8 @@ Tensor cross_entropy(const Tensor& logits, const std::vector<int64_t>& target) {
   dispatch(x.dtype(), [&](auto zero) {
     using T = decltype(zero);
     const T* px = x.data<T>();
-    total = cross_entropy_forward<T>(lse.data<T>(), px, nullptr, N, C, [&](int64_t i) { return px[i * C + target[i]]; });
+    total =
+        cross_entropy_forward<T>(lse.data<T>(), px, nullptr, N, C, [&](int64_t i) { return px[i * C + target[i]]; });
   });
   Tensor loss = scalar_tensor(total / N, x.dtype());
   if (!needs_grad({&logits})) return loss;

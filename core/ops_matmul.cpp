@@ -34,8 +34,8 @@ MatrixOperand matrix_operand(const Tensor& x) {
 
 void check_matmul(const Tensor& a, const Tensor& b, const char* op) {
   if (a.dim() < 2 || b.dim() < 2)
-    throw std::invalid_argument(std::string(op) + ": operands need at least 2 dimensions, got " +
-                                shape_str(a.shape()) + " and " + shape_str(b.shape()));
+    throw std::invalid_argument(std::string(op) + ": operands need at least 2 dimensions, got " + shape_str(a.shape()) +
+                                " and " + shape_str(b.shape()));
   if (a.size(-1) != b.size(-2))
     throw std::invalid_argument(std::string(op) + ": inner sizes differ in " + shape_str(a.shape()) + " x " +
                                 shape_str(b.shape()));
@@ -161,7 +161,8 @@ Tensor linear(const Tensor& x, const Tensor& weight, const Tensor& bias) {
     y = record("linear", y, {x2, weight, bias}, [=](const Tensor& g) {
       const Tensor &xv = sx.get("linear"), &wv = sw.get("linear");
       Tensor grad_x = gx ? matmul(g, wv) : Tensor();
-      Tensor grad_w = gw ? matmul(g.reshape({-1, g.size(-1)}).transpose(0, 1), xv.reshape({-1, xv.size(-1)})) : Tensor();
+      Tensor grad_w =
+          gw ? matmul(g.reshape({-1, g.size(-1)}).transpose(0, 1), xv.reshape({-1, xv.size(-1)})) : Tensor();
       return Grads{grad_x, grad_w, g};  // the bias gradient: g summed to (out) by the engine
     });
   }

@@ -76,10 +76,9 @@ Tensor normalize_groups(const char* op, const Tensor& x, const Tensor& weight, c
     group_norm_forward<T>(y.data<T>(), mean.data<T>(), rstd.data<T>(), xc.data<T>(), ptr<T>(wc), ptr<T>(bc), l, groups,
                           static_cast<T>(eps));
   });
-  return record_normalisation(op, y, x, weight, bias, l.C, xc, wc, mean, rstd,
-                              [=](auto, auto* dx, auto* dw, auto* db, auto... saved) {
-                                group_norm_backward(dx, dw, db, saved..., l, groups);
-                              });
+  return record_normalisation(
+      op, y, x, weight, bias, l.C, xc, wc, mean, rstd,
+      [=](auto, auto* dx, auto* dw, auto* db, auto... saved) { group_norm_backward(dx, dw, db, saved..., l, groups); });
 }
 
 NormLayout channel_layout(const char* op, const Tensor& x) {
@@ -211,28 +210,28 @@ Tensor sync_batch_norm(const Tensor& x, Tensor running_mean, Tensor running_var,
     update_running_stats<T>(running_mean, running_var, m, var.data(), static_cast<int64_t>(count), momentum);
     batch_norm_forward<T>(y.data<T>(), xc.data<T>(), m, rs, ptr<T>(wc), ptr<T>(bc), l);
   });
-  return record_normalisation(
-      op, y, x, weight, bias, l.C, xc, wc, mean, rstd,
-      [=](auto zero, auto* dx, auto* dw, auto* db, const auto* dy, const auto* xs, const auto* w, const auto* m,
-          const auto* rs) {
-        using T = decltype(zero);
-        // This part's sums of dy and dy xhat: the bias and weight gradients, and (summed over the
-        // processes) the mean terms of dx.
-        std::vector<T> sum_dy(l.C), sum_dy_xhat(l.C);
-        batch_norm_backward<T>(nullptr, sum_dy_xhat.data(), sum_dy.data(), dy, xs, w, m, rs, l, false);
-        if (dw) std::copy(sum_dy_xhat.begin(), sum_dy_xhat.end(), dw);
-        if (db) std::copy(sum_dy.begin(), sum_dy.end(), db);
-        if (!dx) return;
-        std::vector<double> sums(sum_dy.begin(), sum_dy.end());
-        sums.insert(sums.end(), sum_dy_xhat.begin(), sum_dy_xhat.end());
-        all_sum(sums.data(), static_cast<int64_t>(sums.size()));
-        std::vector<T> mean_dy(l.C), mean_dy_xhat(l.C);
-        for (int64_t c = 0; c < l.C; ++c) {
-          mean_dy[c] = static_cast<T>(sums[c] / count);
-          mean_dy_xhat[c] = static_cast<T>(sums[l.C + c] / count);
-        }
-        batch_norm_input_grad<T>(dx, dy, xs, w, m, rs, mean_dy.data(), mean_dy_xhat.data(), l);
-      });
+  return record_normalisation(op, y, x, weight, bias, l.C, xc, wc, mean, rstd,
+                              [=](auto zero, auto* dx, auto* dw, auto* db, const auto* dy, const auto* xs,
+                                  const auto* w, const auto* m, const auto* rs) {
+                                using T = decltype(zero);
+                                // This part's sums of dy and dy xhat: the bias and weight gradients, and (summed over
+                                // the processes) the mean terms of dx.
+                                std::vector<T> sum_dy(l.C), sum_dy_xhat(l.C);
+                                batch_norm_backward<T>(nullptr, sum_dy_xhat.data(), sum_dy.data(), dy, xs, w, m, rs, l,
+                                                       false);
+                                if (dw) std::copy(sum_dy_xhat.begin(), sum_dy_xhat.end(), dw);
+                                if (db) std::copy(sum_dy.begin(), sum_dy.end(), db);
+                                if (!dx) return;
+                                std::vector<double> sums(sum_dy.begin(), sum_dy.end());
+                                sums.insert(sums.end(), sum_dy_xhat.begin(), sum_dy_xhat.end());
+                                all_sum(sums.data(), static_cast<int64_t>(sums.size()));
+                                std::vector<T> mean_dy(l.C), mean_dy_xhat(l.C);
+                                for (int64_t c = 0; c < l.C; ++c) {
+                                  mean_dy[c] = static_cast<T>(sums[c] / count);
+                                  mean_dy_xhat[c] = static_cast<T>(sums[l.C + c] / count);
+                                }
+                                batch_norm_input_grad<T>(dx, dy, xs, w, m, rs, mean_dy.data(), mean_dy_xhat.data(), l);
+                              });
 }
 
 }  // namespace rag6d

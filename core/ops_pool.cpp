@@ -24,11 +24,11 @@ void check_image(const char* op, const Tensor& x) {
 // Checks a sliding pooling and returns its geometry (the output is floor-sized, as ceil_mode = false).
 PoolGeometry sliding_geometry(const char* op, const Tensor& x, int kernel, int stride, int pad) {
   check_image(op, x);
-  const std::string args = " (kernel " + std::to_string(kernel) + ", stride " + std::to_string(stride) +
-                           ", padding " + std::to_string(pad) + ")";
+  const std::string args = " (kernel " + std::to_string(kernel) + ", stride " + std::to_string(stride) + ", padding " +
+                           std::to_string(pad) + ")";
   if (kernel < 1 || stride < 1 || pad < 0 || pad > kernel / 2)
-    throw std::invalid_argument(std::string(op) +
-                                ": kernel and stride must be >= 1 and padding in [0, kernel / 2]" + args);
+    throw std::invalid_argument(std::string(op) + ": kernel and stride must be >= 1 and padding in [0, kernel / 2]" +
+                                args);
   const int64_t H = x.size(2), W = x.size(3);
   const int64_t out_h = (H + 2 * pad - kernel) / stride + 1, out_w = (W + 2 * pad - kernel) / stride + 1;
   if (H + 2 * pad < kernel || W + 2 * pad < kernel)
@@ -38,7 +38,9 @@ PoolGeometry sliding_geometry(const char* op, const Tensor& x, int kernel, int s
           sliding_pool_axis(W, out_w, kernel, stride, pad)};
 }
 
-Shape output_shape(const Tensor& x, const PoolGeometry& g) { return {x.size(0), x.size(1), g.rows.size(), g.cols.size()}; }
+Shape output_shape(const Tensor& x, const PoolGeometry& g) {
+  return {x.size(0), x.size(1), g.rows.size(), g.cols.size()};
+}
 
 // Average pooling over the windows of g, with its adjoint as the backward.
 Tensor average_pool(const char* op, const Tensor& x, const PoolGeometry& g) {

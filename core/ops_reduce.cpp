@@ -18,18 +18,17 @@ namespace {
 using Grads = std::vector<Tensor>;
 
 struct Reduction {
-  Tensor rows;        // contiguous (outer, R) view of the input, reduced dims last (see `leading`)
+  Tensor rows;           // contiguous (outer, R) view of the input, reduced dims last (see `leading`)
   bool leading = false;  // the reduced dims lead a contiguous input: rows is the input, (R, outer)
-  int64_t outer = 1;  // number of rows
-  int64_t length = 1; // R
-  Shape keep_shape;   // output shape with reduced dims kept as 1
-  Shape out_shape;    // output shape as requested (keepdim or not)
+  int64_t outer = 1;     // number of rows
+  int64_t length = 1;    // R
+  Shape keep_shape;      // output shape with reduced dims kept as 1
+  Shape out_shape;       // output shape as requested (keepdim or not)
 };
 
 // With keep_leading, reduced dims that lead a contiguous input (a bias gradient (N, C) -> (C)) are
 // left in place rather than transposed last by a copy of the whole input.
-Reduction prepare(const Tensor& a, std::vector<int64_t> dims, bool keepdim, const char* op,
-                  bool keep_leading = false) {
+Reduction prepare(const Tensor& a, std::vector<int64_t> dims, bool keepdim, const char* op, bool keep_leading = false) {
   const int64_t rank = a.dim();
   if (dims.empty()) {
     dims.resize(rank);

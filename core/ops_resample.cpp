@@ -48,15 +48,13 @@ Tensor separable_resample(const char* op, const Tensor& x, const ResampleAxis& r
 
 }  // namespace
 
-Tensor interpolate_bilinear(const Tensor& x, int out_h, int out_w, bool align_corners, double scale_h,
-                            double scale_w) {
+Tensor interpolate_bilinear(const Tensor& x, int out_h, int out_w, bool align_corners, double scale_h, double scale_w) {
   check_resize("interpolate_bilinear", x, out_h, out_w);
   return separable_resample("interpolate_bilinear", x, bilinear_axis(x.size(2), out_h, align_corners, scale_h),
                             bilinear_axis(x.size(3), out_w, align_corners, scale_w));
 }
 
-Tensor interpolate_bicubic(const Tensor& x, int out_h, int out_w, bool align_corners, double scale_h,
-                           double scale_w) {
+Tensor interpolate_bicubic(const Tensor& x, int out_h, int out_w, bool align_corners, double scale_h, double scale_w) {
   check_resize("interpolate_bicubic", x, out_h, out_w);
   return separable_resample("interpolate_bicubic", x, bicubic_axis(x.size(2), out_h, align_corners, scale_h),
                             bicubic_axis(x.size(3), out_w, align_corners, scale_w));

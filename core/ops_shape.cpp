@@ -16,9 +16,9 @@ Tensor cat(const std::vector<Tensor>& tensors, int64_t dim) {
     bool compatible = t.dim() == first.dim() && t.dtype() == first.dtype();
     for (int64_t d = 0; compatible && d < t.dim(); ++d) compatible = d == dim || t.shape()[d] == first.shape()[d];
     if (!compatible)
-      throw std::invalid_argument("cat: " + shape_str(t.shape()) + " (" + dtype_name(t.dtype()) +
-                                  ") does not match " + shape_str(first.shape()) + " (" +
-                                  dtype_name(first.dtype()) + ") outside dimension " + std::to_string(dim));
+      throw std::invalid_argument("cat: " + shape_str(t.shape()) + " (" + dtype_name(t.dtype()) + ") does not match " +
+                                  shape_str(first.shape()) + " (" + dtype_name(first.dtype()) + ") outside dimension " +
+                                  std::to_string(dim));
     out_shape[dim] += t.shape()[dim];
   }
   Tensor out = Tensor::empty(out_shape, first.dtype());

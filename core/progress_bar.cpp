@@ -74,9 +74,9 @@ void ProgressBar::draw(bool final) {
   const std::string bar = std::string(filled, '#') + std::string(kBarWidth - filled, '.');
   const std::string eta = rate > 0 ? format_duration((total_ - done_) / rate) : "?";
   // \r redraws in place; the final draw ends the line so later output starts clean.
-  std::fprintf(stderr, "\r%s [%s] %ld/%ld %s  %s%s%.2f %s/s  elapsed %s  ETA %s\033[K%s", label_.c_str(),
-               bar.c_str(), done_, total_, unit_.c_str(), status_.c_str(), status_.empty() ? "" : "  ", rate,
-               unit_.c_str(), format_duration(elapsed).c_str(), eta.c_str(), final ? "\n" : "");
+  std::fprintf(stderr, "\r%s [%s] %ld/%ld %s  %s%s%.2f %s/s  elapsed %s  ETA %s\033[K%s", label_.c_str(), bar.c_str(),
+               done_, total_, unit_.c_str(), status_.c_str(), status_.empty() ? "" : "  ", rate, unit_.c_str(),
+               format_duration(elapsed).c_str(), eta.c_str(), final ? "\n" : "");
   std::fflush(stderr);
 }
 

@@ -160,7 +160,8 @@ inline void transpose16(Vec r[16]) {
   }
   for (int m = 0; m < 4; ++m) {
     const Vec s0 = _mm512_shuffle_f32x4(r[m], r[4 + m], 0x88), s1 = _mm512_shuffle_f32x4(r[m], r[4 + m], 0xdd);
-    const Vec s2 = _mm512_shuffle_f32x4(r[8 + m], r[12 + m], 0x88), s3 = _mm512_shuffle_f32x4(r[8 + m], r[12 + m], 0xdd);
+    const Vec s2 = _mm512_shuffle_f32x4(r[8 + m], r[12 + m], 0x88),
+              s3 = _mm512_shuffle_f32x4(r[8 + m], r[12 + m], 0xdd);
     t[m] = _mm512_shuffle_f32x4(s0, s2, 0x88);
     t[4 + m] = _mm512_shuffle_f32x4(s1, s3, 0x88);
     t[8 + m] = _mm512_shuffle_f32x4(s0, s2, 0xdd);
@@ -336,7 +337,8 @@ Grid choose_grid(const Problem& p, int threads) {
     for (int64_t cols = 1; cols <= std::min(col_slivers, most / rows); ++cols) {
       const int64_t task_rows = std::min(p.M, slivers(row_slivers, rows) * MR);
       const int64_t task_cols = std::min(p.N, slivers(col_slivers, cols) * NR);
-      const int64_t cost = slivers(rows * cols, threads) * (task_rows * task_cols + kPackCost * (task_rows + task_cols));
+      const int64_t cost =
+          slivers(rows * cols, threads) * (task_rows * task_cols + kPackCost * (task_rows + task_cols));
       if (best_cost < 0 || cost < best_cost) best = {rows, cols}, best_cost = cost;
     }
   return best;
@@ -382,9 +384,9 @@ void sgemm(bool trans_a, bool trans_b, int64_t M, int64_t N, int64_t K, float al
   run(Problem{M, N, K, alpha, {A, lda, trans_a}, {B, ldb, trans_b}, beta, C, ldc, row_bias, col_bias});
 }
 
-void sgemm_rows_b(bool trans_a, bool trans_b, int64_t M, int64_t N, int64_t K, float alpha, const float* A,
-                  int64_t lda, const float* const* b_rows, float beta, float* C, int64_t ldc,
-                  const float* row_bias, const float* col_bias) {
+void sgemm_rows_b(bool trans_a, bool trans_b, int64_t M, int64_t N, int64_t K, float alpha, const float* A, int64_t lda,
+                  const float* const* b_rows, float beta, float* C, int64_t ldc, const float* row_bias,
+                  const float* col_bias) {
   run(Problem{M, N, K, alpha, {A, lda, trans_a}, {nullptr, 0, trans_b, b_rows}, beta, C, ldc, row_bias, col_bias});
 }
 

@@ -17,8 +17,8 @@ void sgemm(bool trans_a, bool trans_b, int64_t M, int64_t N, int64_t K, float al
            const float* col_bias = nullptr);
 
 // As sgemm, with B's stored rows given one by one: b_rows[i] for i < K (i < N when trans_b).
-void sgemm_rows_b(bool trans_a, bool trans_b, int64_t M, int64_t N, int64_t K, float alpha, const float* A,
-                  int64_t lda, const float* const* b_rows, float beta, float* C, int64_t ldc,
-                  const float* row_bias = nullptr, const float* col_bias = nullptr);
+void sgemm_rows_b(bool trans_a, bool trans_b, int64_t M, int64_t N, int64_t K, float alpha, const float* A, int64_t lda,
+                  const float* const* b_rows, float beta, float* C, int64_t ldc, const float* row_bias = nullptr,
+                  const float* col_bias = nullptr);
 
 }  // namespace rag6d

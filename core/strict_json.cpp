@@ -39,8 +39,8 @@ nlohmann::json validate_against(const nlohmann::json& given, const nlohmann::jso
     if (expected.is_object() && !expected.empty()) {
       out[key] = validate_against(value, expected, path);
     } else if (!same_kind(value, expected)) {
-      throw ConfigError(path + ": expected " + type_word(expected) + ", got " + type_word(value) + " (" +
-                        value.dump() + ")");
+      throw ConfigError(path + ": expected " + type_word(expected) + ", got " + type_word(value) + " (" + value.dump() +
+                        ")");
     } else {
       out[key] = value;
     }
@@ -55,7 +55,8 @@ nlohmann::json read_json_file(const std::string& path) {
   } catch (const std::runtime_error& e) {
     throw ConfigError(e.what());
   }
-  if (s.find_first_not_of(" \t\r\n") == std::string::npos) throw ConfigError(path + ": the file is empty, expected JSON");
+  if (s.find_first_not_of(" \t\r\n") == std::string::npos)
+    throw ConfigError(path + ": the file is empty, expected JSON");
   try {
     return nlohmann::json::parse(s);
   } catch (const nlohmann::json::parse_error& e) {

@@ -63,8 +63,7 @@ Tensor Tensor::empty(const Shape& shape, DType dtype) {
   return from_storage(std::move(storage), shape, contiguous_strides(shape), 0, dtype);
 }
 
-Tensor Tensor::from_storage(std::shared_ptr<Storage> storage, Shape shape, Shape strides, int64_t offset,
-                            DType dtype) {
+Tensor Tensor::from_storage(std::shared_ptr<Storage> storage, Shape shape, Shape strides, int64_t offset, DType dtype) {
   auto impl = std::make_shared<TensorImpl>();
   impl->storage = std::move(storage);
   impl->shape = std::move(shape);
@@ -121,8 +120,7 @@ bool Tensor::requires_grad() const { return impl_ && impl_->requires_grad; }
 
 Tensor& Tensor::requires_grad_(bool value) {
   require_defined(impl_.get());
-  if (impl_->grad_fn && !value)
-    throw std::logic_error("requires_grad_(false) on a non-leaf tensor: use detach()");
+  if (impl_->grad_fn && !value) throw std::logic_error("requires_grad_(false) on a non-leaf tensor: use detach()");
   impl_->requires_grad = value;
   return *this;
 }
@@ -206,8 +204,10 @@ Tensor& Tensor::copy_(const Tensor& src) {
         D* out = dst + offset();
         const S* in = from + s.offset();
         parallel_for(n, 1, [&](int64_t begin, int64_t end) {
-          if (broadcast) std::fill(out + begin, out + end, static_cast<D>(*in));
-          else for (int64_t i = begin; i < end; ++i) out[i] = static_cast<D>(in[i]);
+          if (broadcast)
+            std::fill(out + begin, out + end, static_cast<D>(*in));
+          else
+            for (int64_t i = begin; i < end; ++i) out[i] = static_cast<D>(in[i]);
         });
         return;
       }

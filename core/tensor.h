@@ -54,8 +54,7 @@ class Tensor {
   // A new contiguous tensor with uninitialised values.
   static Tensor empty(const Shape& shape, DType dtype = DType::F32);
   // A tensor over existing storage (views use this).
-  static Tensor from_storage(std::shared_ptr<Storage> storage, Shape shape, Shape strides, int64_t offset,
-                             DType dtype);
+  static Tensor from_storage(std::shared_ptr<Storage> storage, Shape shape, Shape strides, int64_t offset, DType dtype);
 
   bool defined() const { return impl_ != nullptr; }
   const Shape& shape() const;
@@ -95,7 +94,7 @@ class Tensor {
   Tensor slice(int64_t dim, int64_t start, int64_t end, int64_t step = 1) const;
   Tensor narrow(int64_t dim, int64_t start, int64_t length) const { return slice(dim, start, start + length); }
   Tensor select(int64_t dim, int64_t index) const;  // removes the dimension
-  Tensor expand(const Shape& shape) const;           // -1 keeps a size; new leading dims allowed
+  Tensor expand(const Shape& shape) const;          // -1 keeps a size; new leading dims allowed
   Tensor squeeze(int64_t dim) const;
   Tensor unsqueeze(int64_t dim) const;
   Tensor flatten(int64_t start = 0, int64_t end = -1) const;

@@ -29,8 +29,8 @@ Shape infer_shape(const Shape& requested, int64_t numel, const char* op, const S
   }
   if (infer >= 0 && known > 0 && numel % known == 0) shape[infer] = numel / known;
   if (shape_numel(shape) != numel)
-    throw std::invalid_argument(std::string(op) + ": cannot reshape " + shape_str(from) + " (" +
-                                std::to_string(numel) + " elements) to " + shape_str(requested));
+    throw std::invalid_argument(std::string(op) + ": cannot reshape " + shape_str(from) + " (" + std::to_string(numel) +
+                                " elements) to " + shape_str(requested));
   return shape;
 }
 
@@ -43,7 +43,8 @@ Tensor Tensor::view(const Shape& requested) const {
                                 " is not contiguous; use reshape() (which copies) instead");
   const Shape old_shape = shape();
   Tensor out = make_view(*this, new_shape, contiguous_strides(new_shape), offset());
-  return record("view", out, {*this}, [old_shape](const Tensor& g) { return std::vector<Tensor>{g.reshape(old_shape)}; });
+  return record("view", out, {*this},
+                [old_shape](const Tensor& g) { return std::vector<Tensor>{g.reshape(old_shape)}; });
 }
 
 Tensor Tensor::reshape(const Shape& requested) const {
@@ -66,7 +67,8 @@ Tensor Tensor::permute(const std::vector<int64_t>& dims) const {
     new_strides[i] = strides()[d];
   }
   Tensor out = make_view(*this, new_shape, new_strides, offset());
-  return record("permute", out, {*this}, [inverse](const Tensor& g) { return std::vector<Tensor>{g.permute(inverse)}; });
+  return record("permute", out, {*this},
+                [inverse](const Tensor& g) { return std::vector<Tensor>{g.permute(inverse)}; });
 }
 
 Tensor Tensor::transpose(int64_t a, int64_t b) const {
@@ -132,8 +134,7 @@ Tensor Tensor::expand(const Shape& requested) const {
 Tensor Tensor::squeeze(int64_t d) const {
   d = wrap_dim(d, dim(), "squeeze");
   if (shape()[d] != 1)
-    throw std::invalid_argument("squeeze: dimension " + std::to_string(d) + " of " + shape_str(shape()) +
-                                " is not 1");
+    throw std::invalid_argument("squeeze: dimension " + std::to_string(d) + " of " + shape_str(shape()) + " is not 1");
   Shape new_shape = shape(), new_strides = strides();
   new_shape.erase(new_shape.begin() + d);
   new_strides.erase(new_strides.begin() + d);

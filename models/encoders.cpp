@@ -58,8 +58,9 @@ std::shared_ptr<nn::ResNet> make_resnet(const ResNetConfig& c, int stages, const
   o.stages = stages;
   default_generator().seed(kResNetSeed + static_cast<uint64_t>(c.depth) * 131 + stages);
   auto net = std::make_shared<nn::ResNet>(o);
-  const std::string what = "ResNet-" + std::to_string(c.depth) +
-                           (c.groups > 1 ? " (" + std::to_string(c.groups) + "x" + std::to_string(c.width_per_group) + "d)" : "");
+  const std::string what =
+      "ResNet-" + std::to_string(c.depth) +
+      (c.groups > 1 ? " (" + std::to_string(c.groups) + "x" + std::to_string(c.width_per_group) + "d)" : "");
   if (c.weights.empty())
     warn_random(what);
   else

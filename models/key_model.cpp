@@ -22,7 +22,8 @@ std::shared_ptr<nn::Siren> make_siren(int64_t in, const SirenWidths& w, double o
 }
 }  // namespace
 
-ObjectKeyFeatures::ObjectKeyFeatures(const Tensor& p, const Tensor& f) : points(p.contiguous()), visual_features(f.clone().detach()) {
+ObjectKeyFeatures::ObjectKeyFeatures(const Tensor& p, const Tensor& f)
+    : points(p.contiguous()), visual_features(f.clone().detach()) {
   register_buffer("points", &points);
   register_parameter("visual_features", &visual_features);
 }
@@ -36,10 +37,10 @@ KeyModel::KeyModel(const KeyModelConfig& c, bool use_kb, int64_t visual_dim,
     objects = register_module("objects", std::make_shared<nn::ModuleList<ObjectKeyFeatures>>());
     for (const auto& [id, tensors] : kb) {
       const auto& [points, features] = tensors;
-      if (!points.defined() || points.dim() != 2 || points.size(1) != 3 || !features.defined() ||
-          features.dim() != 2 || features.size(0) != points.size(0) || features.size(1) != visual_dim)
-        throw std::invalid_argument("KeyModel: object " + std::to_string(id) + " needs KB points (N, 3) and features (N, " +
-                                    std::to_string(visual_dim) + ")");
+      if (!points.defined() || points.dim() != 2 || points.size(1) != 3 || !features.defined() || features.dim() != 2 ||
+          features.size(0) != points.size(0) || features.size(1) != visual_dim)
+        throw std::invalid_argument("KeyModel: object " + std::to_string(id) +
+                                    " needs KB points (N, 3) and features (N, " + std::to_string(visual_dim) + ")");
       objects->push_back(std::make_shared<ObjectKeyFeatures>(points, features));
     }
     geometry = register_module("geometry", make_siren(3, c.geometry, c.omega_0));

@@ -36,10 +36,10 @@ class KeyModel : public nn::Module {
   int object_index(int obj_id) const;  // throws naming the id when unknown
 
   bool use_knowledge_base;
-  std::vector<int> obj_ids;  // sorted; object_index() is the position here
-  std::shared_ptr<nn::ModuleList<ObjectKeyFeatures>> objects;         // RAG-6DPose
-  std::shared_ptr<nn::Siren> geometry, visual, fusion;          // RAG-6DPose: S_g, S_v, S_i
-  std::shared_ptr<nn::ModuleList<nn::Siren>> object_geometry;   // SurfEmb: one S_g per object
+  std::vector<int> obj_ids;                                    // sorted; object_index() is the position here
+  std::shared_ptr<nn::ModuleList<ObjectKeyFeatures>> objects;  // RAG-6DPose
+  std::shared_ptr<nn::Siren> geometry, visual, fusion;         // RAG-6DPose: S_g, S_v, S_i
+  std::shared_ptr<nn::ModuleList<nn::Siren>> object_geometry;  // SurfEmb: one S_g per object
 };
 
 }  // namespace rag6d

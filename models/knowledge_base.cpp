@@ -52,8 +52,8 @@ void save_knowledge_base(const std::string& path, const KnowledgeBase& kb) {
   meta["bounding_sphere_mm"] = sphere;
   meta["encoder"] = kb.encoder;
   meta["views_seen_min"] = std::to_string(kb.views_seen_min);
-  save_safetensors(path, {{"points", kb.points}, {"normals", kb.normals}, {"colors", kb.colors}, {"features", kb.features}},
-                   meta);
+  save_safetensors(
+      path, {{"points", kb.points}, {"normals", kb.normals}, {"colors", kb.colors}, {"features", kb.features}}, meta);
 }
 
 KnowledgeBase load_knowledge_base(const std::string& path) {
@@ -81,7 +81,8 @@ KnowledgeBase load_knowledge_base(const std::string& path) {
     throw fail("bad obj_id or views_seen_min metadata");
   }
   if (std::sscanf(meta["bounding_sphere_mm"].c_str(), "%lf %lf %lf %lf", &kb.center[0], &kb.center[1], &kb.center[2],
-                  &kb.radius) != 4 || !(kb.radius > 0))
+                  &kb.radius) != 4 ||
+      !(kb.radius > 0))
     throw fail("bad bounding_sphere_mm metadata");
   kb.encoder = meta["encoder"];
   return kb;

@@ -18,8 +18,8 @@ struct KnowledgeBase {
   Tensor colors;    // (N, 3) rgb in [0, 1]
   Tensor features;  // (N, D) visual features
   double center[3] = {0, 0, 0};
-  double radius = 1;  // the bounding sphere (mm) of the normalisation
-  std::string encoder;  // weights_fingerprint of the ViT that made `features`
+  double radius = 1;       // the bounding sphere (mm) of the normalisation
+  std::string encoder;     // weights_fingerprint of the ViT that made `features`
   int views_seen_min = 0;  // fewest views any point was seen in (0: some points took a neighbour's feature)
 
   int64_t size() const { return points.defined() ? points.size(0) : 0; }

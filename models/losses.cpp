@@ -25,7 +25,8 @@ Tensor infonce_loss(const Tensor& queries, KeyModel& keys, const std::vector<int
   Tensor total;
   for (int64_t b = 0; b < B; ++b) {
     const ContrastiveSamples& s = samples[b];
-    if (s.pixels.empty()) throw std::invalid_argument("infonce_loss: image " + std::to_string(b) + " has no positive pixels");
+    if (s.pixels.empty())
+      throw std::invalid_argument("infonce_loss: image " + std::to_string(b) + " has no positive pixels");
     const Tensor pixel_queries = queries.select(0, b).reshape({E, -1}).transpose(0, 1);  // (HW, E)
     const Tensor q = index_select(pixel_queries, 0, s.pixels);                           // (n_pos, E)
     const Tensor k_pos = keys.forward(obj_ids[b], noisy(s.positive_coords, key_noise, *noise[b]));
@@ -40,7 +41,8 @@ Tensor mask_loss(const Tensor& mask_logits, const Tensor& visible_masks, MaskLos
   if (mask_logits.shape() != visible_masks.shape())
     throw std::invalid_argument("mask_loss: logits " + shape_str(mask_logits.shape()) + " and masks " +
                                 shape_str(visible_masks.shape()) + " differ");
-  return kind == MaskLoss::L1 ? l1_loss(sigmoid(mask_logits), visible_masks) : bce_with_logits(mask_logits, visible_masks);
+  return kind == MaskLoss::L1 ? l1_loss(sigmoid(mask_logits), visible_masks)
+                              : bce_with_logits(mask_logits, visible_masks);
 }
 
 }  // namespace rag6d

@@ -33,12 +33,14 @@ void validate_model_config(const ModelConfig& m, const KbConfig& kb, const std::
   require(m.query_decoder.size() == 4, at + ".query_decoder",
           "needs 4 stages (crop/8, crop/4 with layer1, crop/2 with the stem, crop), got " +
               std::to_string(m.query_decoder.size()));
-  for (const auto& s : m.query_decoder) require(s.mid > 0 && s.out > 0, at + ".query_decoder", "widths must be positive");
+  for (const auto& s : m.query_decoder)
+    require(s.mid > 0 && s.out > 0, at + ".query_decoder", "widths must be positive");
   require(m.mask_decoder.size() == 4, at + ".mask_decoder",
           "needs 4 widths (crop/8, crop/4, crop/2, crop), got " + std::to_string(m.mask_decoder.size()));
   require(m.keys.omega_0 > 0, at + ".keys.omega_0", "must be positive");
   for (const SirenWidths* s : {&m.keys.geometry, &m.keys.visual, &m.keys.fusion})
-    require(s->hidden > 0 && s->layers >= 1 && s->out > 0, at + ".keys", "Siren widths and layer counts must be positive");
+    require(s->hidden > 0 && s->layers >= 1 && s->out > 0, at + ".keys",
+            "Siren widths and layer counts must be positive");
   if (m.variant == "surfemb") {
     require(m.keys.geometry.out == m.emb_dim, at + ".keys.geometry.out",
             "the surfemb variant's keys come from S_g alone, so its width must equal emb_dim (" +
@@ -50,8 +52,9 @@ void validate_model_config(const ModelConfig& m, const KbConfig& kb, const std::
   require(v.arch == "dinov2", at + ".vit.arch", "expected \"dinov2\", got \"" + v.arch + "\"");
   require(v.embed_dim > 0 && v.heads > 0 && v.embed_dim % v.heads == 0, at + ".vit",
           "embed_dim must be a positive multiple of heads");
-  require(v.patch > 0 && m.crop % v.patch == 0, at + ".vit.patch",
-          "the crop (" + std::to_string(m.crop) + ") must be a multiple of the patch (" + std::to_string(v.patch) + ")");
+  require(
+      v.patch > 0 && m.crop % v.patch == 0, at + ".vit.patch",
+      "the crop (" + std::to_string(m.crop) + ") must be a multiple of the patch (" + std::to_string(v.patch) + ")");
   require(kb.render_size % v.patch == 0, where + ": kb.render_size", "must be a multiple of the ViT patch");
   dino_upsample_geometry(m.crop / v.patch, m.crop / 8, at);  // throws when no ConvTranspose2d fits
   require(m.respc.self_attention_heads > 0 && m.respc.self_attention_dim % m.respc.self_attention_heads == 0,

@@ -18,8 +18,8 @@ struct VitConfig {
   int registers = 0;
   std::string weights;  // safetensors with the official DINOv2 names; empty = random (with a warning)
 };
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(VitConfig, arch, embed_dim, depth, heads, patch, mlp_ratio,
-                                                registers, weights)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(VitConfig, arch, embed_dim, depth, heads, patch, mlp_ratio, registers,
+                                                weights)
 
 // {"arch": "resnet", "depth": 18|34|50|101, "groups": 1, "width_per_group": 64, "weights": null}
 struct ResNetConfig {
@@ -37,8 +37,8 @@ struct RespcConfig {
                                               // is plain and outputs F_i's width
   int cross_attention_heads = 8;
 };
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(RespcConfig, self_attention_dim, self_attention_heads,
-                                                pointnet_hidden, cross_attention_heads)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(RespcConfig, self_attention_dim, self_attention_heads, pointnet_hidden,
+                                                cross_attention_heads)
 
 // A U-Net stage: double conv (Conv3x3 + ReLU) x 2 with these widths.
 struct DoubleConvWidths {
@@ -80,11 +80,11 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ModelConfig, variant, crop, emb_
                                                 query_decoder, mask_decoder, keys)
 
 struct KbConfig {
-  int points = 3000;          // N_p surface points per object (farthest-point subsampled)
-  int posenc_frequencies = 4; // NeRF encoding: xyz, sin/cos(2^k pi xyz), k < frequencies
-  int view_level = 1;         // icosphere level of the rendered views: 0, 1, 2 = 12, 42, 162
-  int render_size = 224;      // square view renders (a multiple of the ViT patch)
-  std::string out = "kb";     // folder of the per-object safetensors, relative to the config
+  int points = 3000;           // N_p surface points per object (farthest-point subsampled)
+  int posenc_frequencies = 4;  // NeRF encoding: xyz, sin/cos(2^k pi xyz), k < frequencies
+  int view_level = 1;          // icosphere level of the rendered views: 0, 1, 2 = 12, 42, 162
+  int render_size = 224;       // square view renders (a multiple of the ViT patch)
+  std::string out = "kb";      // folder of the per-object safetensors, relative to the config
 };
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(KbConfig, points, posenc_frequencies, view_level, render_size, out)
 

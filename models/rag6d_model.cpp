@@ -71,11 +71,11 @@ Rag6dModel::Rag6dModel(const ModelConfig& c, const KbConfig& kb, const std::map<
   default_generator().seed(kHeadSeed + 1);
   // The SurfEmb variant has one output slice per object in each head.
   const int64_t slices = use_kb ? 1 : n_objects;
-  query_decoder = register_module(
-      "query_decoder", std::make_shared<QueryDecoder>(decoder_in, layer1_ch, stem_ch, c.query_decoder, c.emb_dim * slices));
+  query_decoder = register_module("query_decoder", std::make_shared<QueryDecoder>(decoder_in, layer1_ch, stem_ch,
+                                                                                  c.query_decoder, c.emb_dim * slices));
   mask_decoder = register_module("mask_decoder", std::make_shared<MaskDecoder>(decoder_in, c.mask_decoder, slices));
-  keys = register_module("keys", std::make_shared<KeyModel>(c.keys, use_kb, use_kb ? c.vit.embed_dim : 0,
-                                                           key_inputs(knowledge)));
+  keys = register_module(
+      "keys", std::make_shared<KeyModel>(c.keys, use_kb, use_kb ? c.vit.embed_dim : 0, key_inputs(knowledge)));
 }
 
 NetworkOutput Rag6dModel::forward(const Tensor& images, const std::vector<int>& obj_ids) {

@@ -30,8 +30,8 @@ Tensor Respc::retrieve(const Tensor& f_sa, const Tensor& f_g, const Tensor& f_i)
   // PointNet input (B, sa + G, P): every point gets the image's global feature.
   const Tensor global = f_g.unsqueeze(2).expand({B, f_g.size(1), P});
   const Tensor f_pn = pointnet->forward(cat({f_sa.transpose(1, 2), global}, 1)).transpose(1, 2);  // (B, P, C)
-  const Tensor pixels = f_i.flatten(2).transpose(1, 2);                                            // (B, HW, C)
-  const Tensor f_r = cross_attention->forward(pixels, f_pn, f_pn);                                 // (B, HW, C)
+  const Tensor pixels = f_i.flatten(2).transpose(1, 2);                                           // (B, HW, C)
+  const Tensor f_r = cross_attention->forward(pixels, f_pn, f_pn);                                // (B, HW, C)
   return f_r.transpose(1, 2).reshape({B, C, H, W});
 }
 

@@ -44,7 +44,8 @@ Tensor BatchNorm::forward(const Tensor& x) {
     NoGradGuard no_grad;
     num_batches_tracked.fill_(num_batches_tracked.item() + 1);
   }
-  if (is_training() && all_sum) return sync_batch_norm(x, running_mean, running_var, weight, bias, all_sum, momentum, eps);
+  if (is_training() && all_sum)
+    return sync_batch_norm(x, running_mean, running_var, weight, bias, all_sum, momentum, eps);
   return batch_norm(x, running_mean, running_var, weight, bias, is_training(), momentum, eps);
 }
 

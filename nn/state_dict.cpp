@@ -67,7 +67,8 @@ LoadReport load_state_dict(Module& module, const std::string& safetensors_path, 
 
 void save_state_dict(const Module& module, const std::string& safetensors_path) {
   if (has_folded_batchnorm(module))
-    throw std::logic_error(safetensors_path + ": a network with folded batch norms is for inference only; save it unfolded");
+    throw std::logic_error(safetensors_path +
+                           ": a network with folded batch norms is for inference only; save it unfolded");
   std::map<std::string, Tensor> tensors;
   for (const auto& [name, t] : module.state_dict()) tensors[name] = t.detach().to(DType::F32);
   save_safetensors(safetensors_path, tensors);

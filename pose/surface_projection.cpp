@@ -19,11 +19,10 @@ void project_surface_points(const ObjectKeys& object, const Pose& pose, const In
   const Eigen::Vector3f t = pose.t.cast<float>();
   // n . (p + R^T t) has the sign of the camera-frame normal . view ray (positive = facing away).
   const Eigen::Vector3f o = R.transpose() * t;
-  const float fx = float(camera.fx), fy = float(camera.fy), cx = float(camera.cx) + 0.5f,
-              cy = float(camera.cy) + 0.5f, width = float(camera.width), height = float(camera.height);
-  const float r00 = R(0, 0), r01 = R(0, 1), r02 = R(0, 2), r10 = R(1, 0), r11 = R(1, 1), r12 = R(1, 2),
-              r20 = R(2, 0), r21 = R(2, 1), r22 = R(2, 2), t0 = t[0], t1 = t[1], t2 = t[2], o0 = o[0],
-              o1 = o[1], o2 = o[2];
+  const float fx = float(camera.fx), fy = float(camera.fy), cx = float(camera.cx) + 0.5f, cy = float(camera.cy) + 0.5f,
+              width = float(camera.width), height = float(camera.height);
+  const float r00 = R(0, 0), r01 = R(0, 1), r02 = R(0, 2), r10 = R(1, 0), r11 = R(1, 1), r12 = R(1, 2), r20 = R(2, 0),
+              r21 = R(2, 1), r22 = R(2, 2), t0 = t[0], t1 = t[1], t2 = t[2], o0 = o[0], o1 = o[1], o2 = o[2];
   int* point = buffer.point.data();
   float* depth = buffer.depth.data();
   const float* points = object.points.data();
@@ -56,11 +55,10 @@ void project_surface_points(const ObjectKeys& object, const Pose& pose, const In
       // a >= 0 and a < width, and floor is the truncation there (std::floor would not vectorise).
       const float a = fx * x * inverse_z + cx, b = fy * y * inverse_z + cy;
       // Behind the camera, facing away or outside the image (NaN compares false): not kept.
-      const int keep =
-          int(z > 0) & int(facing <= 0) & int(a >= 0) & int(b >= 0) & int(a < width) & int(b < height);
+      const int keep = int(z > 0) & int(facing <= 0) & int(a >= 0) & int(b >= 0) & int(a < width) & int(b < height);
       // Clamped so that the conversion is defined for every point, kept or not.
-      const int pixel = int(std::min(std::max(0.0f, b), height - 1)) * camera.width +
-                        int(std::min(std::max(0.0f, a), width - 1));
+      const int pixel =
+          int(std::min(std::max(0.0f, b), height - 1)) * camera.width + int(std::min(std::max(0.0f, a), width - 1));
       target[i] = keep ? pixel : spare;
       zs[i] = z;
     }

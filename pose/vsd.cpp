@@ -19,7 +19,9 @@ cv::Mat as_float32(const cv::Mat& depth) {
 
 // Distance from the camera centre of the point at depth z seen through the pixel whose normalised
 // coordinates are (rx, ry) = ((x - cx) / fx, (y - cy) / fy), as misc.depth_im_to_dist_im_fast.
-double distance_from_depth(double z, double rx, double ry) { return std::sqrt((rx * z) * (rx * z) + (ry * z) * (ry * z) + z * z); }
+double distance_from_depth(double z, double rx, double ry) {
+  return std::sqrt((rx * z) * (rx * z) + (ry * z) * (ry * z) + z * z);
+}
 
 // BOP19 visibility of a rendered pixel at distance `model` in a scene at distance `test`: rendered,
 // and not more than delta behind the scene or the scene has no measurement. The difference is taken
@@ -57,13 +59,13 @@ cv::Mat visibility_mask(const cv::Mat& depth_model, const cv::Mat& depth_test, c
   const cv::Mat model = depth_to_distance(depth_model, intrinsics), test = depth_to_distance(depth_test, intrinsics);
   cv::Mat mask(model.size(), CV_8U);
   for (int y = 0; y < mask.rows; ++y)
-    for (int x = 0; x < mask.cols; ++x) mask.at<uint8_t>(y, x) = visible(model.at<double>(y, x), test.at<double>(y, x), delta) ? 255 : 0;
+    for (int x = 0; x < mask.cols; ++x)
+      mask.at<uint8_t>(y, x) = visible(model.at<double>(y, x), test.at<double>(y, x), delta) ? 255 : 0;
   return mask;
 }
 
 std::vector<double> vsd(const cv::Mat& depth_est, const cv::Mat& depth_gt, const cv::Mat& depth_test,
-                        const Intrinsics& intrinsics, double delta, const std::vector<double>& taus,
-                        double diameter) {
+                        const Intrinsics& intrinsics, double delta, const std::vector<double>& taus, double diameter) {
   require_same_size(depth_est, depth_test, "vsd");
   require_same_size(depth_gt, depth_test, "vsd");
   const cv::Mat est = as_float32(depth_est), gt = as_float32(depth_gt), test = as_float32(depth_test);

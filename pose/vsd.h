@@ -21,8 +21,7 @@ namespace rag6d {
 // Error per tau = (#pixels of the union with distance >= tau + #union - #intersection) / #union,
 // and 1 for every tau when the union is empty.
 std::vector<double> vsd(const cv::Mat& depth_est, const cv::Mat& depth_gt, const cv::Mat& depth_test,
-                        const Intrinsics& intrinsics, double delta, const std::vector<double>& taus,
-                        double diameter);
+                        const Intrinsics& intrinsics, double delta, const std::vector<double>& taus, double diameter);
 
 // Renders the object's depth (mm, 0 = background) at a pose, at the test image's size and intrinsics.
 using DepthRenderer = std::function<cv::Mat(const Pose& pose)>;

@@ -1,9 +1,9 @@
 // Formats other than PLY and glTF (OBJ, STL, OFF, FBX, DAE, ...) through assimp. All parts are merged
 // into one mesh in the root frame; colours come from the vertex colours or, failing that, from the
 // material's diffuse colour; the texture is the (single) diffuse texture.
-#include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
+#include <assimp/Importer.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include <filesystem>
@@ -53,10 +53,14 @@ void append_part(MergeState& state, const aiMesh& part, const aiMatrix4x4& trans
     } else {
       mesh.normals.emplace_back(0.f, 0.f, 0.f);  // load_mesh then derives all normals from the faces
     }
-    if (part.mColors[0]) mesh.colors.emplace_back(part.mColors[0][i].r, part.mColors[0][i].g, part.mColors[0][i].b);
-    else mesh.colors.push_back(base_colour);
-    if (part.mTextureCoords[0]) mesh.uvs.emplace_back(part.mTextureCoords[0][i].x, part.mTextureCoords[0][i].y);
-    else mesh.uvs.emplace_back(0.f, 0.f);
+    if (part.mColors[0])
+      mesh.colors.emplace_back(part.mColors[0][i].r, part.mColors[0][i].g, part.mColors[0][i].b);
+    else
+      mesh.colors.push_back(base_colour);
+    if (part.mTextureCoords[0])
+      mesh.uvs.emplace_back(part.mTextureCoords[0][i].x, part.mTextureCoords[0][i].y);
+    else
+      mesh.uvs.emplace_back(0.f, 0.f);
   }
   state.any_uvs = state.any_uvs || part.mTextureCoords[0] != nullptr;
   for (unsigned f = 0; f < part.mNumFaces; ++f) {

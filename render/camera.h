@@ -22,9 +22,7 @@ struct Intrinsics {
     return {k(0, 0), k(1, 1), k(0, 2), k(1, 2), width, height};
   }
   // Pixel position of a camera-frame point (z > 0).
-  Eigen::Vector2d project(const Eigen::Vector3d& p) const {
-    return {fx * p.x() / p.z() + cx, fy * p.y() / p.z() + cy};
-  }
+  Eigen::Vector2d project(const Eigen::Vector3d& p) const { return {fx * p.x() / p.z() + cx, fy * p.y() / p.z() + cy}; }
 };
 
 struct Pose {

@@ -6,9 +6,12 @@
 namespace rag6d::detail {
 
 GlContext::GlContext() : window_(4) {
+  // Attribute, value pairs.
+  // clang-format off
   const int attributes[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 0, OSMESA_STENCIL_BITS, 0,
                             OSMESA_ACCUM_BITS, 0, OSMESA_PROFILE, OSMESA_CORE_PROFILE,
                             OSMESA_CONTEXT_MAJOR_VERSION, 3, OSMESA_CONTEXT_MINOR_VERSION, 3, 0};
+  // clang-format on
   context_.reset(OSMesaCreateContextAttribs(attributes, nullptr));
   if (!context_)
     throw std::runtime_error(
@@ -16,8 +19,8 @@ GlContext::GlContext() : window_(4) {
         "Mesa's libOSMesa with the llvmpipe driver (Debian: libosmesa6); if set, GALLIUM_DRIVER must name "
         "llvmpipe or softpipe and MESA_GL_VERSION_OVERRIDE must be 3.3 or higher");
   make_current();
-#define RAG6D_GL_LOAD(name)                                                                    \
-  gl_.name = reinterpret_cast<decltype(gl_.name)>(OSMesaGetProcAddress(#name));               \
+#define RAG6D_GL_LOAD(name)                                                     \
+  gl_.name = reinterpret_cast<decltype(gl_.name)>(OSMesaGetProcAddress(#name)); \
   if (!gl_.name) throw std::runtime_error("OSMesa has no OpenGL entry point " #name);
   RAG6D_GL_FUNCTIONS(RAG6D_GL_LOAD)
 #undef RAG6D_GL_LOAD

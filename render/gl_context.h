@@ -2,7 +2,8 @@
 // An OSMesa OpenGL 3.3 core context (software, llvmpipe) and the GL entry points rag6d uses, loaded
 // through OSMesaGetProcAddress. Internal to render/: include only from renderer.cpp.
 #define GL_GLEXT_PROTOTYPES  // declares every entry point, so decltype gives each pointer type
-#include <GL/osmesa.h>
+#include <GL/osmesa.h>       // first: it includes GL/gl.h, which glext.h needs
+
 #include <GL/glext.h>
 
 #include <memory>
@@ -11,6 +12,7 @@
 
 namespace rag6d::detail {
 
+// clang-format off
 #define RAG6D_GL_FUNCTIONS(X)                                                                                 \
   X(glGetError) X(glGetString) X(glEnable) X(glDepthFunc) X(glViewport) X(glPixelStorei)                      \
   X(glReadBuffer) X(glReadPixels) X(glDrawBuffers) X(glClearBufferfv) X(glDrawElements)                       \
@@ -24,6 +26,7 @@ namespace rag6d::detail {
   X(glGetShaderInfoLog) X(glDeleteShader) X(glCreateProgram) X(glAttachShader) X(glLinkProgram)               \
   X(glGetProgramiv) X(glGetProgramInfoLog) X(glUseProgram) X(glDeleteProgram) X(glGetUniformLocation)         \
   X(glUniform1i) X(glUniform1f) X(glUniform3f) X(glUniform3fv) X(glUniformMatrix4fv) X(glUniformMatrix3fv)
+// clang-format on
 
 struct Gl {
 #define RAG6D_GL_DECLARE(name) decltype(&::name) name = nullptr;

@@ -55,8 +55,12 @@ std::vector<float> read_accessor(const GltfMerge& m, int index, int width) {
       const unsigned char* q = p + c * component_size;
       float v = 0;
       switch (a.componentType) {
-        case TINYGLTF_COMPONENT_TYPE_FLOAT: std::memcpy(&v, q, 4); break;
-        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: v = *q / (a.normalized ? 255.f : 1.f); break;
+        case TINYGLTF_COMPONENT_TYPE_FLOAT:
+          std::memcpy(&v, q, 4);
+          break;
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+          v = *q / (a.normalized ? 255.f : 1.f);
+          break;
         case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
           uint16_t s;
           std::memcpy(&s, q, 2);
@@ -69,7 +73,8 @@ std::vector<float> read_accessor(const GltfMerge& m, int index, int width) {
           v = static_cast<float>(u);
           break;
         }
-        default: fail(m.path, "accessor " + std::to_string(index) + " has an unsupported component type");
+        default:
+          fail(m.path, "accessor " + std::to_string(index) + " has an unsupported component type");
       }
       out[i * width + c] = v;
     }
@@ -108,7 +113,8 @@ void append_primitive(GltfMerge& m, const tinygltf::Primitive& p, const Eigen::M
   for (size_t i = 0; i < n; ++i) {
     const Eigen::Vector3d x(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
     m.mesh.vertices.push_back((linear * x + transform.topRightCorner<3, 1>()).cast<float>());
-    m.mesh.normals.push_back((normal_transform * Eigen::Vector3d(nrm[3 * i], nrm[3 * i + 1], nrm[3 * i + 2])).cast<float>());
+    m.mesh.normals.push_back(
+        (normal_transform * Eigen::Vector3d(nrm[3 * i], nrm[3 * i + 1], nrm[3 * i + 2])).cast<float>());
     m.mesh.colors.push_back(col.empty() ? base : Eigen::Vector3f(col[3 * i], col[3 * i + 1], col[3 * i + 2]));
     m.mesh.uvs.emplace_back(tex[2 * i], 1.f - tex[2 * i + 1]);
   }
@@ -121,7 +127,8 @@ void append_primitive(GltfMerge& m, const tinygltf::Primitive& p, const Eigen::M
   }
   for (size_t k = 0; k + 2 < ids.size(); k += 3) {
     for (int j = 0; j < 3; ++j)
-      if (ids[k + j] >= n) fail(m.path, "a primitive's index " + std::to_string(ids[k + j]) + " exceeds its vertex count");
+      if (ids[k + j] >= n)
+        fail(m.path, "a primitive's index " + std::to_string(ids[k + j]) + " exceeds its vertex count");
     m.mesh.faces.emplace_back(offset + static_cast<int>(ids[k]), offset + static_cast<int>(ids[k + 1]),
                               offset + static_cast<int>(ids[k + 2]));
   }
@@ -134,7 +141,8 @@ Eigen::Matrix4d node_matrix(const tinygltf::Node& node) {
     return m;
   }
   Eigen::Affine3d a = Eigen::Affine3d::Identity();
-  if (node.translation.size() == 3) a.translate(Eigen::Vector3d(node.translation[0], node.translation[1], node.translation[2]));
+  if (node.translation.size() == 3)
+    a.translate(Eigen::Vector3d(node.translation[0], node.translation[1], node.translation[2]));
   if (node.rotation.size() == 4)
     a.rotate(Eigen::Quaterniond(node.rotation[3], node.rotation[0], node.rotation[1], node.rotation[2]));
   if (node.scale.size() == 3) a.scale(Eigen::Vector3d(node.scale[0], node.scale[1], node.scale[2]));
@@ -171,7 +179,9 @@ bool decode_image(tinygltf::Image* image, const int index, std::string* error, s
     return false;
   }
   cv::Mat rgba;
-  const int code = bgra.channels() == 1 ? cv::COLOR_GRAY2RGBA : bgra.channels() == 3 ? cv::COLOR_BGR2RGBA : cv::COLOR_BGRA2RGBA;
+  const int code = bgra.channels() == 1   ? cv::COLOR_GRAY2RGBA
+                   : bgra.channels() == 3 ? cv::COLOR_BGR2RGBA
+                                          : cv::COLOR_BGRA2RGBA;
   cv::cvtColor(bgra, rgba, code);
   image->width = rgba.cols;
   image->height = rgba.rows;
@@ -189,7 +199,8 @@ Mesh read_gltf(const std::string& path) {
   loader.SetImageLoader(&decode_image, nullptr);
   tinygltf::Model model;
   std::string error, warning;
-  const bool binary = path.size() >= 4 && (path.substr(path.size() - 4) == ".glb" || path.substr(path.size() - 4) == ".GLB");
+  const bool binary =
+      path.size() >= 4 && (path.substr(path.size() - 4) == ".glb" || path.substr(path.size() - 4) == ".GLB");
   const bool ok = binary ? loader.LoadBinaryFromFile(&model, &error, &warning, path)
                          : loader.LoadASCIIFromFile(&model, &error, &warning, path);
   if (!ok) fail(path, "cannot read the glTF file (tinygltf: " + error + ")");

@@ -50,7 +50,7 @@ std::string lower_extension(const std::string& path) {
 Mesh load_mesh(const std::string& path) {
   check_input_file(path);
   const std::string ext = lower_extension(path);
-  Mesh mesh = ext == ".ply"                      ? detail::read_ply(path)
+  Mesh mesh = ext == ".ply"                       ? detail::read_ply(path)
               : (ext == ".gltf" || ext == ".glb") ? detail::read_gltf(path)
                                                   : detail::read_with_assimp(path);
   finish(path, &mesh);

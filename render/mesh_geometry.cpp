@@ -60,7 +60,8 @@ BoundingSphere sphere_of(const Vec& a, const Vec& b, const Vec& c, const Vec& d)
   const std::array<Vec, 4> p = {a, b, c, d};
   BoundingSphere best{Vec::Zero(), std::numeric_limits<double>::infinity()};
   auto consider = [&](const BoundingSphere& s) {
-    if (s.radius < best.radius && std::all_of(p.begin(), p.end(), [&](const Vec& q) { return contains(s, q); })) best = s;
+    if (s.radius < best.radius && std::all_of(p.begin(), p.end(), [&](const Vec& q) { return contains(s, q); }))
+      best = s;
   };
   for (int i = 0; i < 4; ++i)
     for (int j = i + 1; j < 4; ++j) {
@@ -151,8 +152,10 @@ SurfaceSamples sample_surface(const Mesh& mesh, int count, uint64_t seed) {
   double total = 0;
   for (size_t i = 0; i < mesh.faces.size(); ++i) {
     const Eigen::Vector3i& f = mesh.faces[i];
-    total += 0.5 * (mesh.vertices[f[1]] - mesh.vertices[f[0]]).cast<double>().cross(
-                       (mesh.vertices[f[2]] - mesh.vertices[f[0]]).cast<double>()).norm();
+    total += 0.5 * (mesh.vertices[f[1]] - mesh.vertices[f[0]])
+                       .cast<double>()
+                       .cross((mesh.vertices[f[2]] - mesh.vertices[f[0]]).cast<double>())
+                       .norm();
     cumulative_area[i] = total;
   }
   if (!(total > 0)) throw std::invalid_argument("sample_surface: the mesh has zero surface area");
@@ -161,8 +164,9 @@ SurfaceSamples sample_surface(const Mesh& mesh, int count, uint64_t seed) {
   SurfaceSamples s;
   for (int n = 0; n < count; ++n) {
     const double at = uniform(rng) * total;
-    const size_t i = std::min<size_t>(std::upper_bound(cumulative_area.begin(), cumulative_area.end(), at) -
-                                          cumulative_area.begin(), mesh.faces.size() - 1);
+    const size_t i =
+        std::min<size_t>(std::upper_bound(cumulative_area.begin(), cumulative_area.end(), at) - cumulative_area.begin(),
+                         mesh.faces.size() - 1);
     const Eigen::Vector3i& f = mesh.faces[i];
     // Uniform on the triangle: sqrt warps the first coordinate so the density is flat.
     const float r1 = static_cast<float>(std::sqrt(uniform(rng))), r2 = static_cast<float>(uniform(rng));

@@ -54,11 +54,11 @@ struct PlyHeader {
 
 bool parse_type(const std::string& s, PlyType* type) {
   static const std::pair<const char*, PlyType> names[] = {
-      {"char", PlyType::Int8},     {"int8", PlyType::Int8},       {"uchar", PlyType::UInt8},
-      {"uint8", PlyType::UInt8},   {"short", PlyType::Int16},     {"int16", PlyType::Int16},
-      {"ushort", PlyType::UInt16}, {"uint16", PlyType::UInt16},   {"int", PlyType::Int32},
-      {"int32", PlyType::Int32},   {"uint", PlyType::UInt32},     {"uint32", PlyType::UInt32},
-      {"float", PlyType::Float32}, {"float32", PlyType::Float32}, {"double", PlyType::Float64},
+      {"char", PlyType::Int8},      {"int8", PlyType::Int8},       {"uchar", PlyType::UInt8},
+      {"uint8", PlyType::UInt8},    {"short", PlyType::Int16},     {"int16", PlyType::Int16},
+      {"ushort", PlyType::UInt16},  {"uint16", PlyType::UInt16},   {"int", PlyType::Int32},
+      {"int32", PlyType::Int32},    {"uint", PlyType::UInt32},     {"uint32", PlyType::UInt32},
+      {"float", PlyType::Float32},  {"float32", PlyType::Float32}, {"double", PlyType::Float64},
       {"float64", PlyType::Float64}};
   for (const auto& [name, t] : names)
     if (s == name) {
@@ -70,10 +70,18 @@ bool parse_type(const std::string& s, PlyType* type) {
 
 size_t type_size(PlyType t) {
   switch (t) {
-    case PlyType::Int8: case PlyType::UInt8: return 1;
-    case PlyType::Int16: case PlyType::UInt16: return 2;
-    case PlyType::Int32: case PlyType::UInt32: case PlyType::Float32: return 4;
-    case PlyType::Float64: return 8;
+    case PlyType::Int8:
+    case PlyType::UInt8:
+      return 1;
+    case PlyType::Int16:
+    case PlyType::UInt16:
+      return 2;
+    case PlyType::Int32:
+    case PlyType::UInt32:
+    case PlyType::Float32:
+      return 4;
+    case PlyType::Float64:
+      return 8;
   }
   return 0;
 }
@@ -81,10 +89,17 @@ size_t type_size(PlyType t) {
 // The value an integer colour channel has at full intensity (floats are already in [0, 1]).
 double colour_scale(PlyType t) {
   switch (t) {
-    case PlyType::UInt8: case PlyType::Int8: return 255.0;
-    case PlyType::UInt16: case PlyType::Int16: return 65535.0;
-    case PlyType::UInt32: case PlyType::Int32: return 4294967295.0;
-    default: return 1.0;
+    case PlyType::UInt8:
+    case PlyType::Int8:
+      return 255.0;
+    case PlyType::UInt16:
+    case PlyType::Int16:
+      return 65535.0;
+    case PlyType::UInt32:
+    case PlyType::Int32:
+      return 4294967295.0;
+    default:
+      return 1.0;
   }
 }
 
@@ -112,10 +127,15 @@ PlyHeader parse_header(const std::string& path, const std::string& data) {
     if (keyword == "format") {
       std::string format, version;
       in >> format >> version;
-      if (format == "ascii") header.format = PlyFormat::Ascii;
-      else if (format == "binary_little_endian") header.format = PlyFormat::BinaryLittleEndian;
-      else if (format == "binary_big_endian") header.format = PlyFormat::BinaryBigEndian;
-      else fail(path, where + "unknown format '" + format + "' (expected ascii, binary_little_endian or binary_big_endian)");
+      if (format == "ascii")
+        header.format = PlyFormat::Ascii;
+      else if (format == "binary_little_endian")
+        header.format = PlyFormat::BinaryLittleEndian;
+      else if (format == "binary_big_endian")
+        header.format = PlyFormat::BinaryBigEndian;
+      else
+        fail(path,
+             where + "unknown format '" + format + "' (expected ascii, binary_little_endian or binary_big_endian)");
       saw_format = true;
     } else if (keyword == "comment") {
       std::string tag, file;
@@ -212,14 +232,22 @@ class PlyBody {
 
   static double decode(PlyType type, const unsigned char* b) {
     switch (type) {
-      case PlyType::Int8: return static_cast<int8_t>(b[0]);
-      case PlyType::UInt8: return b[0];
-      case PlyType::Int16: return load<int16_t>(b);
-      case PlyType::UInt16: return load<uint16_t>(b);
-      case PlyType::Int32: return load<int32_t>(b);
-      case PlyType::UInt32: return load<uint32_t>(b);
-      case PlyType::Float32: return load<float>(b);
-      case PlyType::Float64: return load<double>(b);
+      case PlyType::Int8:
+        return static_cast<int8_t>(b[0]);
+      case PlyType::UInt8:
+        return b[0];
+      case PlyType::Int16:
+        return load<int16_t>(b);
+      case PlyType::UInt16:
+        return load<uint16_t>(b);
+      case PlyType::Int32:
+        return load<int32_t>(b);
+      case PlyType::UInt32:
+        return load<uint32_t>(b);
+      case PlyType::Float32:
+        return load<float>(b);
+      case PlyType::Float64:
+        return load<double>(b);
     }
     return 0;
   }
@@ -271,8 +299,10 @@ void read_vertices(PlyBody& body, const PlyElement& e, const std::string& path, 
   std::vector<double> row(e.properties.size());
   for (size_t i = 0; i < e.count; ++i) {
     for (size_t p = 0; p < e.properties.size(); ++p) {
-      if (e.properties[p].is_list) read_list(body, e, i, e.properties[p], path);  // not ours: skipped
-      else row[p] = body.next(e.properties[p].type, describe(e, i, e.properties[p]));
+      if (e.properties[p].is_list)
+        read_list(body, e, i, e.properties[p], path);  // not ours: skipped
+      else
+        row[p] = body.next(e.properties[p].type, describe(e, i, e.properties[p]));
     }
     const Eigen::Vector3d position(row[x], row[y], row[z]);
     if (!(position.array().abs() <= std::numeric_limits<float>::max()).all())
@@ -316,12 +346,17 @@ void read_faces(PlyBody& body, const PlyElement& e, const std::string& path, Mes
     std::vector<double> ids, uvs;
     for (size_t p = 0; p < e.properties.size(); ++p) {
       const PlyProperty& prop = e.properties[p];
-      if (static_cast<int>(p) == indices) ids = read_list(body, e, i, prop, path);
-      else if (static_cast<int>(p) == texcoords && prop.is_list) uvs = read_list(body, e, i, prop, path);
-      else if (prop.is_list) read_list(body, e, i, prop, path);
-      else body.next(prop.type, describe(e, i, prop));
+      if (static_cast<int>(p) == indices)
+        ids = read_list(body, e, i, prop, path);
+      else if (static_cast<int>(p) == texcoords && prop.is_list)
+        uvs = read_list(body, e, i, prop, path);
+      else if (prop.is_list)
+        read_list(body, e, i, prop, path);
+      else
+        body.next(prop.type, describe(e, i, prop));
     }
-    if (ids.size() < 3) fail(path, "face " + std::to_string(i) + " has " + std::to_string(ids.size()) + " vertices (need 3 or more)");
+    if (ids.size() < 3)
+      fail(path, "face " + std::to_string(i) + " has " + std::to_string(ids.size()) + " vertices (need 3 or more)");
     for (double id : ids)
       if (!(id >= 0 && id < n_vertices) || id != std::floor(id))
         fail(path, "face " + std::to_string(i) + " refers to vertex " + std::to_string(id) + " but there are " +
@@ -341,8 +376,10 @@ void read_faces(PlyBody& body, const PlyElement& e, const std::string& path, Mes
 void skip_element(PlyBody& body, const PlyElement& e, const std::string& path) {
   for (size_t i = 0; i < e.count; ++i)
     for (const PlyProperty& p : e.properties) {
-      if (p.is_list) read_list(body, e, i, p, path);
-      else body.next(p.type, describe(e, i, p));
+      if (p.is_list)
+        read_list(body, e, i, p, path);
+      else
+        body.next(p.type, describe(e, i, p));
     }
 }
 
@@ -360,7 +397,8 @@ void check_element_counts(const std::string& path, const PlyHeader& header, size
   uint64_t needed = 0;
   for (const PlyElement& e : header.elements) {
     if (e.count == 0) continue;
-    if (e.properties.empty()) fail(path, "element '" + e.name + "' has " + std::to_string(e.count) + " rows but no properties");
+    if (e.properties.empty())
+      fail(path, "element '" + e.name + "' has " + std::to_string(e.count) + " rows but no properties");
     uint64_t row_bytes = 0;
     for (const PlyProperty& p : e.properties)
       row_bytes += header.format == PlyFormat::Ascii ? 1 : type_size(p.is_list ? p.count_type : p.type);

@@ -7,8 +7,8 @@
 namespace rag6d {
 
 std::vector<int> draw_pose_contours(cv::Mat& image, Renderer& renderer, const Intrinsics& camera,
-                                    const std::vector<RenderInstance>& instances, const std::vector<cv::Scalar>& colours,
-                                    int thickness) {
+                                    const std::vector<RenderInstance>& instances,
+                                    const std::vector<cv::Scalar>& colours, int thickness) {
   RenderOptions options;  // only the labels
   options.rgb = false;
   options.depth = false;

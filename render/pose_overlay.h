@@ -11,7 +11,7 @@ namespace rag6d {
 // Draws into `image` (BGR, the camera's size) each instance's contour in colours[i % size], with its
 // object id at the projected model origin. Returns the visible pixel count of each instance.
 std::vector<int> draw_pose_contours(cv::Mat& image, Renderer& renderer, const Intrinsics& camera,
-                                    const std::vector<RenderInstance>& instances, const std::vector<cv::Scalar>& colours,
-                                    int thickness = 2);
+                                    const std::vector<RenderInstance>& instances,
+                                    const std::vector<cv::Scalar>& colours, int thickness = 2);
 
 }  // namespace rag6d

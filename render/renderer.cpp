@@ -94,7 +94,8 @@ struct Renderer::Impl {
     GLuint texture = 0;
     gl().glGenTextures(1, &texture);
     gl().glBindTexture(GL_TEXTURE_2D, texture);
-    gl().glTexImage2D(GL_TEXTURE_2D, 0, internal_format, framebuffer.width, framebuffer.height, 0, format, type, nullptr);
+    gl().glTexImage2D(GL_TEXTURE_2D, 0, internal_format, framebuffer.width, framebuffer.height, 0, format, type,
+                      nullptr);
     gl().glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
     gl().glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
     gl().glFramebufferTexture2D(GL_FRAMEBUFFER, attachment, GL_TEXTURE_2D, texture, 0);
@@ -244,7 +245,8 @@ MeshHandle Renderer::upload(const Mesh& mesh) {
   }
   gl.glGenBuffers(1, &g.index_buffer);
   gl.glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, g.index_buffer);
-  gl.glBufferData(GL_ELEMENT_ARRAY_BUFFER, mesh.faces.size() * sizeof(Eigen::Vector3i), mesh.faces.data(), GL_STATIC_DRAW);
+  gl.glBufferData(GL_ELEMENT_ARRAY_BUFFER, mesh.faces.size() * sizeof(Eigen::Vector3i), mesh.faces.data(),
+                  GL_STATIC_DRAW);
   g.index_count = static_cast<GLsizei>(mesh.faces.size() * 3);
   gl.glBindVertexArray(0);
   if (mesh.has_texture()) {
@@ -305,7 +307,8 @@ RenderOutput Renderer::render(const Intrinsics& camera, const std::vector<Render
       cv::extractChannel(normal_label, label, 3);
       label.convertTo(out.labels, CV_32S);
       out.object_ids = cv::Mat::zeros(out.labels.size(), CV_32S);
-      for (size_t i = 0; i < instances.size(); ++i) out.object_ids.setTo(instances[i].object_id, out.labels == int(i + 1));
+      for (size_t i = 0; i < instances.size(); ++i)
+        out.object_ids.setTo(instances[i].object_id, out.labels == int(i + 1));
     }
   }
   r.context.check("reading the images");

@@ -78,8 +78,7 @@ class Renderer {
 
   RenderOutput render(const Intrinsics& camera, const std::vector<RenderInstance>& instances,
                       const RenderOptions& options = {});
-  RenderOutput render(const Intrinsics& camera, MeshHandle mesh, const Pose& pose,
-                      const RenderOptions& options = {}) {
+  RenderOutput render(const Intrinsics& camera, MeshHandle mesh, const Pose& pose, const RenderOptions& options = {}) {
     return render(camera, {RenderInstance{mesh, pose, 0}}, options);
   }
 

@@ -38,12 +38,13 @@ std::vector<Eigen::Vector3d> icosphere_directions(int level) {
 }
 
 Pose look_at_pose(const Eigen::Vector3d& center, const Eigen::Vector3d& direction, double distance) {
-  if (!(distance > 0) || direction.norm() == 0) throw std::invalid_argument("look_at_pose: need a direction and distance > 0");
+  if (!(distance > 0) || direction.norm() == 0)
+    throw std::invalid_argument("look_at_pose: need a direction and distance > 0");
   const Eigen::Vector3d forward = -direction.normalized();  // camera +z, towards the centre
   Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
   if (up.cross(forward).norm() < 1e-6) up = Eigen::Vector3d::UnitY();
   const Eigen::Vector3d down = -(up - up.dot(forward) * forward).normalized();  // camera +y
-  const Eigen::Vector3d right = down.cross(forward);                           // camera +x
+  const Eigen::Vector3d right = down.cross(forward);                            // camera +x
   Pose pose;
   pose.R.row(0) = right.transpose();
   pose.R.row(1) = down.transpose();
@@ -67,7 +68,8 @@ std::vector<Pose> sample_view_poses(const Eigen::Vector3d& center, double distan
   for (const Eigen::Vector3d& d : icosphere_directions(level)) {
     const Pose view = look_at_pose(center, d, distance);
     for (int k = 0; k < inplane_steps; ++k) {
-      const Eigen::Matrix3d spin = Eigen::AngleAxisd(2 * M_PI * k / inplane_steps, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      const Eigen::Matrix3d spin =
+          Eigen::AngleAxisd(2 * M_PI * k / inplane_steps, Eigen::Vector3d::UnitZ()).toRotationMatrix();
       poses.push_back(Pose{spin, Eigen::Vector3d::Zero()} * view);
     }
   }

@@ -1,8 +1,8 @@
 #include "synth/builtin_models_folder.h"
 
+#include "bop/bop_dataset.h"
 #include "core/atomic_file.h"
 #include "render/ply_writer.h"
-#include "bop/bop_dataset.h"
 
 namespace rag6d {
 

@@ -4,8 +4,8 @@
 #include <string>
 #include <vector>
 
-#include "synth/builtin_objects.h"
 #include "bop/bop_models_info.h"
+#include "synth/builtin_objects.h"
 
 namespace rag6d {
 

@@ -108,7 +108,10 @@ float value_noise(const Vec3& p) {
 std::vector<Recipe> recipes() {
   const Vec3 white(0.95f, 0.95f, 0.92f), black(0.08f, 0.08f, 0.1f);
   return {
-      {1, "brick", {70, 45, 30}, 6.0f,
+      {1,
+       "brick",
+       {70, 45, 30},
+       6.0f,
        [](const Vec3& p, const Vec3& d) -> Vec3 {  // a knob on one shoulder of the top face
          return p + d * bump(d, Vec3(0.55f, 0.35f, 0.75f), 22.0f, 0.22f);
        },
@@ -117,7 +120,10 @@ std::vector<Recipe> recipes() {
          if (p.x() < -55) return black;
          return std::fmod(std::abs(p.x() + 200.0f), 24.0f) < 6.0f ? white : orange;
        }},
-      {2, "banana", {95, 24, 24}, 2.2f,
+      {2,
+       "banana",
+       {95, 24, 24},
+       2.2f,
        [](const Vec3& p, const Vec3&) -> Vec3 {  // bent in y, tapered towards +x
          const float taper = 1.0f - 0.35f * (p.x() / 95.0f + 1.0f) / 2.0f;
          return Vec3(p.x(), p.y() * taper + 0.0045f * p.x() * p.x(), p.z() * taper);
@@ -127,7 +133,10 @@ std::vector<Recipe> recipes() {
          const Vec3 base = mix(yellow, green, (p.x() - 40.0f) / 50.0f);
          return value_noise(p / 9.0f) > 0.78f ? brown : base;
        }},
-      {3, "pear", {42, 42, 42}, 2.0f,
+      {3,
+       "pear",
+       {42, 42, 42},
+       2.0f,
        [](const Vec3& p, const Vec3& d) -> Vec3 {  // wide bottom, narrow leaning top, a dent on one side
          const float scale = 1.0f + 0.3f * d.z() - 0.12f * d.x() * d.z();
          Vec3 q = p * scale;
@@ -141,7 +150,10 @@ std::vector<Recipe> recipes() {
                           static_cast<int>(std::floor(p.z() / 14));
          return (cell & 1) ? green : white;
        }},
-      {4, "wedge", {60, 38, 48}, 4.0f,
+      {4,
+       "wedge",
+       {60, 38, 48},
+       4.0f,
        [](const Vec3& p, const Vec3&) -> Vec3 {  // tapered towards the top, sheared in x
          const float t = (p.z() / 48.0f + 1.0f) / 2.0f;
          return Vec3(p.x() * (1.0f - 0.45f * t) + 18.0f * t, p.y() * (1.0f - 0.2f * t), p.z());
@@ -151,7 +163,10 @@ std::vector<Recipe> recipes() {
          if (p.z() < -40) return white;
          return std::abs(p.x() + 0.8f * p.z() - 10.0f) < 9.0f ? yellow : blue;
        }},
-      {5, "tooth", {34, 30, 52}, 3.0f,
+      {5,
+       "tooth",
+       {34, 30, 52},
+       3.0f,
        [](const Vec3& p, const Vec3& d) -> Vec3 {  // twisted about z, two roots of different lengths
          const float angle = 0.7f * (p.z() / 52.0f);
          const float c = std::cos(angle), s = std::sin(angle);
@@ -164,7 +179,10 @@ std::vector<Recipe> recipes() {
          if (p.z() > 38) return pink;
          return mix(purple, dark, value_noise(p / 7.0f) * 1.6f - 0.4f);
        }},
-      {6, "boot", {55, 28, 40}, 3.5f,
+      {6,
+       "boot",
+       {55, 28, 40},
+       3.5f,
        [](const Vec3& p, const Vec3& d) -> Vec3 {  // a long toe on one side and a high shaft on the other
          Vec3 q = p;
          if (q.x() < 0) q.z() += 0.55f * std::max(0.0f, q.z()) * (-q.x() / 55.0f);

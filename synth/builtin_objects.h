@@ -10,9 +10,9 @@
 namespace rag6d {
 
 struct BuiltinObject {
-  int id = 0;          // BOP object id (1-based)
-  std::string name;    // a readable name for logs and docs
-  Mesh mesh;           // millimetres, centred near the origin
+  int id = 0;        // BOP object id (1-based)
+  std::string name;  // a readable name for logs and docs
+  Mesh mesh;         // millimetres, centred near the origin
 };
 
 // The objects, in id order. `resolution` is the grid size per cube face of the base surface

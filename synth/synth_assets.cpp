@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <filesystem>
 
-#include "core/input_file.h"
 #include "bop/bop_dataset.h"
 #include "bop/bop_models_info.h"
+#include "core/input_file.h"
 #include "synth/synth_distractors.h"
 #include "synth/synth_textures.h"
 
@@ -29,8 +29,8 @@ SynthAssets load_synth_assets(const std::string& models_dir, uint64_t seed, cons
   for (const auto& [obj_id, info] : models_info_of(models_dir)) {
     const std::string path = models_dir + "/obj_" + bop::six_digits(obj_id) + ".ply";
     if (!std::filesystem::exists(path))
-      throw std::runtime_error(models_dir + "/models_info.json lists object " + std::to_string(obj_id) +
-                               " but " + path + " does not exist");
+      throw std::runtime_error(models_dir + "/models_info.json lists object " + std::to_string(obj_id) + " but " +
+                               path + " does not exist");
     a.obj_ids.push_back(obj_id);
     a.objects.push_back(load_mesh(path));
     a.object_shapes.push_back(make_placeable(a.objects.back()));

@@ -12,14 +12,14 @@
 namespace rag6d {
 
 struct SynthAssets {
-  std::vector<int> obj_ids;          // BOP object ids, ascending
-  std::vector<Mesh> objects;         // in obj_ids order
+  std::vector<int> obj_ids;   // BOP object ids, ascending
+  std::vector<Mesh> objects;  // in obj_ids order
   std::vector<Placeable> object_shapes;
-  double typical_diameter = 0;       // median object diameter (mm): sets the camera distance
+  double typical_diameter = 0;  // median object diameter (mm): sets the camera distance
 
-  std::vector<Mesh> distractors;     // boxes, spheres, cylinders, 0.3 to 1 times typical_diameter
+  std::vector<Mesh> distractors;  // boxes, spheres, cylinders, 0.3 to 1 times typical_diameter
   std::vector<Placeable> distractor_shapes;
-  std::vector<Mesh> planes;          // ground planes with different textures
+  std::vector<Mesh> planes;  // ground planes with different textures
 };
 
 struct SynthAssetOptions {

@@ -7,15 +7,15 @@
 #include <mutex>
 #include <thread>
 
-#include "core/atomic_file.h"
-#include "core/parallel.h"
-#include "core/progress_bar.h"
 #include "bop/bop_camera.h"
 #include "bop/bop_dataset.h"
 #include "bop/bop_images.h"
 #include "bop/bop_models_info.h"
 #include "bop/bop_targets.h"
 #include "bop/json_file.h"
+#include "core/atomic_file.h"
+#include "core/parallel.h"
+#include "core/progress_bar.h"
 
 namespace fs = std::filesystem;
 
@@ -33,16 +33,17 @@ uint64_t image_seed(uint64_t seed, int scene_id, int im_id) {
 // What determines the images: a split made with different values cannot be resumed.
 nlohmann::json options_record(const SynthOptions& o, const SynthAssets& assets) {
   const Intrinsics& k = o.camera;
-  return {{"seed", o.seed},
-          {"images_per_scene", o.images_per_scene},
-          {"camera", {{"fx", k.fx}, {"fy", k.fy}, {"cx", k.cx}, {"cy", k.cy}, {"width", k.width}, {"height", k.height}}},
-          {"obj_ids", assets.obj_ids},
-          {"objects_per_image", o.image.objects_per_image},
-          {"max_distractors", o.image.max_distractors},
-          {"depth_scale", o.image.depth_scale},
-          {"visibility_delta", o.image.visibility_delta},
-          {"ground_probability", o.image.ground_probability},
-          {"jpg_quality", o.jpg_quality}};
+  return {
+      {"seed", o.seed},
+      {"images_per_scene", o.images_per_scene},
+      {"camera", {{"fx", k.fx}, {"fy", k.fy}, {"cx", k.cx}, {"cy", k.cy}, {"width", k.width}, {"height", k.height}}},
+      {"obj_ids", assets.obj_ids},
+      {"objects_per_image", o.image.objects_per_image},
+      {"max_distractors", o.image.max_distractors},
+      {"depth_scale", o.image.depth_scale},
+      {"visibility_delta", o.image.visibility_delta},
+      {"ground_probability", o.image.ground_probability},
+      {"jpg_quality", o.jpg_quality}};
 }
 
 void check_or_record_options(const fs::path& split_dir, const nlohmann::json& record) {
@@ -166,7 +167,8 @@ SynthReport generate_synthetic_dataset(const SynthOptions& o) {
   }
   ProgressBar progress("synth " + o.split, static_cast<long>(o.scenes) * o.images_per_scene, "images",
                        static_cast<long>(report.scenes_kept) * o.images_per_scene);
-  const int threads = std::max(1, std::min(o.threads > 0 ? o.threads : num_threads(), static_cast<int>(pending.size())));
+  const int threads =
+      std::max(1, std::min(o.threads > 0 ? o.threads : num_threads(), static_cast<int>(pending.size())));
   std::atomic<size_t> next{0};
   std::atomic<bool> stop{false};
   std::exception_ptr failure;
@@ -174,7 +176,8 @@ SynthReport generate_synthetic_dataset(const SynthOptions& o) {
   auto work = [&] {
     try {
       SynthImageRenderer renderer(assets);
-      for (size_t i = next++; i < pending.size() && !stop; i = next++) write_scene(o, renderer, split_dir, pending[i], progress, stop);
+      for (size_t i = next++; i < pending.size() && !stop; i = next++)
+        write_scene(o, renderer, split_dir, pending[i], progress, stop);
     } catch (...) {
       std::lock_guard<std::mutex> lock(failure_mutex);
       if (!failure) failure = std::current_exception();

@@ -107,8 +107,10 @@ Mesh random_distractor(float size_mm, Generator& rng) {
   const cv::Mat texture = random_texture(kDistractorTextureSize, kDistractorTextureSize, rng);
   auto proportion = [&] { return static_cast<float>(rng.uniform(0.25, 1.0)); };
   switch (rng.randint(0, 3)) {
-    case 0: return textured_box(size_mm * Vec3(1, proportion(), proportion()), texture);
-    case 1: return textured_sphere(size_mm / 2, texture);
+    case 0:
+      return textured_box(size_mm * Vec3(1, proportion(), proportion()), texture);
+    case 1:
+      return textured_sphere(size_mm / 2, texture);
     default: {
       const float diameter = size_mm * proportion();
       return rng.uniform() < 0.5 ? textured_cylinder(diameter / 2, size_mm, texture)

@@ -63,7 +63,8 @@ SynthImageRenderer::SynthImageRenderer(const SynthAssets& assets)
 }
 
 SynthImage SynthImageRenderer::render(const Intrinsics& camera, const SynthImageOptions& options, Generator& rng) {
-  const std::vector<int> objects = choose_objects(static_cast<int>(assets_.objects.size()), options.objects_per_image, rng);
+  const std::vector<int> objects =
+      choose_objects(static_cast<int>(assets_.objects.size()), options.objects_per_image, rng);
   std::vector<int> distractors;
   const int distractor_count = static_cast<int>(rng.randint(0, options.max_distractors + 1));
   for (int i = 0; i < distractor_count && !assets_.distractors.empty(); ++i)
@@ -107,8 +108,8 @@ SynthImage SynthImageRenderer::render(const Intrinsics& camera, const SynthImage
   const SceneDepth depth = scene_depth(image.depth_mm, camera);
   for (size_t i = 0, g = 0; i < objects.size(); ++i) {
     if (!layout.placed[i]) continue;
-    const ObjectSilhouette silhouette = render_silhouette(*renderer_, objects_[objects[i]],
-                                                          assets_.object_shapes[objects[i]].sphere, image.gt[g++].pose, camera);
+    const ObjectSilhouette silhouette = render_silhouette(
+        *renderer_, objects_[objects[i]], assets_.object_shapes[objects[i]].sphere, image.gt[g++].pose, camera);
     image.instances.push_back(gt_instance(silhouette, depth, camera, options.visibility_delta));
   }
   return image;

@@ -6,18 +6,18 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
-#include "core/random.h"
-#include "render/renderer.h"
 #include "bop/bop_scene.h"
 #include "bop/gt_info.h"
+#include "core/random.h"
+#include "render/renderer.h"
 #include "synth/synth_assets.h"
 
 namespace rag6d {
 
 struct SynthImageOptions {
-  int objects_per_image = 5;     // annotated instances (fewer when no free spot is found)
-  int max_distractors = 4;       // 0..max per image
-  double depth_scale = 0.1;      // of the stored depth png (mm per unit), as BOP's PBR data
+  int objects_per_image = 5;  // annotated instances (fewer when no free spot is found)
+  int max_distractors = 4;    // 0..max per image
+  double depth_scale = 0.1;   // of the stored depth png (mm per unit), as BOP's PBR data
   double visibility_delta = kVisibilityDeltaSynthetic;
   double ground_probability = 0.65;  // images with a visible ground plane; in the others everything floats
                                      // in front of a procedural background
@@ -25,11 +25,11 @@ struct SynthImageOptions {
 };
 
 struct SynthImage {
-  cv::Mat rgb;                         // CV_8UC3 BGR
-  cv::Mat depth_mm;                    // CV_32F, exactly the values the depth png stores (0 = none)
-  Pose world_to_camera;                // world = the ground plane's frame
-  std::vector<bop::GtPose> gt;         // annotated instances, in gt_id order
-  std::vector<GtInstance> instances;   // their GT info and masks
+  cv::Mat rgb;                        // CV_8UC3 BGR
+  cv::Mat depth_mm;                   // CV_32F, exactly the values the depth png stores (0 = none)
+  Pose world_to_camera;               // world = the ground plane's frame
+  std::vector<bop::GtPose> gt;        // annotated instances, in gt_id order
+  std::vector<GtInstance> instances;  // their GT info and masks
 };
 
 // Owns one renderer (one OSMesa context: use one SynthImageRenderer per thread) with the assets

@@ -6,8 +6,8 @@
 #include <limits>
 #include <optional>
 
-#include "render/view_sampling.h"
 #include "render/sphere_projection.h"
+#include "render/view_sampling.h"
 
 namespace rag6d {
 
@@ -50,7 +50,8 @@ bool in_frame(const Intrinsics& camera, const Eigen::Vector3d& centre, double ra
 Placeable make_placeable(const Mesh& mesh) {
   Placeable p;
   p.sphere = bounding_sphere(mesh.vertices);
-  for (int i : farthest_point_subsample(mesh.vertices, kSupportPoints)) p.support_points.push_back(mesh.vertices[i].cast<double>());
+  for (int i : farthest_point_subsample(mesh.vertices, kSupportPoints))
+    p.support_points.push_back(mesh.vertices[i].cast<double>());
   return p;
 }
 

@@ -23,13 +23,13 @@ Placeable make_placeable(const Mesh& mesh);
 struct LayoutOptions {
   double elevation_min_deg = 20, elevation_max_deg = 80;  // camera above the plane
   double roll_max_deg = 20;                               // camera rotation about its optical axis
-  double fill_min = 0.15, fill_max = 0.35;  // a typical object's diameter as a fraction of the image height
-  double resting_fraction = 0.6;            // the rest float between the camera and the plane
+  double fill_min = 0.15, fill_max = 0.35;        // a typical object's diameter as a fraction of the image height
+  double resting_fraction = 0.6;                  // the rest float between the camera and the plane
   double distance_min = 0.5, distance_max = 1.6;  // object distances, relative to the camera distance
-  double inside_fraction = 0.85;            // annotated objects kept entirely inside the image; the others
-                                            // only have their centre inside (truncated instances)
-  double sphere_overlap = 0.8;              // bounding-sphere centres at least this times the radii sum apart
-  int attempts = 50;                        // placements tried per item before it is left out
+  double inside_fraction = 0.85;                  // annotated objects kept entirely inside the image; the others
+                                                  // only have their centre inside (truncated instances)
+  double sphere_overlap = 0.8;                    // bounding-sphere centres at least this times the radii sum apart
+  int attempts = 50;                              // placements tried per item before it is left out
 };
 
 struct LayoutItem {
@@ -38,10 +38,10 @@ struct LayoutItem {
 };
 
 struct Layout {
-  Pose world_to_camera;       // world = the plane's frame: z up, plane z = 0, looked-at point at the origin
-  double camera_distance = 0; // to the looked-at point, mm
-  std::vector<Pose> poses;    // model to camera, one per item
-  std::vector<bool> placed;   // false for an item without a free spot (leave it out of the image)
+  Pose world_to_camera;        // world = the plane's frame: z up, plane z = 0, looked-at point at the origin
+  double camera_distance = 0;  // to the looked-at point, mm
+  std::vector<Pose> poses;     // model to camera, one per item
+  std::vector<bool> placed;    // false for an item without a free spot (leave it out of the image)
 };
 
 // `typical_diameter` sets the camera distance. Items are placed in order (put annotated ones first).

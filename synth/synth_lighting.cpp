@@ -16,8 +16,9 @@ Lighting random_lighting(const Pose& world_to_camera, double scene_distance, Gen
   for (int i = 0; i < count; ++i) {
     const double elevation = rng.uniform(0.15, 0.5 * M_PI), azimuth = rng.uniform(0, 2 * M_PI);
     const double distance = rng.uniform(0.5, 2.0) * scene_distance;
-    const Eigen::Vector3d world = distance * Eigen::Vector3d(std::cos(elevation) * std::cos(azimuth),
-                                                             std::cos(elevation) * std::sin(azimuth), std::sin(elevation));
+    const Eigen::Vector3d world =
+        distance * Eigen::Vector3d(std::cos(elevation) * std::cos(azimuth), std::cos(elevation) * std::sin(azimuth),
+                                   std::sin(elevation));
     // near-white with a random tint; the strength is split over the lights so the image does not saturate
     const double strength = rng.uniform(0.7, 1.3) / std::sqrt(static_cast<double>(count));
     const Eigen::Vector3d tint(rng.uniform(0.8, 1.0), rng.uniform(0.8, 1.0), rng.uniform(0.8, 1.0));

@@ -7,8 +7,7 @@
 namespace rag6d {
 
 cv::Scalar random_colour(Generator& rng) {
-  const cv::Mat hsv(1, 1, CV_8UC3,
-                    cv::Scalar(rng.uniform(0, 180), rng.uniform(0, 255), rng.uniform(40, 255)));
+  const cv::Mat hsv(1, 1, CV_8UC3, cv::Scalar(rng.uniform(0, 180), rng.uniform(0, 255), rng.uniform(40, 255)));
   cv::Mat bgr;
   cv::cvtColor(hsv, bgr, cv::COLOR_HSV2BGR);
   const cv::Vec3b c = bgr.at<cv::Vec3b>(0, 0);
@@ -110,8 +109,8 @@ cv::Point random_point(int width, int height, Generator& rng) {
 }
 
 cv::Mat shapes_texture(int width, int height, Generator& rng) {
-  cv::Mat out = rng.uniform() < 0.5 ? noise_texture(width, height, rng)
-                                    : cv::Mat(height, width, CV_8UC3, random_colour(rng));
+  cv::Mat out =
+      rng.uniform() < 0.5 ? noise_texture(width, height, rng) : cv::Mat(height, width, CV_8UC3, random_colour(rng));
   const int count = static_cast<int>(rng.randint(10, 60));
   const int size = std::max(width, height);
   for (int i = 0; i < count; ++i) {
@@ -152,11 +151,16 @@ cv::Mat shapes_texture(int width, int height, Generator& rng) {
 
 cv::Mat procedural_texture(TextureKind kind, int width, int height, Generator& rng) {
   switch (kind) {
-    case TextureKind::Noise: return noise_texture(width, height, rng);
-    case TextureKind::Stripes: return stripes_texture(width, height, rng);
-    case TextureKind::Checkers: return checkers_texture(width, height, rng);
-    case TextureKind::Gradient: return gradient_texture(width, height, rng);
-    case TextureKind::Shapes: return shapes_texture(width, height, rng);
+    case TextureKind::Noise:
+      return noise_texture(width, height, rng);
+    case TextureKind::Stripes:
+      return stripes_texture(width, height, rng);
+    case TextureKind::Checkers:
+      return checkers_texture(width, height, rng);
+    case TextureKind::Gradient:
+      return gradient_texture(width, height, rng);
+    case TextureKind::Shapes:
+      return shapes_texture(width, height, rng);
   }
   return {};
 }

@@ -1,12 +1,12 @@
 #pragma once
 // Locations of test inputs. The shared LM-O data is optional: tests that need it call
 // REQUIRE_SHARED_DATA() and are skipped, with a message, when it is absent.
-#include <catch2/catch.hpp>
+#include <unistd.h>
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <filesystem>
 #include <string>
 #include <vector>
-#include <unistd.h>
 
 namespace rag6d::test {
 
@@ -37,10 +37,10 @@ inline std::vector<std::string> names_in(const std::filesystem::path& dir) {
 }  // namespace rag6d::test
 
 // Catch2 v2 has no SKIP: warn and return, so the test is visibly skipped in the output.
-#define REQUIRE_SHARED_DATA()                                                              \
-  do {                                                                                     \
-    if (!std::filesystem::exists(rag6d::test::lmo_dir() + "/models/models_info.json")) {  \
-      WARN("skipped: shared LM-O data not found at " << rag6d::test::lmo_dir());          \
-      return;                                                                              \
-    }                                                                                      \
+#define REQUIRE_SHARED_DATA()                                                            \
+  do {                                                                                   \
+    if (!std::filesystem::exists(rag6d::test::lmo_dir() + "/models/models_info.json")) { \
+      WARN("skipped: shared LM-O data not found at " << rag6d::test::lmo_dir());         \
+      return;                                                                            \
+    }                                                                                    \
   } while (0)

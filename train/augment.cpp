@@ -56,7 +56,8 @@ void coarse_dropout(cv::Mat& rgb, const AugmentConfig& c, Generator& rng) {
   const int max_side = std::max(1, static_cast<int>(c.max_dropout_size * std::min(rgb.rows, rgb.cols)));
   for (int i = 0; i < holes; ++i) {
     const int w = static_cast<int>(rng.randint(1, max_side + 1)), h = static_cast<int>(rng.randint(1, max_side + 1));
-    const int x = static_cast<int>(rng.randint(0, rgb.cols - w + 1)), y = static_cast<int>(rng.randint(0, rgb.rows - h + 1));
+    const int x = static_cast<int>(rng.randint(0, rgb.cols - w + 1)),
+              y = static_cast<int>(rng.randint(0, rgb.rows - h + 1));
     rgb(cv::Rect(x, y, w, h)).setTo(cv::Scalar::all(0));
   }
 }

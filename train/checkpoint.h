@@ -11,10 +11,10 @@
 namespace rag6d {
 
 struct CheckpointInfo {
-  int64_t step = 0;          // optimizer steps taken
-  std::string config_json;   // the run config the checkpoint was trained with
-  std::string rng_state;     // the trainer's Generator, serialised
-  double loss = 0;           // the training loss at that step
+  int64_t step = 0;         // optimizer steps taken
+  std::string config_json;  // the run config the checkpoint was trained with
+  std::string rng_state;    // the trainer's Generator, serialised
+  double loss = 0;          // the training loss at that step
 };
 
 void save_checkpoint(const std::string& path, const nn::Module& model, const nn::Optimizer* optimizer,

@@ -28,11 +28,13 @@ struct CropWindow {
 };
 
 struct CropCamera {
-  Intrinsics intrinsics;                                       // K' and the crop size (square)
-  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();      // R_z(a): crop camera frame from camera frame
+  Intrinsics intrinsics;                                        // K' and the crop size (square)
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();       // R_z(a): crop camera frame from camera frame
   Eigen::Matrix3d image_to_crop = Eigen::Matrix3d::Identity();  // A: image pixel -> crop pixel (affine)
 
-  Pose to_crop(const Pose& model_to_camera) const { return {rotation * model_to_camera.R, rotation * model_to_camera.t}; }
+  Pose to_crop(const Pose& model_to_camera) const {
+    return {rotation * model_to_camera.R, rotation * model_to_camera.t};
+  }
   Pose to_image(const Pose& model_to_crop) const {
     return {rotation.transpose() * model_to_crop.R, rotation.transpose() * model_to_crop.t};
   }

@@ -26,7 +26,10 @@ BatchShard batch_shard(int batch, int rank, int ranks) {
 
 DataLoader::DataLoader(bop::BopDataset dataset, std::string split, const std::map<int, ObjectModel>& models,
                        std::vector<TrainingInstance> instances, LoaderOptions options)
-    : dataset_(std::move(dataset)), split_(std::move(split)), models_(models), instances_(std::move(instances)),
+    : dataset_(std::move(dataset)),
+      split_(std::move(split)),
+      models_(models),
+      instances_(std::move(instances)),
       options_(std::move(options)) {
   if (instances_.empty()) throw std::invalid_argument("DataLoader: no training instances in " + split_);
   if (options_.batch < 1 || options_.workers < 1 || options_.prefetch < options_.workers || options_.first_batch < 0)
@@ -46,9 +49,7 @@ DataLoader::~DataLoader() {
   for (std::thread& t : workers_) t.join();
 }
 
-int64_t DataLoader::batches_per_epoch() const {
-  return (instances() + options_.batch - 1) / options_.batch;
-}
+int64_t DataLoader::batches_per_epoch() const { return (instances() + options_.batch - 1) / options_.batch; }
 
 LoaderStats DataLoader::stats() const {
   std::lock_guard<std::mutex> lock(mutex_);

@@ -28,8 +28,8 @@ BatchShard batch_shard(int batch, int rank, int ranks);
 
 struct LoaderOptions {
   int batch = 32;
-  int workers = 2;      // threads building batches (at least 1)
-  int prefetch = 4;     // batches built ahead of the consumer (at least `workers`)
+  int workers = 2;   // threads building batches (at least 1)
+  int prefetch = 4;  // batches built ahead of the consumer (at least `workers`)
   uint64_t seed = 0;
   // true: an endless stream, reshuffled every epoch (training). false: one pass in index order, the
   // last batch possibly smaller, then next() returns nothing (validation).
@@ -81,7 +81,7 @@ class DataLoader {
 
   mutable std::mutex mutex_;
   std::condition_variable ready_, space_;
-  std::map<int64_t, Slot> slots_;   // built, not yet consumed, by batch index
+  std::map<int64_t, Slot> slots_;  // built, not yet consumed, by batch index
   int64_t next_to_build_ = 0, next_to_consume_ = 0;
   bool stopping_ = false;
   LoaderStats stats_;

@@ -64,8 +64,9 @@ int64_t unpack_state(const std::string& bytes, TensorMap& model, TensorMap& opti
 
 DataParallel::DataParallel(ProcessGroup& group, int global_batch) : group_(group) {
   if (global_batch < group.size())
-    throw std::runtime_error("train.batch (" + std::to_string(global_batch) + ") is smaller than the number of processes (" +
-                             std::to_string(group.size()) + "): every process needs at least one item of each batch");
+    throw std::runtime_error("train.batch (" + std::to_string(global_batch) +
+                             ") is smaller than the number of processes (" + std::to_string(group.size()) +
+                             "): every process needs at least one item of each batch");
   const BatchShard shard = batch_shard(global_batch, group.rank(), group.size());
   weight_ = static_cast<double>(shard.end - shard.begin) / global_batch;
 }
@@ -127,7 +128,8 @@ void DataParallel::sum_gradients(const std::vector<Tensor>& params) const {
     if (used[i] == 0) continue;
     Tensor p = params[i];
     if (p.dtype() != DType::F32) throw std::logic_error("data-parallel training needs float32 parameters");
-    if (!p.grad().defined() || !p.grad().is_contiguous()) p.set_grad(p.grad().defined() ? p.grad().contiguous() : zeros(p.shape()));
+    if (!p.grad().defined() || !p.grad().is_contiguous())
+      p.set_grad(p.grad().defined() ? p.grad().contiguous() : zeros(p.shape()));
     grads.push_back(p.grad());
   }
   // Large gradients are summed in place; the others packed into buckets.

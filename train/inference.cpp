@@ -12,6 +12,13 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "bop/bop_dataset.h"
+#include "bop/bop_detections.h"
+#include "bop/bop_images.h"
+#include "bop/bop_models_info.h"
+#include "bop/bop_results.h"
+#include "bop/bop_scene.h"
+#include "bop/bop_targets.h"
 #include "core/atomic_file.h"
 #include "core/autograd.h"
 #include "core/progress_bar.h"
@@ -20,13 +27,6 @@
 #include "pose/estimate_pose.h"
 #include "render/mesh_geometry.h"
 #include "render/pose_overlay.h"
-#include "bop/bop_dataset.h"
-#include "bop/bop_detections.h"
-#include "bop/bop_images.h"
-#include "bop/bop_models_info.h"
-#include "bop/bop_results.h"
-#include "bop/bop_scene.h"
-#include "bop/bop_targets.h"
 #include "train/checkpoint.h"
 #include "train/crop.h"
 #include "train/inference_crop.h"
@@ -68,10 +68,10 @@ QueryImage query_image(const NetworkOutput& out) {
   query.height = query.width = static_cast<int>(S);
   query.embeddings = Eigen::Map<const RowMatrixXf>(q.data<float>(), S * S, E);
   const Tensor m = out.mask_logits.contiguous();
-  query.mask_logits = cv::Mat(static_cast<int>(S), static_cast<int>(S), CV_32F, const_cast<float*>(m.data<float>())).clone();
+  query.mask_logits =
+      cv::Mat(static_cast<int>(S), static_cast<int>(S), CV_32F, const_cast<float*>(m.data<float>())).clone();
   return query;
 }
-
 
 // Writes an overlay of the estimates (green) and, when known, the GT poses (blue) of one image into
 // `dir`; returns the file name.
@@ -132,7 +132,8 @@ InstancePose estimate_in_box(const InstanceContext& ctx, const cv::Mat& bgr, con
   InferenceCrop best_crop;
   cv::Mat best_mask_logits;
   for (int r = 0; r < rotations; ++r) {
-    InferenceCrop crop = inference_crop(bgr, K, box, ctx.config.dataset.crop_scale, ctx.config.model.crop, r * M_PI / 2);
+    InferenceCrop crop =
+        inference_crop(bgr, K, box, ctx.config.dataset.crop_scale, ctx.config.model.crop, r * M_PI / 2);
     NetworkOutput out;
     {
       NoGradGuard no_grad;
@@ -159,8 +160,10 @@ InstancePose estimate_in_box(const InstanceContext& ctx, const cv::Mat& bgr, con
     const DepthRefinementResult d =
         refine_with_depth(pose, warp_to_crop(depth, best_crop.camera, cv::INTER_NEAREST),
                           mask_probability(best_mask_logits, camera.width), camera, render, refinement);
-    if (d.refined) pose = d.after;
-    else best.depth_reason = d.reason;
+    if (d.refined)
+      pose = d.after;
+    else
+      best.depth_reason = d.reason;
   }
   best.in_image = best_crop.camera.to_image(pose);
   return best;
@@ -184,8 +187,9 @@ InferenceReport run_inference(const LoadedConfig& c, const InferenceOptions& o) 
   read_checkpoint_info(o.checkpoint);
   check_output_file(o.out);
   // The overlays appear next to the CSV only when the run completes: a failed run leaves neither.
-  const std::string overlay_dir = (std::filesystem::path(o.out).parent_path() /
-                                   (std::filesystem::path(o.out).stem().string() + "_overlays")).string();
+  const std::string overlay_dir =
+      (std::filesystem::path(o.out).parent_path() / (std::filesystem::path(o.out).stem().string() + "_overlays"))
+          .string();
   std::optional<FolderWriter> overlays;
   if (o.overlays > 0) overlays.emplace(overlay_dir);
   const bop::BopDataset dataset(c.resolve(c.config.dataset.root));
@@ -205,7 +209,8 @@ InferenceReport run_inference(const LoadedConfig& c, const InferenceOptions& o) 
   const std::map<int, ObjectModel> objects = load_object_models(run_models_dir(c), ids);
   const bop::ModelsInfo info = bop::read_models_info(run_models_dir(c) + "/models_info.json");
   std::map<int, ObjectKeys> keys;
-  for (int id : ids) keys[id] = object_keys(model, id, objects.at(id), info.at(id).diameter, c.config.infer.surface_points);
+  for (int id : ids)
+    keys[id] = object_keys(model, id, objects.at(id), info.at(id).diameter, c.config.infer.surface_points);
 
   std::map<std::pair<int, int>, std::vector<bop::TestTarget>> by_image;
   for (const auto& t : targets)
@@ -231,11 +236,12 @@ InferenceReport run_inference(const LoadedConfig& c, const InferenceOptions& o) 
     if (report.images >= images) break;
     const auto [scene_id, im_id] = image;
     if (!scenes.count(scene_id))
-      scenes[scene_id] = {bop::read_scene_camera(dataset.scene_file(o.split, scene_id, "scene_camera.json")),
-                          {report.gt_boxes ? bop::read_scene_gt(dataset.scene_file(o.split, scene_id, "scene_gt.json"))
-                                           : bop::SceneGt{},
-                           report.gt_boxes ? bop::read_scene_gt_info(dataset.scene_file(o.split, scene_id, "scene_gt_info.json"))
-                                           : bop::SceneGtInfo{}}};
+      scenes[scene_id] = {
+          bop::read_scene_camera(dataset.scene_file(o.split, scene_id, "scene_camera.json")),
+          {report.gt_boxes ? bop::read_scene_gt(dataset.scene_file(o.split, scene_id, "scene_gt.json"))
+                           : bop::SceneGt{},
+           report.gt_boxes ? bop::read_scene_gt_info(dataset.scene_file(o.split, scene_id, "scene_gt_info.json"))
+                           : bop::SceneGtInfo{}}};
     const auto& [cameras, gt] = scenes[scene_id];
     const auto image_start = Clock::now();
     const cv::Mat bgr = bop::read_rgb(dataset.rgb_path(o.split, scene_id, im_id));
@@ -250,7 +256,8 @@ InferenceReport run_inference(const LoadedConfig& c, const InferenceOptions& o) 
         const auto& poses = gt.first.at(im_id);
         const auto& infos = gt.second.at(im_id);
         for (size_t g = 0; g < poses.size(); ++g)
-          if (poses[g].obj_id == t.obj_id && infos[g].bbox_visib[2] > 0) boxes.push_back({box_from_bop_bbox(infos[g].bbox_visib), 1});
+          if (poses[g].obj_id == t.obj_id && infos[g].bbox_visib[2] > 0)
+            boxes.push_back({box_from_bop_bbox(infos[g].bbox_visib), 1});
       } else {
         for (const auto& d : detections[image])
           if (d.category_id == t.obj_id) boxes.push_back({box_from_detection(d.bbox), d.score});

@@ -6,8 +6,8 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "core/random.h"
 #include "bop/bop_scene.h"
+#include "core/random.h"
 
 namespace rag6d {
 
@@ -80,12 +80,14 @@ InstanceSplit split_validation_images(const std::vector<TrainingInstance>& insta
                                       uint64_t seed) {
   std::vector<std::pair<int, int>> images;  // (scene, image), in index order
   for (const TrainingInstance& i : instances)
-    if (images.empty() || images.back() != std::make_pair(i.scene_id, i.im_id)) images.emplace_back(i.scene_id, i.im_id);
+    if (images.empty() || images.back() != std::make_pair(i.scene_id, i.im_id))
+      images.emplace_back(i.scene_id, i.im_id);
   std::sort(images.begin(), images.end());
   images.erase(std::unique(images.begin(), images.end()), images.end());
   if (validation_images < 0 || validation_images >= static_cast<int>(images.size()))
     throw std::invalid_argument("validation_images is " + std::to_string(validation_images) + " but the split has " +
-                                std::to_string(images.size()) + " training images: at least one must stay for training");
+                                std::to_string(images.size()) +
+                                " training images: at least one must stay for training");
   std::mt19937_64 rng(derive_seed(seed, {kValidationStream}));
   std::shuffle(images.begin(), images.end(), rng);
   const std::set<std::pair<int, int>> held_out(images.begin(), images.begin() + validation_images);

@@ -7,32 +7,32 @@
 #include <string>
 #include <vector>
 
-#include "render/camera.h"
 #include "bop/bop_dataset.h"
+#include "render/camera.h"
 
 namespace rag6d {
 
 struct TrainingInstance {
   int scene_id = 0, im_id = 0, gt_id = 0, obj_id = 0;
-  Pose pose;                                         // model to camera (cam_R_m2c, cam_t_m2c)
-  Eigen::Matrix3d K = Eigen::Matrix3d::Identity();   // the image's cam_K
-  std::array<int, 4> bbox_visib{-1, -1, -1, -1};     // x, y, w, h (BOP: w = x_max - x_min)
+  Pose pose;                                        // model to camera (cam_R_m2c, cam_t_m2c)
+  Eigen::Matrix3d K = Eigen::Matrix3d::Identity();  // the image's cam_K
+  std::array<int, 4> bbox_visib{-1, -1, -1, -1};    // x, y, w, h (BOP: w = x_max - x_min)
 };
 
 // Why instances were left out; each instance counts under the first reason that applies, in this order.
 struct SkipCounts {
-  long not_selected = 0;       // the object is not in the config's obj_ids
-  long unknown_object = 0;     // no model for the object
-  long empty_mask = 0;         // nothing visible, or the visible box lies outside the image
-  long low_visibility = 0;     // visib_fract < min_visib_fract
-  long too_few_pixels = 0;     // px_count_visib < min_px_count_visib
+  long not_selected = 0;    // the object is not in the config's obj_ids
+  long unknown_object = 0;  // no model for the object
+  long empty_mask = 0;      // nothing visible, or the visible box lies outside the image
+  long low_visibility = 0;  // visib_fract < min_visib_fract
+  long too_few_pixels = 0;  // px_count_visib < min_px_count_visib
   long total() const { return not_selected + unknown_object + empty_mask + low_visibility + too_few_pixels; }
 };
 
 struct InstanceIndex {
   std::vector<TrainingInstance> instances;  // by scene, image, gt id
   SkipCounts skipped;
-  int images = 0;                           // images with at least one instance
+  int images = 0;  // images with at least one instance
 };
 
 struct InstanceFilter {

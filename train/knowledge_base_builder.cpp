@@ -52,7 +52,8 @@ void add_upsampled_feature(const float* grid, int P, int D, int S, int u, int v,
 }  // namespace
 
 KnowledgeBase build_knowledge_base(const Mesh& mesh, int obj_id, nn::VisionTransformer& vit, const std::string& encoder,
-                                   const KbConfig& config, Renderer& renderer, const KnowledgeBaseBuildOptions& options) {
+                                   const KbConfig& config, Renderer& renderer,
+                                   const KnowledgeBaseBuildOptions& options) {
   const BoundingSphere sphere = bounding_sphere(mesh.vertices);
   const double object_diameter = diameter(mesh.vertices);
   const int N = config.points;

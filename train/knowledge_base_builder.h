@@ -16,10 +16,10 @@
 namespace rag6d {
 
 struct KnowledgeBaseBuildOptions {
-  double view_fill = 0.8;       // the object's bounding sphere spans this fraction of the view
+  double view_fill = 0.8;         // the object's bounding sphere spans this fraction of the view
   double depth_tolerance = 0.01;  // visibility: |rendered depth - point depth| < this x diameter
-  uint64_t seed = 0;            // surface sampling
-  bool shaded = true;           // Phong-lit views (false: unlit surface colours)
+  uint64_t seed = 0;              // surface sampling
+  bool shaded = true;             // Phong-lit views (false: unlit surface colours)
 };
 
 // `encoder` is the ViT's weights_fingerprint, recorded in the KB.

@@ -2,12 +2,12 @@
 
 #include <filesystem>
 
-#include "core/atomic_file.h"
-#include "models/encoders.h"
-#include "train/knowledge_base_builder.h"
-#include "render/renderer.h"
 #include "bop/bop_dataset.h"
 #include "bop/bop_models_info.h"
+#include "core/atomic_file.h"
+#include "models/encoders.h"
+#include "render/renderer.h"
+#include "train/knowledge_base_builder.h"
 
 namespace rag6d {
 
@@ -50,8 +50,9 @@ std::string model_file(const std::string& models_dir, int obj_id) {
 }
 }  // namespace
 
-KnowledgeBaseBuildReport build_run_knowledge_bases(const LoadedConfig& c, nn::VisionTransformer& vit, bool force,
-                                                   const std::function<void(int, int, int, const std::string&)>& progress) {
+KnowledgeBaseBuildReport build_run_knowledge_bases(
+    const LoadedConfig& c, nn::VisionTransformer& vit, bool force,
+    const std::function<void(int, int, int, const std::string&)>& progress) {
   const std::vector<int> ids = run_object_ids(c);
   const std::string dir = run_kb_dir(c), models = run_models_dir(c), encoder = weights_fingerprint(vit);
   create_output_folder(dir, "the knowledge-base folder");

@@ -20,7 +20,8 @@ std::map<int, ObjectModel> load_object_models(const std::string& models_dir, con
       throw std::runtime_error(info_path + ": has no object " + std::to_string(obj_id) + " (dataset.obj_ids)");
     const std::string path = models_dir + "/obj_" + bop::six_digits(obj_id) + ".ply";
     if (!std::filesystem::exists(path))
-      throw std::runtime_error(info_path + " lists object " + std::to_string(obj_id) + " but " + path + " does not exist");
+      throw std::runtime_error(info_path + " lists object " + std::to_string(obj_id) + " but " + path +
+                               " does not exist");
     ObjectModel& m = models[obj_id];
     m.mesh = load_mesh(path);
     m.sphere = bounding_sphere(m.mesh.vertices);

@@ -30,7 +30,8 @@ bool started_by_mpi_launcher() {
 // MPI counts are int: longer buffers go in pieces.
 template <class F>
 void in_pieces(int64_t n, F&& f) {
-  for (int64_t begin = 0; begin < n; begin += INT_MAX) f(begin, static_cast<int>(std::min<int64_t>(INT_MAX, n - begin)));
+  for (int64_t begin = 0; begin < n; begin += INT_MAX)
+    f(begin, static_cast<int>(std::min<int64_t>(INT_MAX, n - begin)));
 }
 
 }  // namespace
@@ -148,9 +149,8 @@ void ProcessGroup::broadcast(std::string& bytes, const char* what) {
     uint64_t n = bytes.size();
     MPI_Bcast(&n, 1, MPI_UINT64_T, 0, MPI_COMM_WORLD);
     bytes.resize(n);
-    in_pieces(static_cast<int64_t>(n), [&](int64_t begin, int count) {
-      MPI_Bcast(bytes.data() + begin, count, MPI_BYTE, 0, MPI_COMM_WORLD);
-    });
+    in_pieces(static_cast<int64_t>(n),
+              [&](int64_t begin, int count) { MPI_Bcast(bytes.data() + begin, count, MPI_BYTE, 0, MPI_COMM_WORLD); });
   });
 }
 

@@ -25,7 +25,9 @@ namespace rag6d {
 
 namespace fs = std::filesystem;
 
-std::string run_checkpoint_path(const LoadedConfig& c) { return c.resolve(c.config.train.out) + "/checkpoint.safetensors"; }
+std::string run_checkpoint_path(const LoadedConfig& c) {
+  return c.resolve(c.config.train.out) + "/checkpoint.safetensors";
+}
 std::string run_log_path(const LoadedConfig& c) { return c.resolve(c.config.train.out) + "/log.jsonl"; }
 
 namespace {
@@ -93,14 +95,16 @@ std::vector<LossSeries> curves_from_log(const std::string& path) {
 nlohmann::json data_log_line(const TrainingData& data, const DataLoader& loader, int64_t step) {
   const SkipCounts& s = data.index.skipped;
   return {{"step", step},
-          {"data", {{"split", data.split},
-                    {"images", data.index.images},
-                    {"instances", loader.instances()},
-                    {"skipped", {{"other_objects", s.not_selected},
-                                 {"objects_without_model", s.unknown_object},
-                                 {"empty_or_out_of_frame_mask", s.empty_mask},
-                                 {"below_min_visib_fract", s.low_visibility},
-                                 {"below_min_px_count_visib", s.too_few_pixels}}}}}};
+          {"data",
+           {{"split", data.split},
+            {"images", data.index.images},
+            {"instances", loader.instances()},
+            {"skipped",
+             {{"other_objects", s.not_selected},
+              {"objects_without_model", s.unknown_object},
+              {"empty_or_out_of_frame_mask", s.empty_mask},
+              {"below_min_visib_fract", s.low_visibility},
+              {"below_min_px_count_visib", s.too_few_pixels}}}}}};
 }
 
 double validation_loss(Rag6dModel& model, DataLoader& loader, const TrainConfig& t) {
@@ -157,9 +161,11 @@ TrainResult train_run(const LoadedConfig& c, const TrainOptions& options) {
   }
 
   const TrainingData data = open_training_data(c);
-  parallel.require_same(nlohmann::json(c.config).dump() + describe(data.index) + std::to_string(data.instances.train.size()),
-                        "the run config or the training instances (each machine needs the same config and data)");
-  std::unique_ptr<DataLoader> loader = training_loader(data, c.config, result.first_step, parallel.rank(), parallel.size());
+  parallel.require_same(
+      nlohmann::json(c.config).dump() + describe(data.index) + std::to_string(data.instances.train.size()),
+      "the run config or the training instances (each machine needs the same config and data)");
+  std::unique_ptr<DataLoader> loader =
+      training_loader(data, c.config, result.first_step, parallel.rank(), parallel.size());
   if (!std::getenv("RAG6D_QUIET"))
     std::fprintf(stderr, "training on %s (%lld instances): %s\n", data.split.c_str(),
                  static_cast<long long>(loader->instances()), describe(data.index).c_str());

@@ -15,7 +15,8 @@ void copy_planes(const cv::Mat& image, float* planes) {
   for (int y = 0; y < image.rows; ++y) {
     const float* row = image.ptr<float>(y);
     for (int x = 0; x < image.cols; ++x)
-      for (int c = 0; c < channels; ++c) planes[c * area + static_cast<int64_t>(y) * image.cols + x] = row[x * channels + c];
+      for (int c = 0; c < channels; ++c)
+        planes[c * area + static_cast<int64_t>(y) * image.cols + x] = row[x * channels + c];
   }
 }
 

@@ -9,15 +9,15 @@
 namespace rag6d {
 
 struct TrainingBatch {
-  int64_t index = 0;                          // position in the loader's stream of batches
-  int64_t first_position = 0;                 // item 0's position in the loader's stream of items
-  Tensor images;                              // (B, 3, crop, crop), ImageNet-normalised RGB
-  Tensor masks;                               // (B, 1, crop, crop), visible mask in {0, 1}
-  std::vector<int> obj_ids;                   // B
-  std::vector<ContrastiveSamples> samples;    // B, pixels index the crop (y * crop + x)
-  std::vector<CropCamera> crops;              // B: K' (intrinsics), R_z and the image-to-crop map
-  std::vector<Pose> poses;                    // B: GT model to crop camera
-  std::vector<TrainingInstance> instances;    // B: where each crop comes from
+  int64_t index = 0;                        // position in the loader's stream of batches
+  int64_t first_position = 0;               // item 0's position in the loader's stream of items
+  Tensor images;                            // (B, 3, crop, crop), ImageNet-normalised RGB
+  Tensor masks;                             // (B, 1, crop, crop), visible mask in {0, 1}
+  std::vector<int> obj_ids;                 // B
+  std::vector<ContrastiveSamples> samples;  // B, pixels index the crop (y * crop + x)
+  std::vector<CropCamera> crops;            // B: K' (intrinsics), R_z and the image-to-crop map
+  std::vector<Pose> poses;                  // B: GT model to crop camera
+  std::vector<TrainingInstance> instances;  // B: where each crop comes from
 
   int64_t size() const { return static_cast<int64_t>(obj_ids.size()); }
 };

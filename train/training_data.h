@@ -17,8 +17,8 @@ struct TrainingData {
   bop::BopDataset dataset;
   std::string split;
   std::map<int, ObjectModel> models;
-  InstanceIndex index;       // every usable instance of the split
-  InstanceSplit instances;   // index.instances without / with the train.validation_images held out
+  InstanceIndex index;      // every usable instance of the split
+  InstanceSplit instances;  // index.instances without / with the train.validation_images held out
 };
 
 // Throws naming the file or key at fault (missing split, models_info without a configured object, ...).

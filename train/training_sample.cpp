@@ -58,7 +58,10 @@ Tensor sample_negatives(const ObjectModel& model, int n_neg, uint64_t seed) {
 
 TrainingSampleBuilder::TrainingSampleBuilder(bop::BopDataset dataset, std::string split,
                                              const std::map<int, ObjectModel>& models, SampleOptions options)
-    : dataset_(std::move(dataset)), split_(std::move(split)), models_(models), options_(std::move(options)),
+    : dataset_(std::move(dataset)),
+      split_(std::move(split)),
+      models_(models),
+      options_(std::move(options)),
       renderer_(std::make_unique<Renderer>()) {
   for (const auto& [obj_id, model] : models_) handles_[obj_id] = renderer_->upload(model.mesh);
 }

@@ -8,10 +8,10 @@
 #include <optional>
 #include <string>
 
+#include "bop/bop_dataset.h"
 #include "models/losses.h"
 #include "render/renderer.h"
 #include "train/augment.h"
-#include "bop/bop_dataset.h"
 #include "train/crop.h"
 #include "train/instance_index.h"
 #include "train/object_models.h"
@@ -29,10 +29,10 @@ struct SampleOptions {
 struct TrainingSample {
   TrainingInstance instance;
   CropCamera crop;
-  Pose pose;                    // GT, model to crop camera
-  cv::Mat rgb;                  // CV_32FC3, RGB in [0, 1], crop_size^2 (augmented when asked)
-  cv::Mat mask;                 // CV_8U, 1 = visible object pixel
-  ContrastiveSamples samples;   // pixels index the crop: y * crop_size + x
+  Pose pose;                   // GT, model to crop camera
+  cv::Mat rgb;                 // CV_32FC3, RGB in [0, 1], crop_size^2 (augmented when asked)
+  cv::Mat mask;                // CV_8U, 1 = visible object pixel
+  ContrastiveSamples samples;  // pixels index the crop: y * crop_size + x
 };
 
 // Builds samples with its own renderer: one builder per thread (a GL context is current in one thread),

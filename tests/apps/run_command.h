@@ -1,11 +1,11 @@
 #pragma once
 // Runs the real rag6d program and captures its exit status and combined output.
-#include <array>
-#include <cstdio>
-#include <string>
-#include <csignal>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <array>
+#include <csignal>
+#include <cstdio>
+#include <string>
 
 namespace rag6d::test {
 
@@ -28,7 +28,9 @@ inline CommandResult run_command(const std::string& command_line) {
   return result;
 }
 
-inline CommandResult run_rag6d(const std::string& arguments) { return run_command(std::string(RAG6D_EXE) + " " + arguments); }
+inline CommandResult run_rag6d(const std::string& arguments) {
+  return run_command(std::string(RAG6D_EXE) + " " + arguments);
+}
 
 // Starts the program in the background (output discarded) and returns its pid, for tests that kill it.
 inline pid_t spawn_rag6d(const std::string& arguments) {

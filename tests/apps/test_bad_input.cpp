@@ -30,8 +30,8 @@ struct Inputs {
   std::string missing = (root / "missing.json").string();
   std::string folder = (root / "folder").string();
   std::string empty = (root / "empty.json").string();
-  std::string text = (root / "text.json").string();          // a file of the wrong format
-  std::string plain = (root / "plain").string();             // a file where a folder belongs
+  std::string text = (root / "text.json").string();            // a file of the wrong format
+  std::string plain = (root / "plain").string();               // a file where a folder belongs
   std::string unwritable = (root / "plain" / "out").string();  // below a file: can never be created
 
   Inputs() {
@@ -90,15 +90,18 @@ std::vector<std::string> bad_folders() {
 
 // After a failed write, neither the output nor a temporary of it exists.
 void check_nothing_written(const fs::path& folder) {
-  for (const auto& entry : fs::directory_iterator(folder)) CHECK(entry.path().filename().string().find(".tmp.") == std::string::npos);
+  for (const auto& entry : fs::directory_iterator(folder))
+    CHECK(entry.path().filename().string().find(".tmp.") == std::string::npos);
 }
 
 }  // namespace
 
 TEST_CASE("bad input: the config-driven commands (kb, train, model-info, infer)") {
   const Inputs& in = inputs();
-  for (const char* command : {"kb", "train", "model-info"}) check_bad_files(std::string(command) + " --config {}", bad_files());
-  check_bad_files("infer --config {} --checkpoint " + in.checkpoint + " --out " + in.root.string() + "/r.csv", bad_files());
+  for (const char* command : {"kb", "train", "model-info"})
+    check_bad_files(std::string(command) + " --config {}", bad_files());
+  check_bad_files("infer --config {} --checkpoint " + in.checkpoint + " --out " + in.root.string() + "/r.csv",
+                  bad_files());
   check_bad_files("infer --config " + in.config + " --checkpoint {} --out " + in.root.string() + "/r.csv", bad_files());
   check_bad_files("infer --config " + in.config + " --checkpoint " + in.checkpoint + " --detections {} --out " +
                       in.root.string() + "/r.csv",
@@ -139,7 +142,8 @@ TEST_CASE("bad input: objects, synth, gt-info, render-gt, check, demo") {
   check_fails_naming("objects --out " + in.unwritable, in.unwritable);
   check_bad_files("synth --models {} --out " + in.root.string() + "/synth", bad_folders());
   check_fails_naming("synth --models " + in.folder + " --out " + in.root.string() + "/synth", in.folder);  // no models
-  check_bad_files("synth --models " + in.data + "/models --out " + in.root.string() + "/synth --camera {}", bad_files());
+  check_bad_files("synth --models " + in.data + "/models --out " + in.root.string() + "/synth --camera {}",
+                  bad_files());
   check_fails_naming("synth --models " + in.data + "/models --out " + in.unwritable, in.unwritable);
   CHECK_FALSE(fs::exists(in.root / "synth"));
   check_bad_files("gt-info --dataset {} --split test", bad_folders());
@@ -176,13 +180,20 @@ TEST_CASE("bad input: a file given as a folder is called a file, not a missing f
   const std::string file_as_outputs = (in.root / "file_as_outputs.json").string();
   std::ofstream(file_as_outputs) << c.dump();
   const std::vector<std::string> commands = {
-      "check --dataset {}", "eval --dataset {} --results " + in.results + " --out " + out + "/s.json",
-      "gt-info --dataset {} --split test", "render-gt --dataset {} --scene 0 --image 0 --out " + out + "/o.png",
-      "models-info --models {}", "synth --models {} --out " + out + "/synth",
-      "synth --models " + in.data + "/models --out {}", "objects --out {}", "demo --out {}",
-      "kb --config " + file_as_dataset, "train --config " + file_as_dataset,
+      "check --dataset {}",
+      "eval --dataset {} --results " + in.results + " --out " + out + "/s.json",
+      "gt-info --dataset {} --split test",
+      "render-gt --dataset {} --scene 0 --image 0 --out " + out + "/o.png",
+      "models-info --models {}",
+      "synth --models {} --out " + out + "/synth",
+      "synth --models " + in.data + "/models --out {}",
+      "objects --out {}",
+      "demo --out {}",
+      "kb --config " + file_as_dataset,
+      "train --config " + file_as_dataset,
       "infer --config " + file_as_dataset + " --checkpoint " + in.checkpoint + " --out " + out + "/r.csv",
-      "kb --config " + file_as_outputs, "train --config " + file_as_outputs};
+      "kb --config " + file_as_outputs,
+      "train --config " + file_as_outputs};
   for (const std::string& args : commands) {
     std::string a = args;
     if (a.find("{}") != std::string::npos) a.replace(a.find("{}"), 2, in.plain);

@@ -3,8 +3,8 @@
 #include <filesystem>
 
 #include "apps/run_command.h"
-#include "test_data.h"
 #include "bop/bop_models_info.h"
+#include "test_data.h"
 
 using rag6d::test::run_rag6d;
 

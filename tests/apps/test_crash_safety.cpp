@@ -40,8 +40,8 @@ void write_run_config(const fs::path& root, int steps) {
   c["dataset"] = {{"root", "data"}, {"min_px_count_visib", 100}};
   c["kb"]["out"] = "kb";
   c["kb"]["points"] = 64;
-  c["train"] = {{"out", "run"}, {"batch", 2}, {"steps", steps}, {"n_pos", 32}, {"n_neg", 32}, {"checkpoint_every", 1},
-                {"log_every", 1}, {"workers", 1}, {"lr", 1e-3}, {"warmup_steps", 1}};
+  c["train"] = {{"out", "run"},          {"batch", 2},     {"steps", steps}, {"n_pos", 32}, {"n_neg", 32},
+                {"checkpoint_every", 1}, {"log_every", 1}, {"workers", 1},   {"lr", 1e-3},  {"warmup_steps", 1}};
   std::ofstream((root / "run.json").string()) << c.dump(1);
 }
 
@@ -69,7 +69,8 @@ TEST_CASE("rag6d train killed by SIGKILL resumes from its last checkpoint") {
   const auto r = run_rag6d("--quiet --threads 1 train --config " + config + " --resume");
   INFO(r.output);
   REQUIRE(r.status == 0);
-  CHECK_THAT(r.output, Catch::Contains("trained steps " + std::to_string(killed_at) + ".." + std::to_string(killed_at + 2)));
+  CHECK_THAT(r.output,
+             Catch::Contains("trained steps " + std::to_string(killed_at) + ".." + std::to_string(killed_at + 2)));
   CHECK(checkpoint_step(checkpoint) == killed_at + 2);
   // One log line per step, none repeated: the killed run's lines after its checkpoint were dropped.
   std::ifstream log((root / "run" / "log.jsonl").string());

@@ -2,10 +2,10 @@
 // the same network as one process with the same global batch.
 #include <catch2/catch.hpp>
 
+#include <unistd.h>
 #include <algorithm>
 #include <cmath>
 #include <fstream>
-#include <unistd.h>
 
 #include "apps/run_command.h"
 #include "core/safetensors.h"
@@ -28,9 +28,8 @@ std::string write_config(const fs::path& root, const std::string& out, int steps
   c["dataset"] = {{"root", "data"}, {"models", "../objects/models"}, {"min_px_count_visib", 100}};
   c["kb"]["out"] = "kb";
   c["kb"]["points"] = 64;
-  c["train"] = {{"out", out},      {"batch", 3},        {"steps", steps},     {"n_pos", 32},
-                {"n_neg", 32},     {"log_every", 1},    {"workers", 1},       {"lr", 1e-3},
-                {"warmup_steps", 1}, {"sync_batchnorm", true}};
+  c["train"] = {{"out", out},     {"batch", 3},   {"steps", steps}, {"n_pos", 32},       {"n_neg", 32},
+                {"log_every", 1}, {"workers", 1}, {"lr", 1e-3},     {"warmup_steps", 1}, {"sync_batchnorm", true}};
   const std::string path = (root / (out + ".json")).string();
   std::ofstream(path) << c.dump(1);
   return path;
@@ -42,8 +41,8 @@ std::string write_config(const fs::path& root, const std::string& out, int steps
 test::CommandResult mpirun2(const std::string& rag6d_arguments) {
   std::string line = std::string(RAG6D_MPIEXEC) + " -np 2 --oversubscribe --bind-to none";
   if (geteuid() == 0) line += " --allow-run-as-root";
-  return test::run_command("OMPI_MCA_btl_vader_single_copy_mechanism=none " + line + " " +
-                           RAG6D_EXE + " --threads 1 --quiet " + rag6d_arguments);
+  return test::run_command("OMPI_MCA_btl_vader_single_copy_mechanism=none " + line + " " + RAG6D_EXE +
+                           " --threads 1 --quiet " + rag6d_arguments);
 }
 
 test::CommandResult train(const std::string& config, const std::string& extra = "") {

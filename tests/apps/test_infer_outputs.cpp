@@ -58,7 +58,8 @@ TEST_CASE("infer --overlays: the overlay folder appears with the CSV, a failed r
   INFO(failed.output);
   CHECK(failed.status != 0);
   CHECK_THAT(failed.output, Catch::Contains((rgb / images[1]).string()));
-  CHECK(test::names_in(root) == std::vector<std::string>{"data", "good.csv", "good_overlays", "run.json", "untrained.safetensors"});
+  CHECK(test::names_in(root) ==
+        std::vector<std::string>{"data", "good.csv", "good_overlays", "run.json", "untrained.safetensors"});
   CHECK(test::names_in(root / "good_overlays") == overlays);
   fs::remove_all(root);
 }

@@ -38,7 +38,8 @@ TEST_CASE("objects -> synth -> kb -> train -> infer -> eval runs end to end") {
   };
   run("objects --out " + data + " --resolution 10");
   run("synth --models " + data + "/models --out " + data + " --scenes 1 --images 3 --width 320 --height 240");
-  run("synth --models " + data + "/models --out " + data + " --split test --scenes 1 --images 2 --width 320 --height 240");
+  run("synth --models " + data + "/models --out " + data +
+      " --split test --scenes 1 --images 2 --width 320 --height 240");
 
   nlohmann::json c = rag6d::read_json_file(rag6d::test::source_dir() + "/configs/tiny.json");
   c["dataset"] = {{"root", "data"}, {"min_px_count_visib", 100}};
@@ -52,8 +53,8 @@ TEST_CASE("objects -> synth -> kb -> train -> infer -> eval runs end to end") {
   run("kb --config " + config);
   run("train --config " + config);
   const std::string csv = (root / "tiny_builtin-test.csv").string();
-  const std::string infer = run("infer --config " + config + " --checkpoint " + (root / "run" / "checkpoint.safetensors").string() +
-                                " --out " + csv);
+  const std::string infer = run("infer --config " + config + " --checkpoint " +
+                                (root / "run" / "checkpoint.safetensors").string() + " --out " + csv);
   CHECK(infer.find("ground-truth boxes") != std::string::npos);
 
   // Detections equal to the GT boxes (BOP bbox_visib [x, y, w, h] spans w + 1 pixels; a detection
@@ -65,17 +66,25 @@ TEST_CASE("objects -> synth -> kb -> train -> infer -> eval runs end to end") {
     for (size_t i = 0; i < instances.size(); ++i) {
       const std::vector<int> b = instances[i]["bbox_visib"];
       const int obj = gt[im][i]["obj_id"];
-      detections.push_back({{"scene_id", 0}, {"image_id", std::stoi(im)}, {"category_id", obj}, {"score", 0.9},
-                            {"bbox", {b[0], b[1], b[2] + 1, b[3] + 1}}, {"time", 0.1}});
-      detections.push_back({{"scene_id", 0}, {"image_id", std::stoi(im)}, {"category_id", obj}, {"score", 0.2},
-                            {"bbox", {b[0] + 20, b[1], b[2] + 1, b[3] + 1}}, {"time", 0.1}});
+      detections.push_back({{"scene_id", 0},
+                            {"image_id", std::stoi(im)},
+                            {"category_id", obj},
+                            {"score", 0.9},
+                            {"bbox", {b[0], b[1], b[2] + 1, b[3] + 1}},
+                            {"time", 0.1}});
+      detections.push_back({{"scene_id", 0},
+                            {"image_id", std::stoi(im)},
+                            {"category_id", obj},
+                            {"score", 0.2},
+                            {"bbox", {b[0] + 20, b[1], b[2] + 1, b[3] + 1}},
+                            {"time", 0.1}});
     }
   const std::string detections_file = (root / "detections.json").string();
   std::ofstream(detections_file) << detections.dump();
   const std::string detected_csv = (root / "tiny-detected_builtin-test.csv").string();
-  const std::string detected = run("infer --config " + config + " --checkpoint " +
-                                   (root / "run" / "checkpoint.safetensors").string() + " --detections " +
-                                   detections_file + " --out " + detected_csv);
+  const std::string detected =
+      run("infer --config " + config + " --checkpoint " + (root / "run" / "checkpoint.safetensors").string() +
+          " --detections " + detections_file + " --out " + detected_csv);
   CHECK(detected.find("detection boxes") != std::string::npos);
   CHECK(poses_of(detected_csv) == poses_of(csv));
 

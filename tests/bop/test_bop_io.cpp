@@ -5,7 +5,6 @@
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 
-#include "test_data.h"
 #include "bop/bop_camera.h"
 #include "bop/bop_dataset.h"
 #include "bop/bop_detections.h"
@@ -13,6 +12,7 @@
 #include "bop/bop_models_info.h"
 #include "bop/bop_scene.h"
 #include "bop/bop_targets.h"
+#include "test_data.h"
 
 using namespace rag6d;
 using namespace rag6d::bop;

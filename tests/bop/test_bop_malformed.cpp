@@ -4,10 +4,10 @@
 
 #include <fstream>
 
-#include "test_data.h"
 #include "bop/bop_detections.h"
 #include "bop/bop_results.h"
 #include "bop/bop_scene.h"
+#include "test_data.h"
 
 using namespace rag6d;
 using namespace rag6d::bop;
@@ -30,7 +30,9 @@ TEST_CASE("BOP JSON: integers beyond 32 bits are errors, not undefined conversio
     CHECK_THROWS_WITH(read_scene_gt(path), Contains(path) && Contains("0[0].obj_id: expected an integer"));
   }
   // Whole numbers written as floats stay accepted, as the toolkit writes some ids that way.
-  CHECK(read_scene_gt(write_file(dir, "scene_gt.json", std::string(gt).replace(gt.find("ID"), 2, "5.0"))).at(0)[0].obj_id == 5);
+  CHECK(read_scene_gt(write_file(dir, "scene_gt.json", std::string(gt).replace(gt.find("ID"), 2, "5.0")))
+            .at(0)[0]
+            .obj_id == 5);
   fs::remove_all(dir);
 }
 

@@ -3,8 +3,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "test_data.h"
 #include "bop/bop_results.h"
+#include "test_data.h"
 
 using namespace rag6d;
 using namespace rag6d::bop;
@@ -29,8 +29,8 @@ TEST_CASE("results CSV round trip is exact") {
   a.im_id = 3;
   a.obj_id = 5;
   a.score = 0.9998466968536377;
-  a.pose.R << 0.6993810534477234, -0.6788662075996399, -0.22362226247787476, -0.32196521759033203,
-      -0.01989848166704178, -0.9465423226356506, 0.6381258368492126, 0.733992338180542, -0.23248788714408875;
+  a.pose.R << 0.6993810534477234, -0.6788662075996399, -0.22362226247787476, -0.32196521759033203, -0.01989848166704178,
+      -0.9465423226356506, 0.6381258368492126, 0.733992338180542, -0.23248788714408875;
   a.pose.t = Eigen::Vector3d(340.72003173828125, 89.8849105834961, 1295.476318359375);
   a.time = 37.42189549255371;
   PoseEstimate b = a;
@@ -56,8 +56,9 @@ TEST_CASE("results CSV round trip is exact") {
 TEST_CASE("results CSV: each bad input names the line") {
   const auto dir = test::temp_dir("results_bad");
   std::string path = write_csv(dir, std::string("scene_id,im_id,obj_id,score,R,t\n") + kRow);
-  CHECK_THROWS_WITH(read_results(path), path + ":1: expected the header 'scene_id,im_id,obj_id,score,R,t,time', got "
-                                               "'scene_id,im_id,obj_id,score,R,t'");
+  CHECK_THROWS_WITH(read_results(path), path +
+                                            ":1: expected the header 'scene_id,im_id,obj_id,score,R,t,time', got "
+                                            "'scene_id,im_id,obj_id,score,R,t'");
   path = write_csv(dir, std::string(kHeader) + kRow + "2,3,1,0.9,1 0 0 0 1 0 0 0,10 20 1000,0.5\n");
   CHECK_THROWS_WITH(read_results(path), path + ":3: field R: expected 9 space-separated numbers, got 8");
   path = write_csv(dir, std::string(kHeader) + kRow + "2,3,1,high,1 0 0 0 1 0 0 0 1,10 20 1000,0.5\n");
@@ -65,8 +66,9 @@ TEST_CASE("results CSV: each bad input names the line") {
   path = write_csv(dir, std::string(kHeader) + "2,3,1,0.9,1 0 0 0 1 0 0 0 1,10 20 1000\n");
   CHECK_THROWS_WITH(read_results(path), Catch::StartsWith(path + ":2: expected 7 comma-separated fields"));
   path = write_csv(dir, std::string(kHeader) + kRow + "2,3,5,0.9,1 0 0 0 1 0 0 0 1,10 20 1000,0.7\n");
-  CHECK_THROWS_WITH(read_results(path), path + ":3: time 0.7 differs from the time 0.5 on line 2 for the same image "
-                                               "(scene 2, image 3); the time is per image");
+  CHECK_THROWS_WITH(read_results(path), path +
+                                            ":3: time 0.7 differs from the time 0.5 on line 2 for the same image "
+                                            "(scene 2, image 3); the time is per image");
   // Within the toolkit's 1 ms tolerance the times agree.
   path = write_csv(dir, std::string(kHeader) + kRow + "2,3,5,0.9,1 0 0 0 1 0 0 0 1,10 20 1000,0.5005\n");
   CHECK(read_results(path).size() == 2);
@@ -87,7 +89,8 @@ TEST_CASE("results file names: METHOD_DATASET-SPLIT") {
   CHECK(results_filename("rag6d", "lmo", "test") == "rag6d_lmo-test.csv");
   CHECK_THROWS(results_filename("rag_6d", "lmo", "test"));
   CHECK_THROWS(results_filename("rag6d", "lmo", ""));
-  const ResultsName n = parse_results_filename("/x/cnos-fastsammegapose_lmo-test_16ab01bd-f020-4194-9750-d42fc7f875d2.csv");
+  const ResultsName n =
+      parse_results_filename("/x/cnos-fastsammegapose_lmo-test_16ab01bd-f020-4194-9750-d42fc7f875d2.csv");
   CHECK(n.method == "cnos-fastsammegapose");
   CHECK(n.dataset == "lmo");
   CHECK(n.split == "test");

@@ -3,6 +3,10 @@
 
 #include <cstdio>
 
+#include "bop/bop_images.h"
+#include "bop/bop_scoring.h"
+#include "bop/evaluation.h"
+#include "bop/model_depth_renderer.h"
 #include "pose/pose_error.h"
 #include "pose/symmetry.h"
 #include "pose/vsd.h"
@@ -10,10 +14,6 @@
 #include "render/mesh_geometry.h"
 #include "render/shapes.h"
 #include "test_data.h"
-#include "bop/bop_images.h"
-#include "bop/bop_scoring.h"
-#include "bop/evaluation.h"
-#include "bop/model_depth_renderer.h"
 
 using namespace rag6d;
 using namespace rag6d::bop;
@@ -162,8 +162,9 @@ TEST_CASE("LM-O: the official BOP19 AR_MSSD and AR_MSPD of the cnos-fastsammegap
   const BopDataset ds(test::lmo_dir());
   const EvaluationSettings settings = point_errors();
   const EvaluationData data = load_evaluation_data(
-      ds, "test", test::shared_data() + "/bop_results/cnos-fastsammegapose_lmo-test_16ab01bd-f020-4194-9750-d42fc7f875d2.csv",
-      "", settings.errors);
+      ds, "test",
+      test::shared_data() + "/bop_results/cnos-fastsammegapose_lmo-test_16ab01bd-f020-4194-9750-d42fc7f875d2.csv", "",
+      settings.errors);
   const EvaluationReport r = evaluate_bop19(data, settings);
   CHECK(r.instances == 1445);
   CHECK(r.estimates == 1645);

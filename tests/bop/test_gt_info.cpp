@@ -3,14 +3,14 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "render/mesh.h"
-#include "render/renderer.h"
-#include "test_data.h"
 #include "bop/bop_dataset.h"
 #include "bop/bop_images.h"
 #include "bop/bop_scene.h"
 #include "bop/gt_info.h"
+#include "render/mesh.h"
+#include "render/renderer.h"
 #include "synth/synth_distractors.h"
+#include "test_data.h"
 
 using namespace rag6d;
 
@@ -20,7 +20,9 @@ const Intrinsics kCamera{500, 500, 159.5, 119.5, 320, 240};
 
 Pose at(double x, double y, double z) { return {Eigen::Matrix3d::Identity(), Eigen::Vector3d(x, y, z)}; }
 
-Mesh cube(float side) { return textured_box(Eigen::Vector3f::Constant(side), cv::Mat(4, 4, CV_8UC3, cv::Scalar(90, 160, 220))); }
+Mesh cube(float side) {
+  return textured_box(Eigen::Vector3f::Constant(side), cv::Mat(4, 4, CV_8UC3, cv::Scalar(90, 160, 220)));
+}
 
 struct Model {
   MeshHandle mesh;
@@ -50,12 +52,12 @@ TEST_CASE("distance_image converts depth to the distance from the camera centre"
 
 TEST_CASE("visible_surface_mask follows BOP19: within delta, or no scene depth") {
   //                  object   scene
-  const float cases[][3] = {{1000, 1000, 255},   // the scene surface is the object's
-                            {1000, 990, 0},      // 10 mm in front of it: occluded
-                            {1000, 996, 255},    // 4 mm in front: within delta 5
-                            {1000, 1100, 255},   // behind the object: visible
-                            {1000, 0, 255},      // no scene depth: visible in BOP19
-                            {0, 1000, 0}};       // not the object
+  const float cases[][3] = {{1000, 1000, 255},  // the scene surface is the object's
+                            {1000, 990, 0},     // 10 mm in front of it: occluded
+                            {1000, 996, 255},   // 4 mm in front: within delta 5
+                            {1000, 1100, 255},  // behind the object: visible
+                            {1000, 0, 255},     // no scene depth: visible in BOP19
+                            {0, 1000, 0}};      // not the object
   cv::Mat object(1, 6, CV_32F), scene(1, 6, CV_32F);
   for (int i = 0; i < 6; ++i) {
     object.at<float>(0, i) = cases[i][0];
@@ -70,7 +72,8 @@ TEST_CASE("visible_surface_mask follows BOP19: within delta, or no scene depth")
 
 TEST_CASE("GT info of two boxes, the front one occluding the back one") {
   Renderer renderer;
-  const Model small = upload(renderer, cube(60)), large = upload(renderer, cube(100)), other = upload(renderer, cube(60));
+  const Model small = upload(renderer, cube(60)), large = upload(renderer, cube(100)),
+              other = upload(renderer, cube(60));
   const Pose front = at(-20, 0, 500), back = at(20, 0, 700);  // the front box hides the back one's left part
   const cv::Mat depth = renderer.render(kCamera, {{small.mesh, front, 1}, {other.mesh, back, 2}}).depth;
   const ObjectSilhouette s_front = silhouette(renderer, small, front), s_back = silhouette(renderer, other, back);

@@ -49,9 +49,9 @@ inline double max_diff(const Tensor& a, const Tensor& b) {
 
 }  // namespace rag6d::test
 
-#define CHECK_GRADS(fn, ...)                                             \
-  do {                                                                   \
-    const auto result_ = rag6d::gradcheck(fn, __VA_ARGS__);              \
-    INFO(result_.message);                                               \
-    CHECK(result_.ok);                                                   \
+#define CHECK_GRADS(fn, ...)                                \
+  do {                                                      \
+    const auto result_ = rag6d::gradcheck(fn, __VA_ARGS__); \
+    INFO(result_.message);                                  \
+    CHECK(result_.ok);                                      \
   } while (0)

@@ -28,15 +28,17 @@ TEST_CASE("atomic writes replace the file only when complete") {
   CHECK(read_all(path) == "first");
 
   // A failure in the middle of writing keeps the previous content and leaves no temporary file.
-  CHECK_THROWS_WITH(write_file_atomically(path, [](std::ostream& out) {
-                      out << "half";
-                      throw std::runtime_error("interrupted");
-                    }),
+  CHECK_THROWS_WITH(write_file_atomically(path,
+                                          [](std::ostream& out) {
+                                            out << "half";
+                                            throw std::runtime_error("interrupted");
+                                          }),
                     "interrupted");
   CHECK(read_all(path) == "first");
   CHECK(std::distance(fs::directory_iterator(dir), fs::directory_iterator()) == 1);
 
-  CHECK_THROWS_WITH(write_text_atomically((dir / "missing" / "x.txt").string(), "x"), Catch::Contains("does not exist"));
+  CHECK_THROWS_WITH(write_text_atomically((dir / "missing" / "x.txt").string(), "x"),
+                    Catch::Contains("does not exist"));
   CHECK_THROWS_WITH(write_text_atomically(dir.string(), "x"), Catch::Contains("is a folder"));
   fs::remove_all(dir);
 }
@@ -74,7 +76,8 @@ TEST_CASE("a folder writer shows the folder only when committed, replacing an ea
   CHECK(test::names_in(target) == std::vector<std::string>{"c.png"});
 
   std::ofstream((dir / "plain").string()) << "x";
-  CHECK_THROWS_WITH(FolderWriter((dir / "plain").string()), (dir / "plain").string() + ": is a file, expected a folder");
+  CHECK_THROWS_WITH(FolderWriter((dir / "plain").string()),
+                    (dir / "plain").string() + ": is a file, expected a folder");
   CHECK_THROWS_WITH(FolderWriter((dir / "missing" / "o").string()), Catch::Contains("cannot create a folder there"));
   fs::remove_all(dir);
 }

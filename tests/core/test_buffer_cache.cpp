@@ -25,7 +25,7 @@ TEST_CASE("buffer cache reuses a released buffer for its class and for requests 
   void* smaller = allocate_buffer(kMB);  // class 1 MB: 1.5 MB is within 1.5x
   CHECK(smaller == a);
   std::memset(smaller, 2, kMB);
-  release_buffer(smaller, kMB);  // now filed under 1 MB
+  release_buffer(smaller, kMB);                      // now filed under 1 MB
   void* much_smaller = allocate_buffer(600 * 1024);  // class 640 KB: 1 MB is more than 1.5x
   CHECK(much_smaller != a);
   void* larger = allocate_buffer(2 * kMB);  // never a buffer that is too small

@@ -20,7 +20,7 @@ double worst_error(float x0, float x1, float step) {
 }  // namespace
 
 TEST_CASE("fast_sin and fast_cos (float) are within a few float ulps of the exact functions") {
-  CHECK(worst_error(-10.0f, 10.0f, 1.0f / 1024) < 2e-7);  // every quadrant, both signs
+  CHECK(worst_error(-10.0f, 10.0f, 1.0f / 1024) < 2e-7);    // every quadrant, both signs
   CHECK(worst_error(-3000.0f, 3000.0f, 0.0371f) < 2.5e-7);  // a Siren's omega_0 (Wx + b) range
   CHECK(worst_error(1e6f, 1.001e6f, 0.0625f) < 2.5e-7);     // large arguments keep their accuracy
   CHECK(fast_sin(0.0f) == 0.0f);

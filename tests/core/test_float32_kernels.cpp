@@ -70,9 +70,9 @@ TEST_CASE("float32 normalisation kernels agree with float64") {
   const Tensor offset = add(test::constant({30, 389}, 10), 1000.0);
   check_float32_matches_float64([](const Inputs& in) { return layer_norm(in[0], in[1], in[2]); },
                                 {offset, test::constant({389}, 11), test::constant({389}, 12)}, 1e-4);
-  check_float32_matches_float64([](const Inputs& in) { return group_norm(in[0], 2, in[1], in[2]); },
-                                {add(test::constant({2, 6, 9, 11}, 13), -500.0), test::constant({6}, 14),
-                                 test::constant({6}, 15)}, 1e-4);
+  check_float32_matches_float64(
+      [](const Inputs& in) { return group_norm(in[0], 2, in[1], in[2]); },
+      {add(test::constant({2, 6, 9, 11}, 13), -500.0), test::constant({6}, 14), test::constant({6}, 15)}, 1e-4);
 }
 
 TEST_CASE("float32 cross_entropy and infonce_cross_entropy agree with float64") {
@@ -80,13 +80,11 @@ TEST_CASE("float32 cross_entropy and infonce_cross_entropy agree with float64") 
   for (int i = 0; i < 64; ++i) target.push_back((i * 37) % 129);
   check_float32_matches_float64([&](const Inputs& in) { return cross_entropy(in[0] * 4.0, target); },
                                 {test::constant({64, 129}, 1)});
-  check_float32_matches_float64(
-      [&](const Inputs& in) { return infonce_cross_entropy(in[0] * 4.0, in[1] * 4.0); },
-      {test::constant({64}, 2), test::constant({64, 129}, 3)});
+  check_float32_matches_float64([&](const Inputs& in) { return infonce_cross_entropy(in[0] * 4.0, in[1] * 4.0); },
+                                {test::constant({64}, 2), test::constant({64, 129}, 3)});
 }
 
 TEST_CASE("float32 GELU (its polynomial erf and exp) forward and backward agree with float64") {
   // 3 x N(0, 1) covers the three ranges of fast_erf (|x / sqrt 2| below 1, up to 4, beyond).
-  check_float32_matches_float64([](const Inputs& in) { return gelu(in[0] * 3.0); }, {test::constant({4096}, 11)},
-                                1e-6);
+  check_float32_matches_float64([](const Inputs& in) { return gelu(in[0] * 3.0); }, {test::constant({4096}, 11)}, 1e-6);
 }

@@ -80,14 +80,14 @@ TEST_CASE("float32 gemm adds row and column biases as it stores C, once over sev
                                            {25, 47, 300, true, false, 1, 0},  // two K blocks: bias added once
                                            {12, 32, 16, false, false, 0.5f, 1},
                                            {140, 130, 129, false, true, 1, 0},  // threaded
-                                           {3, 5, 0, false, false, 1, 0.5f}})  // no product: beta C + biases
+                                           {3, 5, 0, false, false, 1, 0.5f}})   // no product: beta C + biases
       check_case(c, biases & 1, biases & 2);
 }
 
 TEST_CASE("float32 gemm on one and two threads: row blocks that share a packed B panel, over K blocks") {
   test::with_one_and_two_threads([] {
-    for (const Case& c : std::vector<Case>{{500, 40, 300, false, false, 1, 0},     // two row blocks, two K blocks
-                                           {1100, 70, 300, true, true, 1, 0.5f},   // three row blocks
+    for (const Case& c : std::vector<Case>{{500, 40, 300, false, false, 1, 0},    // two row blocks, two K blocks
+                                           {1100, 70, 300, true, true, 1, 0.5f},  // three row blocks
                                            {1000, 4200, 20, false, true, 1, 0},   // and two column groups
                                            // On two threads: cut into columns only (the B slivers packed
                                            // eight at a time, then an edge sliver), into rows only, and
@@ -119,7 +119,8 @@ TEST_CASE("float32 gemm with K = 0 scales C by beta") {
 TEST_CASE("gemm_rows_b with B's rows scattered in memory equals gemm on the same B stored densely") {
   for (bool ta : {false, true})
     for (bool tb : {false, true})
-      for (const Case& c : std::vector<Case>{{5, 7, 3, ta, tb, 1, 0}, {30, 64, 40, ta, tb, 1, 1}, {13, 100, 300, ta, tb, 2, 0}}) {
+      for (const Case& c :
+           std::vector<Case>{{5, 7, 3, ta, tb, 1, 0}, {30, 64, 40, ta, tb, 1, 1}, {13, 100, 300, ta, tb, 2, 0}}) {
         INFO("M " << c.M << " N " << c.N << " K " << c.K << " trans " << ta << tb);
         const int64_t rows = tb ? c.N : c.K, cols = tb ? c.K : c.N;
         const std::vector<float> A = random_values(c.M * c.K, 1), B = random_values(rows * cols, 2);
@@ -137,14 +138,17 @@ TEST_CASE("gemm_rows_b with B's rows scattered in memory equals gemm on the same
           const int64_t lda = ta ? c.M : c.K;
           if (!is_double) {
             gemm<float>(ta, tb, c.M, c.N, c.K, c.alpha, A.data(), lda, B.data(), cols, c.beta, dense_c.data(), c.N);
-            gemm_rows_b<float>(ta, tb, c.M, c.N, c.K, c.alpha, A.data(), lda, row_ptrs.data(), c.beta, rows_c.data(), c.N);
+            gemm_rows_b<float>(ta, tb, c.M, c.N, c.K, c.alpha, A.data(), lda, row_ptrs.data(), c.beta, rows_c.data(),
+                               c.N);
             CHECK(rows_c == dense_c);  // the same packed values, so the same arithmetic
           } else {
             const std::vector<double> A64(A.begin(), A.end()), B64(B.begin(), B.end());
-            std::vector<double> scattered64(scattered.begin(), scattered.end()), dense64(c.M * c.N, 0.5), rows64(c.M * c.N, 0.5);
+            std::vector<double> scattered64(scattered.begin(), scattered.end()), dense64(c.M * c.N, 0.5),
+                rows64(c.M * c.N, 0.5);
             std::vector<const double*> ptrs64(rows);
             for (int64_t i = 0; i < rows; ++i) ptrs64[i] = scattered64.data() + (row_ptrs[i] - scattered.data());
-            gemm<double>(ta, tb, c.M, c.N, c.K, c.alpha, A64.data(), lda, B64.data(), cols, c.beta, dense64.data(), c.N);
+            gemm<double>(ta, tb, c.M, c.N, c.K, c.alpha, A64.data(), lda, B64.data(), cols, c.beta, dense64.data(),
+                         c.N);
             gemm_rows_b<double>(ta, tb, c.M, c.N, c.K, c.alpha, A64.data(), lda, ptrs64.data(), c.beta, rows64.data(),
                                 c.N);
             CHECK(rows64 == dense64);

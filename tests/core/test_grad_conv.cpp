@@ -70,7 +70,8 @@ ConvGeometry geometry_of(const Shape& x, const Shape& w, int pad) {
 // conv2d forward and backward (float32) against the naive loops.
 void check_conv2d_values(const Shape& xs, const Shape& ws, const Conv2dOptions& o) {
   Generator gen(42);
-  Tensor x = randn(xs, gen).requires_grad_(), w = randn(ws, gen).requires_grad_(), b = randn({ws[0]}, gen).requires_grad_();
+  Tensor x = randn(xs, gen).requires_grad_(), w = randn(ws, gen).requires_grad_(),
+         b = randn({ws[0]}, gen).requires_grad_();
   Tensor y = conv2d(x, w, b, o);
   Tensor gy = randn(y.shape(), gen);
   y.backward(gy);
@@ -102,19 +103,19 @@ TEST_CASE("gradcheck: conv2d with padding, stride, dilation, groups, bias") {
   CHECK_GRADS(conv(Conv2dOptions::square(2, 1)), {leaf({1, 2, 6, 5}, 4), leaf({3, 2, 3, 3}, 5)});
   CHECK_GRADS(conv(Conv2dOptions::square(1, 2, 2)), {leaf({1, 2, 5, 5}, 6), leaf({2, 2, 3, 3}, 7)});
   CHECK_GRADS(conv(Conv2dOptions::square(1, 1, 1, 2)), {leaf({2, 4, 4, 4}, 8), leaf({6, 2, 3, 3}, 9), leaf({6}, 10)});
-  CHECK_GRADS(conv({2, 1, 0, 1, 1, 2, 1}), {leaf({1, 2, 5, 6}, 11), leaf({2, 2, 2, 3}, 12)});  // asymmetric
-  CHECK_GRADS(conv({}), {leaf({2, 3, 3, 4}, 13), leaf({5, 3, 1, 1}, 14), leaf({5}, 15)});      // pointwise GEMM
+  CHECK_GRADS(conv({2, 1, 0, 1, 1, 2, 1}), {leaf({1, 2, 5, 6}, 11), leaf({2, 2, 2, 3}, 12)});        // asymmetric
+  CHECK_GRADS(conv({}), {leaf({2, 3, 3, 4}, 13), leaf({5, 3, 1, 1}, 14), leaf({5}, 15)});            // pointwise GEMM
   CHECK_GRADS(conv(Conv2dOptions::square(2, 0)), {leaf({1, 3, 4, 4}, 16), leaf({2, 3, 1, 1}, 17)});  // strided 1x1
 }
 
 TEST_CASE("Winograd F(2x2, 3x3) kernels in float64 equal the direct convolution: odd sizes, padding 0-2, bias") {
   // Called directly, on shapes too small for conv2d to choose Winograd, so that float64 shows
   // any error beyond rounding.
-  for (const auto& [xs, ws, pad] : std::vector<std::tuple<Shape, Shape, int>>{
-           {{1, 3, 10, 16}, {4, 3, 3, 3}, 1},
-           {{2, 5, 11, 17}, {3, 5, 3, 3}, 0},    // odd output sizes
-           {{1, 2, 7, 15}, {2, 2, 3, 3}, 2},
-           {{1, 4, 200, 33}, {5, 4, 3, 3}, 1}}) {  // several bands of tile rows
+  for (const auto& [xs, ws, pad] :
+       std::vector<std::tuple<Shape, Shape, int>>{{{1, 3, 10, 16}, {4, 3, 3, 3}, 1},
+                                                  {{2, 5, 11, 17}, {3, 5, 3, 3}, 0},  // odd output sizes
+                                                  {{1, 2, 7, 15}, {2, 2, 3, 3}, 2},
+                                                  {{1, 4, 200, 33}, {5, 4, 3, 3}, 1}}) {  // several bands of tile rows
     INFO("x " << shape_str(xs) << " w " << shape_str(ws) << " pad " << pad);
     const ConvGeometry g = geometry_of(xs, ws, pad);
     REQUIRE(winograd_fits(g));
@@ -178,9 +179,9 @@ TEST_CASE("gradcheck: conv_transpose2d with stride, padding, output_padding, dil
 TEST_CASE("conv2d values and gradients match a naive direct convolution") {
   test::with_one_and_two_threads([] {
     check_conv2d_values({3, 5, 9, 8}, {4, 5, 3, 3}, Conv2dOptions::square(1, 1));
-    check_conv2d_values({2, 6, 11, 10}, {6, 2, 3, 3}, {2, 1, 1, 2, 1, 2, 3});     // stride, dilation, groups
+    check_conv2d_values({2, 6, 11, 10}, {6, 2, 3, 3}, {2, 1, 1, 2, 1, 2, 3});        // stride, dilation, groups
     check_conv2d_values({2, 3, 17, 17}, {8, 3, 7, 7}, Conv2dOptions::square(2, 3));  // a stem-like 7x7
-    check_conv2d_values({4, 6, 5, 7}, {3, 6, 1, 1}, {});                              // pointwise
+    check_conv2d_values({4, 6, 5, 7}, {3, 6, 1, 1}, {});                             // pointwise
     // The same small images one at a time: one GEMM per image (batches of small images share
     // their GEMMs, below).
     check_conv2d_values({1, 5, 9, 8}, {4, 5, 3, 3}, Conv2dOptions::square(1, 1));
@@ -203,7 +204,7 @@ TEST_CASE("conv2d values and gradients match a naive direct convolution") {
 TEST_CASE("conv2d on batches of small images (128 output pixels or fewer) shares GEMMs between images") {
   test::with_one_and_two_threads([] {
     check_conv2d_values({9, 4, 8, 8}, {6, 4, 3, 3}, Conv2dOptions::square(1, 1));      // 3 blocks of 3 images
-    check_conv2d_values({7, 8, 6, 5}, {8, 2, 3, 3}, {1, 2, 1, 0, 1, 1, 4});           // groups, asymmetric
+    check_conv2d_values({7, 8, 6, 5}, {8, 2, 3, 3}, {1, 2, 1, 0, 1, 1, 4});            // groups, asymmetric
     check_conv2d_values({16, 16, 4, 4}, {32, 16, 3, 3}, Conv2dOptions::square(2, 1));  // 2 x 2 outputs, one block
     check_conv2d_values({6, 3, 6, 6}, {4, 3, 1, 1}, {});                               // pointwise
     check_conv2d_values({5, 2, 7, 7}, {3, 2, 3, 3}, Conv2dOptions::square(1, 2, 2));   // dilation
@@ -268,6 +269,7 @@ TEST_CASE("convolutions reject bad shapes and arguments, naming the op and the s
   CHECK_THROWS_WITH(conv1d(x, zeros({3, 4, 3})), Contains("conv1d: expected input (N, C, L)"));
   CHECK_THROWS_WITH(conv_transpose2d(x, zeros({3, 2, 3, 3})), Contains("conv_transpose2d: input [2, 4, 5, 5]"));
   CHECK_THROWS_WITH(conv_transpose2d(x, zeros({4, 2, 3, 3}), Tensor(), 2, 0, 2), Contains("output_padding 2"));
-  CHECK_THROWS_WITH(conv_transpose2d(zeros({1, 4, 1, 1}), zeros({4, 2, 1, 1}), Tensor(), 1, 1), Contains("empty output"));
+  CHECK_THROWS_WITH(conv_transpose2d(zeros({1, 4, 1, 1}), zeros({4, 2, 1, 1}), Tensor(), 1, 1),
+                    Contains("empty output"));
   CHECK_THROWS_WITH(conv_transpose2d(x, zeros({4, 2, 3, 3}), zeros({4})), Contains("bias [4]"));
 }

@@ -19,10 +19,14 @@ void check_unary(const char* name, const Fn& f, double lo = 0, double hi = 0) {
 TEST_CASE("gradcheck: unary elementwise ops") {
   check_unary("neg", [](const Tensor& x) { return neg(x); });
   check_unary("exp", [](const Tensor& x) { return exp(x); });
-  check_unary("log", [](const Tensor& x) { return log(x); }, 0.5, 2.0);
-  check_unary("sqrt", [](const Tensor& x) { return sqrt(x); }, 0.5, 2.0);
-  check_unary("abs", [](const Tensor& x) { return abs(x); }, 0.1, 1.0);
-  check_unary("abs (negative side)", [](const Tensor& x) { return abs(x); }, -1.0, -0.1);
+  check_unary(
+      "log", [](const Tensor& x) { return log(x); }, 0.5, 2.0);
+  check_unary(
+      "sqrt", [](const Tensor& x) { return sqrt(x); }, 0.5, 2.0);
+  check_unary(
+      "abs", [](const Tensor& x) { return abs(x); }, 0.1, 1.0);
+  check_unary(
+      "abs (negative side)", [](const Tensor& x) { return abs(x); }, -1.0, -0.1);
   check_unary("sin", [](const Tensor& x) { return sin(x); });
   check_unary("cos", [](const Tensor& x) { return cos(x); });
   check_unary("tanh", [](const Tensor& x) { return tanh(x); });
@@ -30,9 +34,11 @@ TEST_CASE("gradcheck: unary elementwise ops") {
   check_unary("relu", [](const Tensor& x) { return relu(x); });
   check_unary("gelu", [](const Tensor& x) { return gelu(x); });
   check_unary("softplus", [](const Tensor& x) { return softplus(x, 2.0, 20.0); });
-  check_unary("softplus above threshold", [](const Tensor& x) { return softplus(x, 1.0, 0.5); }, 1.0, 2.0);
+  check_unary(
+      "softplus above threshold", [](const Tensor& x) { return softplus(x, 1.0, 0.5); }, 1.0, 2.0);
   check_unary("clamp", [](const Tensor& x) { return clamp(x, -0.5, 0.5); });
-  check_unary("pow scalar", [](const Tensor& x) { return pow(x, 2.5); }, 0.5, 2.0);
+  check_unary(
+      "pow scalar", [](const Tensor& x) { return pow(x, 2.5); }, 0.5, 2.0);
   check_unary("add scalar", [](const Tensor& x) { return add(x, 3.0); });
   check_unary("mul scalar", [](const Tensor& x) { return mul(x, -1.5); });
 }

@@ -53,7 +53,8 @@ TEST_CASE("gradcheck: max_pool2d, avg_pool2d, adaptive_avg_pool2d") {
   CHECK_GRADS([](const Inputs& in) { return avg_pool2d(in[0], 3, 2, 1); }, {leaf({1, 2, 5, 6}, 5)});
   CHECK_GRADS([](const Inputs& in) { return avg_pool2d(in[0].transpose(2, 3), 3, 1, 1); }, {leaf({1, 1, 4, 3}, 6)});
   CHECK_GRADS([](const Inputs& in) { return adaptive_avg_pool2d(in[0], 3, 2); }, {leaf({2, 2, 5, 7}, 7)});
-  CHECK_GRADS([](const Inputs& in) { return adaptive_avg_pool2d(in[0], 4, 3); }, {leaf({1, 2, 3, 2}, 8)});  // upsampling
+  CHECK_GRADS([](const Inputs& in) { return adaptive_avg_pool2d(in[0], 4, 3); },
+              {leaf({1, 2, 3, 2}, 8)});  // upsampling
 }
 
 TEST_CASE("pooling values: windows, padding, count_include_pad, adaptive windows, NaN") {
@@ -82,8 +83,11 @@ TEST_CASE("gradcheck: bilinear and bicubic interpolation, align_corners both way
     INFO("align_corners " << align);
     CHECK_GRADS([=](const Inputs& in) { return interpolate_bilinear(in[0], 5, 7, align); }, {leaf({2, 2, 3, 4}, 1)});
     CHECK_GRADS([=](const Inputs& in) { return interpolate_bilinear(in[0], 2, 3, align); }, {leaf({1, 2, 5, 6}, 2)});
-    CHECK_GRADS([=](const Inputs& in) { return interpolate_bilinear(in[0].permute({0, 3, 1, 2}), 4, 4, align); },
-                {leaf({1, 3, 3, 2}, 3)});
+    CHECK_GRADS(
+        [=](const Inputs& in) {
+          return interpolate_bilinear(in[0].permute({0, 3, 1, 2}), 4, 4, align);
+        },
+        {leaf({1, 3, 3, 2}, 3)});
     CHECK_GRADS([=](const Inputs& in) { return interpolate_bicubic(in[0], 5, 6, align); }, {leaf({1, 2, 3, 4}, 4)});
     CHECK_GRADS([=](const Inputs& in) { return interpolate_bicubic(in[0], 3, 2, align); }, {leaf({1, 1, 6, 5}, 5)});
     CHECK_GRADS([=](const Inputs& in) { return interpolate_bicubic(in[0], 4, 5, align, 4.1 / 3, 5.1 / 3); },
@@ -110,7 +114,8 @@ TEST_CASE("bilinear values as PyTorch: half-pixel centres clamped at 0, or align
 
 TEST_CASE("bicubic values as PyTorch: A = -0.75, border indices clamped") {
   // align_corners = false, 2 -> 4 (PyTorch gives 0.68359375 at the corner).
-  check_values(interpolate_bicubic(ramp2x2(), 4, 4, false), ramp_values({-0.10546875, 0.2265625, 0.7734375, 1.10546875}));
+  check_values(interpolate_bicubic(ramp2x2(), 4, 4, false),
+               ramp_values({-0.10546875, 0.2265625, 0.7734375, 1.10546875}));
   // align_corners = true, 4 -> 3 on [0, 1, 4, 9]: sources 0, 1.5, 3; at 1.5 the weights are
   // (-0.09375, 0.59375, 0.59375, -0.09375).
   check_values(interpolate_bicubic(from_vector({0, 1, 4, 9}, {1, 1, 1, 4}), 1, 3, true), {0, 2.125, 9});
@@ -126,8 +131,11 @@ TEST_CASE("gradcheck: grid_sample with respect to input and grid, align_corners 
     // Grid points up to 10% outside [-1, 1] exercise the zero padding.
     CHECK_GRADS([=](const Inputs& in) { return grid_sample(in[0], in[1], align); },
                 {leaf({2, 2, 4, 5}, 1), leaf({2, 3, 2, 2}, 2, -1.1, 1.1)});
-    CHECK_GRADS([=](const Inputs& in) { return grid_sample(in[0].permute({0, 3, 1, 2}), in[1], align); },
-                {leaf({1, 3, 4, 2}, 3), leaf({1, 2, 3, 2}, 4, -1.1, 1.1)});
+    CHECK_GRADS(
+        [=](const Inputs& in) {
+          return grid_sample(in[0].permute({0, 3, 1, 2}), in[1], align);
+        },
+        {leaf({1, 3, 4, 2}, 3), leaf({1, 2, 3, 2}, 4, -1.1, 1.1)});
   }
 }
 
@@ -158,7 +166,8 @@ TEST_CASE("pooling and resampling reject bad shapes and arguments, naming the op
   CHECK_THROWS_WITH(avg_pool2d(x, 5, 1), Contains("avg_pool2d: input [2, 3, 4, 4] is smaller than the window"));
   CHECK_THROWS_WITH(avg_pool2d(x, 2, 0), Contains("stride 0"));
   CHECK_THROWS_WITH(adaptive_avg_pool2d(x, 0, 2), Contains("adaptive_avg_pool2d: output size 0 x 2"));
-  CHECK_THROWS_WITH(interpolate_bilinear(zeros({3, 4}), 2, 2, false), Contains("interpolate_bilinear") && Contains("[3, 4]"));
+  CHECK_THROWS_WITH(interpolate_bilinear(zeros({3, 4}), 2, 2, false),
+                    Contains("interpolate_bilinear") && Contains("[3, 4]"));
   CHECK_THROWS_WITH(interpolate_bicubic(x, 2, -1, false), Contains("interpolate_bicubic: output size 2 x -1"));
   CHECK_THROWS_WITH(grid_sample(x, zeros({2, 3, 3, 3}), false), Contains("grid_sample") && Contains("[2, 3, 3, 3]"));
   CHECK_THROWS_WITH(grid_sample(x, zeros({1, 3, 3, 2}), false), Contains("[1, 3, 3, 2]"));

@@ -14,8 +14,7 @@ TEST_CASE("gradcheck: sum, mean, amax, logsumexp over dims") {
     CHECK_GRADS([&](const std::vector<Tensor>& in) { return sum(in[0], {0, 1}, keepdim); }, {leaf({2, 3, 4}, 8)});
     CHECK_GRADS([&](const std::vector<Tensor>& in) { return mean(in[0], {-1}, keepdim); }, {leaf({2, 3, 4}, 3)});
     CHECK_GRADS([&](const std::vector<Tensor>& in) { return amax(in[0], {1}, keepdim); }, {leaf({2, 5, 3}, 4)});
-    CHECK_GRADS([&](const std::vector<Tensor>& in) { return logsumexp(in[0], {1, 2}, keepdim); },
-                {leaf({2, 3, 4}, 5)});
+    CHECK_GRADS([&](const std::vector<Tensor>& in) { return logsumexp(in[0], {1, 2}, keepdim); }, {leaf({2, 3, 4}, 5)});
   }
   CHECK_GRADS([](const std::vector<Tensor>& in) { return sum(in[0]); }, {leaf({3, 4}, 6)});
   CHECK_GRADS([](const std::vector<Tensor>& in) { return mean(in[0].permute({1, 0}), {0}); }, {leaf({3, 4}, 7)});

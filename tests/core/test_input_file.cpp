@@ -31,7 +31,8 @@ TEST_CASE("input folders: a missing path and a file are told apart") {
   CHECK_THROWS_WITH(check_input_folder(file, "the models folder"), file + ": is a file, expected the models folder");
   CHECK_THROWS_WITH(check_input_folder((dir / "none").string(), "the models folder"),
                     (dir / "none").string() + ": the models folder does not exist");
-  CHECK_THROWS_WITH(check_input_folder(file + "/sub", "the models folder"), file + "/sub: " + file + " is not a folder");
+  CHECK_THROWS_WITH(check_input_folder(file + "/sub", "the models folder"),
+                    file + "/sub: " + file + " is not a folder");
   fs::remove_all(dir);
 }
 

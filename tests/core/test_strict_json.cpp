@@ -36,7 +36,8 @@ TEST_CASE("strict config parsing: defaults, nested sections, nulls") {
 
 TEST_CASE("strict config parsing: unknown keys and wrong types name the key and file") {
   auto parse = [](const char* text) { return parse_strict<Outer>(nlohmann::json::parse(text), "cfg.json: train"); };
-  CHECK_THROWS_WITH(parse(R"({"learning_rate": 1})"), Catch::StartsWith("cfg.json: train: unknown key 'learning_rate'"));
+  CHECK_THROWS_WITH(parse(R"({"learning_rate": 1})"),
+                    Catch::StartsWith("cfg.json: train: unknown key 'learning_rate'"));
   CHECK_THROWS_WITH(parse(R"({"trunk": {"dpth": 3}})"), Catch::StartsWith("cfg.json: train.trunk: unknown key 'dpth'"));
   CHECK_THROWS_WITH(parse(R"({"trunk": {"depth": 3.5}})"),
                     "cfg.json: train.trunk.depth: expected an integer, got a number (3.5)");

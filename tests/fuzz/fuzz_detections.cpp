@@ -1,8 +1,8 @@
 // bop/bop_detections and bop/coco_rle: a BOP-22/23 detections JSON with RLE segmentations.
 #include <cstdlib>
 
-#include "fuzz_input.h"
 #include "bop/bop_detections.h"
+#include "fuzz_input.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   return rag6d::fuzz::parse_input(data, size, "detections.json", [](const std::string& path) {

@@ -25,8 +25,8 @@ inline const std::filesystem::path& work_dir() {
 // Writes the input to work_dir()/name and returns that path.
 inline std::string input_file(const uint8_t* data, size_t size, const std::string& name) {
   const std::string path = (work_dir() / name).string();
-  std::ofstream(path, std::ios::binary | std::ios::trunc).write(reinterpret_cast<const char*>(data),
-                                                                 static_cast<std::streamsize>(size));
+  std::ofstream(path, std::ios::binary | std::ios::trunc)
+      .write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
   return path;
 }
 

@@ -1,6 +1,6 @@
 // bop/bop_models_info: models_info.json (diameters, boxes, discrete and continuous symmetries).
-#include "fuzz_input.h"
 #include "bop/bop_models_info.h"
+#include "fuzz_input.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   return rag6d::fuzz::parse_input(data, size, "models_info.json",

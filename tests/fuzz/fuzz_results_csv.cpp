@@ -1,6 +1,6 @@
 // bop/bop_results: a BOP19 results CSV, read with and without checks against a dataset.
-#include "fuzz_input.h"
 #include "bop/bop_results.h"
+#include "fuzz_input.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   return rag6d::fuzz::parse_input(data, size, "method_lmo-test.csv", [](const std::string& path) {

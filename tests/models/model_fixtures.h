@@ -4,8 +4,8 @@
 
 #include "core/ops.h"
 #include "core/random.h"
-#include "models/knowledge_base.h"
 #include "core/strict_json.h"
+#include "models/knowledge_base.h"
 #include "models/model_config.h"
 
 namespace rag6d::test {

@@ -3,8 +3,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "models/knowledge_base.h"
 #include "model_fixtures.h"
+#include "models/knowledge_base.h"
 #include "test_data.h"
 
 using namespace rag6d;

@@ -1,10 +1,10 @@
 #include <catch2/catch.hpp>
 
+#include "../core/grad_helpers.h"
 #include "core/ops.h"
+#include "model_fixtures.h"
 #include "models/key_model.h"
 #include "models/respc.h"
-#include "model_fixtures.h"
-#include "../core/grad_helpers.h"
 
 using namespace rag6d;
 using test::leaf;
@@ -37,9 +37,11 @@ TEST_CASE("gradcheck: key model w.r.t. points and the learnable KB features") {
   for (auto& slot : keys.named_slots())
     if (slot.name == "objects.0.visual_features") features = slot.tensor;
   REQUIRE(features);
-  CHECK_GRADS([&](const std::vector<Tensor>& in) {
-    *features = in[1];
-    return keys.forward(2, in[0]);
-  }, {points, leaf({6, 5}, 6)});
+  CHECK_GRADS(
+      [&](const std::vector<Tensor>& in) {
+        *features = in[1];
+        return keys.forward(2, in[0]);
+      },
+      {points, leaf({6, 5}, 6)});
   CHECK(keys.nearest_kb_points(2, kb.points) == std::vector<int64_t>{0, 1, 2, 3, 4, 5});
 }

@@ -3,10 +3,10 @@
 #include "../core/grad_helpers.h"
 #include "core/autograd.h"
 #include "core/gradcheck.h"
+#include "model_fixtures.h"
 #include "models/rag6d_model.h"
 #include "nn/batchnorm_folding.h"
 #include "nn/norm.h"
-#include "model_fixtures.h"
 
 using namespace rag6d;
 

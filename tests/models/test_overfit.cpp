@@ -1,9 +1,9 @@
 #include <catch2/catch.hpp>
 
 #include "core/ops.h"
+#include "model_fixtures.h"
 #include "models/losses.h"
 #include "models/rag6d_model.h"
-#include "model_fixtures.h"
 #include "nn/optim.h"
 
 using namespace rag6d;

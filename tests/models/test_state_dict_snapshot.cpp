@@ -3,8 +3,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "models/rag6d_model.h"
 #include "model_fixtures.h"
+#include "models/rag6d_model.h"
 
 using namespace rag6d;
 

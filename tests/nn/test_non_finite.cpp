@@ -27,7 +27,8 @@ TEST_CASE("the first non-finite gradient and parameter are named in named_parame
   CHECK(nn::all_finite(layer.bias.slice(0, 0, 1)));
 }
 
-TEST_CASE("all_finite finds one inf, -inf or NaN anywhere in long float and double tensors, and large finite values pass") {
+TEST_CASE(
+    "all_finite finds one inf, -inf or NaN anywhere in long float and double tensors, and large finite values pass") {
   for (const DType dtype : {DType::F32, DType::F64}) {
     for (const double bad : {std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
                              std::numeric_limits<double>::quiet_NaN()})

@@ -50,7 +50,9 @@ TEST_CASE("surface projection: a point lands on its nearest pixel, the borders b
   CHECK(buffer.depth.size() == 25);
 }
 
-TEST_CASE("surface projection: points behind the camera, on its plane or at infinity are not drawn, and the first of two ties wins") {
+TEST_CASE(
+    "surface projection: points behind the camera, on its plane or at infinity are not drawn, and the first of two "
+    "ties wins") {
   PointZBuffer buffer;
   project_surface_points(facing_points({{0, 0, -100}, {0, 0, -150}}), at_depth(100), kCamera, buffer);
   CHECK(buffer.covered == 0);  // z = 0 and z = -50

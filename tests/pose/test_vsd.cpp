@@ -39,16 +39,16 @@ TEST_CASE("VSD of the GT pose is 0 for every tau") {
 TEST_CASE("VSD of a pose shifted by 2 columns is the non-overlapping fraction of the union") {
   // GT visible on its 60 pixels; the estimate (columns 7..16) is visible on its 60 pixels too (in
   // front of the wall). Intersection 8 x 6 = 48 pixels at equal distance, union 72: 24 / 72.
-  const std::vector<double> e = vsd(rectangle_depth(7, 1000), rectangle_depth(5, 1000), scene_depth(), camera(), 15,
-                                    taus(), 100);
+  const std::vector<double> e =
+      vsd(rectangle_depth(7, 1000), rectangle_depth(5, 1000), scene_depth(), camera(), 15, taus(), 100);
   for (double v : e) CHECK(v == Approx(24.0 / 72.0));
 }
 
 TEST_CASE("VSD of a pose 22 mm too far counts every pixel for taus up to 0.2 of the diameter") {
   // The estimate is hidden behind the scene by 22 mm > delta, but visible where the GT is; the
   // distance difference is 22 mm * sqrt(1 + rx^2 + ry^2), i.e. 0.220..0.221 of the 100 mm diameter.
-  const std::vector<double> e = vsd(rectangle_depth(5, 1022), rectangle_depth(5, 1000), scene_depth(), camera(), 15,
-                                    taus(), 100);
+  const std::vector<double> e =
+      vsd(rectangle_depth(5, 1022), rectangle_depth(5, 1000), scene_depth(), camera(), 15, taus(), 100);
   const std::vector<double> expected = {1, 1, 1, 1, 0, 0, 0, 0, 0, 0};
   CHECK(e == expected);
 }
@@ -78,7 +78,7 @@ TEST_CASE("VSD is 1 when nothing is visible and when the sphere projections are 
 }
 
 TEST_CASE("VSD rejects depth maps of different sizes") {
-  CHECK_THROWS_WITH(vsd(cv::Mat(5, 5, CV_32F, cv::Scalar(0)), rectangle_depth(5, 1000), scene_depth(), camera(), 15,
-                        taus(), 100),
-                    Catch::Contains("must have the test depth's size"));
+  CHECK_THROWS_WITH(
+      vsd(cv::Mat(5, 5, CV_32F, cv::Scalar(0)), rectangle_depth(5, 1000), scene_depth(), camera(), 15, taus(), 100),
+      Catch::Contains("must have the test depth's size"));
 }

@@ -1,5 +1,5 @@
-#include <catch2/catch.hpp>
 #include <Eigen/Geometry>
+#include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -113,15 +113,17 @@ TEST_CASE("a truncated or corrupt PLY fails with an error naming the file", "[me
   }
   SECTION("a word where a number belongs names the line and property") {
     const fs::path path = dir / "word.ply";
-    write_text(path, "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
-                     "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 oops 0\n0 1 0\n3 0 1 2\n");
+    write_text(path,
+               "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+               "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 oops 0\n0 1 0\n3 0 1 2\n");
     CHECK_THROWS_WITH(load_mesh(path.string()),
                       Catch::Contains(path.string()) && Catch::Contains("line 11") && Catch::Contains("'y'"));
   }
   SECTION("a face index out of range") {
     const fs::path path = dir / "index.ply";
-    write_text(path, "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
-                     "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n");
+    write_text(path,
+               "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+               "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n");
     CHECK_THROWS_WITH(load_mesh(path.string()), Catch::Contains("face 0 refers to vertex 7"));
   }
   SECTION("not a PLY at all") {
@@ -154,10 +156,11 @@ TEST_CASE("binary PLY reads the same in both byte orders", "[mesh]") {
 TEST_CASE("PLY quads are triangulated and texture coordinates load with the TextureFile", "[mesh]") {
   const fs::path dir = test::temp_dir("ply_tex");
   cv::imwrite((dir / "skin.png").string(), cv::Mat(4, 4, CV_8UC3, cv::Scalar(10, 20, 30)));
-  write_text(dir / "quad.ply",
-             "ply\nformat ascii 1.0\ncomment TextureFile skin.png\nelement vertex 4\nproperty float x\nproperty float y\n"
-             "property float z\nproperty float texture_u\nproperty float texture_v\nelement face 1\n"
-             "property list uchar int vertex_indices\nend_header\n0 0 0 0 0\n1 0 0 1 0\n1 1 0 1 1\n0 1 0 0 1\n4 0 1 2 3\n");
+  write_text(
+      dir / "quad.ply",
+      "ply\nformat ascii 1.0\ncomment TextureFile skin.png\nelement vertex 4\nproperty float x\nproperty float y\n"
+      "property float z\nproperty float texture_u\nproperty float texture_v\nelement face 1\n"
+      "property list uchar int vertex_indices\nend_header\n0 0 0 0 0\n1 0 0 1 0\n1 1 0 1 1\n0 1 0 0 1\n4 0 1 2 3\n");
   const Mesh mesh = load_mesh((dir / "quad.ply").string());
   CHECK(mesh.faces.size() == 2);
   REQUIRE(mesh.has_texture());
@@ -172,10 +175,11 @@ TEST_CASE("PLY quads are triangulated and texture coordinates load with the Text
 TEST_CASE("per-face PLY texcoords give every corner its own vertex", "[mesh]") {
   const fs::path dir = test::temp_dir("ply_facetex");
   cv::imwrite((dir / "skin.png").string(), cv::Mat(4, 4, CV_8UC3, cv::Scalar(1, 2, 3)));
-  write_text(dir / "quad.ply",
-             "ply\nformat ascii 1.0\ncomment TextureFile skin.png\nelement vertex 4\nproperty float x\nproperty float y\n"
-             "property float z\nelement face 2\nproperty list uchar int vertex_indices\nproperty list uchar float texcoord\n"
-             "end_header\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2 6 0 0 1 0 1 1\n3 0 2 3 6 0 0 0.9 0.9 0 1\n");
+  write_text(
+      dir / "quad.ply",
+      "ply\nformat ascii 1.0\ncomment TextureFile skin.png\nelement vertex 4\nproperty float x\nproperty float y\n"
+      "property float z\nelement face 2\nproperty list uchar int vertex_indices\nproperty list uchar float texcoord\n"
+      "end_header\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2 6 0 0 1 0 1 1\n3 0 2 3 6 0 0 0.9 0.9 0 1\n");
   const Mesh mesh = load_mesh((dir / "quad.ply").string());
   REQUIRE(mesh.vertices.size() == 6);
   REQUIRE(mesh.has_texture());
@@ -218,7 +222,8 @@ TEST_CASE("OBJ loads through assimp and glTF through tinygltf", "[mesh]") {
   // The same triangle textured: glTF's v = 0 is the image top, Mesh's the bottom.
   const float uv[6] = {0.25f, 0.1f, 1, 0, 0, 1};
   std::ofstream textured_bin(dir / "textured.bin", std::ios::binary);
-  textured_bin.write(reinterpret_cast<const char*>(xyz), sizeof xyz).write(reinterpret_cast<const char*>(uv), sizeof uv);
+  textured_bin.write(reinterpret_cast<const char*>(xyz), sizeof xyz)
+      .write(reinterpret_cast<const char*>(uv), sizeof uv);
   textured_bin.write(reinterpret_cast<const char*>(ids), sizeof ids);
   textured_bin.close();
   cv::Mat skin(2, 2, CV_8UC3, cv::Scalar(200, 100, 50));
@@ -266,7 +271,8 @@ TEST_CASE("the bounding sphere is minimal and the diameter is the exact pair max
   CHECK(on_boundary >= 2);  // a minimal sphere touches at least two points
   double brute = 0;
   for (size_t i = 0; i < blob.size(); ++i)
-    for (size_t j = i + 1; j < blob.size(); ++j) brute = std::max(brute, (blob[i].cast<double>() - blob[j].cast<double>()).norm());
+    for (size_t j = i + 1; j < blob.size(); ++j)
+      brute = std::max(brute, (blob[i].cast<double>() - blob[j].cast<double>()).norm());
   CHECK(diameter(blob) == Approx(brute).epsilon(1e-12));  // differences in double: a float one rounds by 6e-8
 }
 

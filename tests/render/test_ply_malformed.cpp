@@ -29,8 +29,9 @@ std::string write_ply(const fs::path& dir, const std::string& text) {
 TEST_CASE("malformed PLY: bad counts, indices and coordinates are errors, not crashes", "[mesh]") {
   const fs::path dir = test::temp_dir("ply_malformed");
   SECTION("a vertex count far beyond the file is refused before allocating") {
-    const std::string path = write_ply(dir, "ply\nformat binary_little_endian 1.0\nelement vertex 4000000000000\n"
-                                            "property float x\nproperty float y\nproperty float z\nend_header\n");
+    const std::string path = write_ply(dir,
+                                       "ply\nformat binary_little_endian 1.0\nelement vertex 4000000000000\n"
+                                       "property float x\nproperty float y\nproperty float z\nend_header\n");
     CHECK_THROWS_WITH(load_mesh(path), Contains(path) && Contains("announces 4000000000000 rows"));
   }
   SECTION("an element with rows but no properties") {
@@ -46,7 +47,8 @@ TEST_CASE("malformed PLY: bad counts, indices and coordinates are errors, not cr
   }
   SECTION("a NaN or fractional vertex index") {
     for (const char* index : {"nan", "1.5", "-inf"}) {
-      const std::string path = write_ply(dir, std::string(kTriangleHeader) + "0 0 0\n1 0 0\n0 1 0\n3 0 " + index + " 2\n");
+      const std::string path =
+          write_ply(dir, std::string(kTriangleHeader) + "0 0 0\n1 0 0\n0 1 0\n3 0 " + index + " 2\n");
       CHECK_THROWS_WITH(load_mesh(path), Contains(path) && Contains("face 0 refers to vertex"));
     }
   }
@@ -56,7 +58,8 @@ TEST_CASE("malformed PLY: bad counts, indices and coordinates are errors, not cr
   }
   SECTION("a non-finite vertex coordinate") {
     const std::string path = write_ply(dir, std::string(kTriangleHeader) + "0 0 0\n1 inf 0\n0 1 0\n3 0 1 2\n");
-    CHECK_THROWS_WITH(load_mesh(path), Contains(path) && Contains("vertex 1 has a coordinate that is not a finite float"));
+    CHECK_THROWS_WITH(load_mesh(path),
+                      Contains(path) && Contains("vertex 1 has a coordinate that is not a finite float"));
   }
   SECTION("a folder or an empty file") {
     fs::create_directories(dir / "folder.ply");

@@ -120,7 +120,8 @@ TEST_CASE("the rendered surface seen at each pixel projects back onto that pixel
       const Eigen::Vector3d seen = pose.inverse().apply(back_project(kCamera, u, v, out.depth.at<float>(v, u)));
       worst_mm = std::max(worst_mm, (seen - model).norm());
     }
-  INFO("pixels " << pixels << ", worst reprojection " << worst_px << " px, worst back-projection " << worst_mm << " mm");
+  INFO("pixels " << pixels << ", worst reprojection " << worst_px << " px, worst back-projection " << worst_mm
+                 << " mm");
   CHECK(pixels > 10000);
   CHECK(worst_px < 0.02);  // far inside the 0.5 px requirement, so a half-pixel convention slip fails
   CHECK(worst_mm < 0.05);
@@ -176,9 +177,12 @@ TEST_CASE("overlapping objects give masks consistent with their depths", "[rende
     for (int u = 0; u < kCamera.width; ++u) {
       const float z0 = alone0.depth.at<float>(v, u), z1 = alone1.depth.at<float>(v, u);
       int expected = 0;
-      if (z0 > 0 && z1 > 0) ++overlap, expected = z0 < z1 ? 1 : 2;
-      else if (z0 > 0) expected = 1;
-      else if (z1 > 0) expected = 2;
+      if (z0 > 0 && z1 > 0)
+        ++overlap, expected = z0 < z1 ? 1 : 2;
+      else if (z0 > 0)
+        expected = 1;
+      else if (z1 > 0)
+        expected = 2;
       REQUIRE(both.labels.at<int>(v, u) == expected);
       REQUIRE(both.object_ids.at<int>(v, u) == (expected == 0 ? 0 : expected == 1 ? 7 : 9));
       REQUIRE(both.depth.at<float>(v, u) == (expected == 0 ? 0.f : expected == 1 ? z0 : z1));
@@ -193,7 +197,8 @@ TEST_CASE("unlit colours are the vertex colours, textures follow the v-up conven
   RenderOptions unlit;
   unlit.lighting.phong = false;
   const Pose front = pose_of({0, 1, 0}, 0.0, {0, 0, 400});
-  const RenderOutput box = r.render(kCamera, r.upload(test::box_mesh({100, 100, 100}, {1.f, 0.5f, 0.25f})), front, unlit);
+  const RenderOutput box =
+      r.render(kCamera, r.upload(test::box_mesh({100, 100, 100}, {1.f, 0.5f, 0.25f})), front, unlit);
   const cv::Vec3b centre = box.rgb.at<cv::Vec3b>(242, 325);
   CHECK(centre == cv::Vec3b(64, 128, 255));  // BGR
 
@@ -270,7 +275,8 @@ TEST_CASE("LM-O ground-truth silhouettes match the BOP toolkit's px_count_all an
 TEST_CASE("rendered depth agrees with the real Kinect depth of LM-O image 3", "[renderer]") {
   REQUIRE_SHARED_DATA();
   const std::string scene = test::lmo_dir() + "/test/000002/";
-  const nlohmann::json gt = read_json(scene + "scene_gt.json")["3"], camera_json = read_json(scene + "scene_camera.json")["3"];
+  const nlohmann::json gt = read_json(scene + "scene_gt.json")["3"],
+                       camera_json = read_json(scene + "scene_camera.json")["3"];
   REQUIRE(camera_json["depth_scale"].get<double>() == 1.0);  // png values are mm
   cv::Mat real;
   cv::imread(scene + "depth/000003.png", cv::IMREAD_ANYDEPTH).convertTo(real, CV_32F);
@@ -278,7 +284,8 @@ TEST_CASE("rendered depth agrees with the real Kinect depth of LM-O image 3", "[
   const std::vector<double> k = camera_json["cam_K"];
   Renderer& r = shared_renderer();
   std::vector<RenderInstance> objects;
-  for (const nlohmann::json& object : gt) objects.push_back({r.upload(load_mesh(lmo_model(object["obj_id"]))), gt_pose(object), object["obj_id"]});
+  for (const nlohmann::json& object : gt)
+    objects.push_back({r.upload(load_mesh(lmo_model(object["obj_id"]))), gt_pose(object), object["obj_id"]});
   const RenderOutput out = r.render({k[0], k[4], k[2], k[5], 640, 480}, objects);
   for (size_t i = 0; i < objects.size(); ++i) {
     INFO("object " << objects[i].object_id);
@@ -286,7 +293,8 @@ TEST_CASE("rendered depth agrees with the real Kinect depth of LM-O image 3", "[
     const cv::Mat mask = out.mask(static_cast<int>(i));
     for (int v = 0; v < 480; ++v)
       for (int u = 0; u < 640; ++u)
-        if (mask.at<uchar>(v, u) && real.at<float>(v, u) > 0) difference.push_back(real.at<float>(v, u) - out.depth.at<float>(v, u));
+        if (mask.at<uchar>(v, u) && real.at<float>(v, u) > 0)
+          difference.push_back(real.at<float>(v, u) - out.depth.at<float>(v, u));
     REQUIRE(difference.size() > 200);
     std::nth_element(difference.begin(), difference.begin() + difference.size() / 2, difference.end());
     // Measured medians -13 .. +7 mm (Kinect noise, calibration, and occluders that are not annotated).

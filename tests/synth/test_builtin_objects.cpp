@@ -13,7 +13,8 @@ using namespace rag6d;
 namespace {
 // Mean distance from each point of `a` to its nearest neighbour in `b`, in a joint space of
 // position (mm) and colour (scaled so that a full colour change counts like 50 mm).
-double mean_nearest(const std::vector<Eigen::Matrix<double, 6, 1>>& a, const std::vector<Eigen::Matrix<double, 6, 1>>& b) {
+double mean_nearest(const std::vector<Eigen::Matrix<double, 6, 1>>& a,
+                    const std::vector<Eigen::Matrix<double, 6, 1>>& b) {
   double total = 0;
   for (const auto& p : a) {
     double best = 1e300;

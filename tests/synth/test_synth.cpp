@@ -4,17 +4,17 @@
 #include <fstream>
 #include <sstream>
 
-#include "render/renderer.h"
-#include "test_data.h"
-#include "synth/synth_datasets.h"
 #include "bop/bop_camera.h"
 #include "bop/bop_dataset.h"
 #include "bop/bop_images.h"
 #include "bop/bop_scene.h"
 #include "bop/bop_targets.h"
-#include "synth/builtin_models_folder.h"
 #include "bop/split_gt_info.h"
+#include "render/renderer.h"
+#include "synth/builtin_models_folder.h"
 #include "synth/synth_dataset.h"
+#include "synth/synth_datasets.h"
+#include "test_data.h"
 
 using namespace rag6d;
 namespace fs = std::filesystem;
@@ -109,7 +109,8 @@ TEST_CASE("synth writes valid BOP scenes: masks, GT info and depth agree with th
         if (!meshes.count(poses[g].obj_id))
           meshes[poses[g].obj_id] = renderer.upload(load_mesh(data.model_path(data.models_dir(), poses[g].obj_id)));
         const cv::Mat rendered = renderer.render(k, meshes[poses[g].obj_id], poses[g].pose).depth;
-        CHECK(cv::countNonZero(mask != (rendered > 0)) <= 2 + 0.01 * info.px_count_all);  // truncated: from the large canvas
+        CHECK(cv::countNonZero(mask != (rendered > 0)) <=
+              2 + 0.01 * info.px_count_all);  // truncated: from the large canvas
         cv::Mat diff = cv::abs(depth - rendered);
         diff.setTo(0, visib == 0);
         double worst = 0;
@@ -119,7 +120,7 @@ TEST_CASE("synth writes valid BOP scenes: masks, GT info and depth agree with th
       }
     }
   }
-  CHECK(instances >= 18);    // 6 images x 4 objects, a few may find no free spot
+  CHECK(instances >= 18);                  // 6 images x 4 objects, a few may find no free spot
   CHECK(inside_frame >= 0.6 * instances);  // most instances are entirely in the image
   CHECK(fully_visible >= 3);
   CHECK(occluded >= 2);
@@ -173,7 +174,8 @@ TEST_CASE("gt-info recomputed from the written files reproduces synth's GT info 
     if (e.path().filename() == "scene_gt_info.json" || e.path().parent_path().filename() == "mask_visib")
       derived.push_back(e.path());
   for (const fs::path& p : derived) fs::remove(p);
-  const SplitGtInfoReport r = compute_split_gt_info(bop::BopDataset(copy.string()), "test", kVisibilityDeltaSynthetic, true);
+  const SplitGtInfoReport r =
+      compute_split_gt_info(bop::BopDataset(copy.string()), "test", kVisibilityDeltaSynthetic, true);
   CHECK(r.scenes == 2);
   CHECK(r.images == 6);
   CHECK(split_files(copy) == split_files(f.out));

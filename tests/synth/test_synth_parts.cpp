@@ -22,14 +22,15 @@ TEST_CASE("projected_sphere_extent is the tight box of the sphere's projection")
     REQUIRE(projected_sphere_extent(kCamera, centre, radius, min, max));
     Eigen::Vector2d seen_min = Eigen::Vector2d::Constant(1e9), seen_max = -seen_min;
     for (int i = 0; i < 20000; ++i) {
-      const Eigen::Vector3d p = centre + radius * Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal()).normalized();
+      const Eigen::Vector3d p =
+          centre + radius * Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal()).normalized();
       const Eigen::Vector2d uv = kCamera.project(p);
       seen_min = seen_min.cwiseMin(uv);
       seen_max = seen_max.cwiseMax(uv);
     }
     CHECK((seen_min - min).minCoeff() >= -1e-6);  // encloses
     CHECK((max - seen_max).minCoeff() >= -1e-6);
-    CHECK((seen_min - min).maxCoeff() < 0.5);     // and is tight
+    CHECK((seen_min - min).maxCoeff() < 0.5);  // and is tight
     CHECK((max - seen_max).maxCoeff() < 0.5);
   }
   Eigen::Vector2d min, max;
@@ -52,7 +53,8 @@ TEST_CASE("procedural textures: every kind has the size asked for, varies, and r
 
 TEST_CASE("distractor meshes are closed, with outward faces and normals") {
   const cv::Mat texture(8, 8, CV_8UC3, cv::Scalar(1, 2, 3));
-  for (const Mesh& m : {textured_box({80, 40, 20}, texture), textured_sphere(30, texture), textured_cylinder(20, 70, texture)}) {
+  for (const Mesh& m :
+       {textured_box({80, 40, 20}, texture), textured_sphere(30, texture), textured_cylinder(20, 70, texture)}) {
     REQUIRE(m.has_texture());
     REQUIRE(m.uvs.size() == m.vertices.size());
     // outward: every face's geometric normal points away from the centre and agrees with its vertex normals
@@ -70,7 +72,8 @@ TEST_CASE("distractor meshes are closed, with outward faces and normals") {
   CHECK(textured_box({80, 40, 20}, texture).vertices.size() == 24);
   double box_volume = 0;
   const Mesh box = textured_box({80, 40, 20}, texture);
-  for (const Eigen::Vector3i& f : box.faces) box_volume += box.vertices[f[0]].dot(box.vertices[f[1]].cross(box.vertices[f[2]])) / 6.0;
+  for (const Eigen::Vector3i& f : box.faces)
+    box_volume += box.vertices[f[0]].dot(box.vertices[f[1]].cross(box.vertices[f[2]])) / 6.0;
   CHECK(box_volume == Approx(80 * 40 * 20));
 }
 

@@ -4,12 +4,12 @@
 
 #include <cmath>
 
+#include "bop/gt_info.h"
 #include "core/random.h"
 #include "render/renderer.h"
 #include "synth/builtin_objects.h"
 #include "train/crop.h"
 #include "train/crop_window.h"
-#include "bop/gt_info.h"
 #include "train/inference_crop.h"
 
 using namespace rag6d;
@@ -103,8 +103,8 @@ TEST_CASE("the centred mask crop is the box crop of the mask's BOP box, and rota
 }
 
 TEST_CASE("a detection box (pixel edges at integers) and a BOP box (pixel centres) give the same crop") {
-  const CropBox bop = box_from_bop_bbox({100, 50, 39, 19});          // pixels 100..139, 50..69
-  const CropBox detection = box_from_detection({100, 50, 40, 20});   // the same pixels as a COCO box
+  const CropBox bop = box_from_bop_bbox({100, 50, 39, 19});         // pixels 100..139, 50..69
+  const CropBox detection = box_from_detection({100, 50, 40, 20});  // the same pixels as a COCO box
   CHECK(bop.center.x() == Approx(detection.center.x()));
   CHECK(bop.center.y() == Approx(detection.center.y()));
   CHECK(bop.width == Approx(detection.width));

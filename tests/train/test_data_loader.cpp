@@ -4,13 +4,13 @@
 #include <memory>
 #include <set>
 
+#include "bop/bop_images.h"
+#include "bop/json_file.h"
 #include "core/ops.h"
 #include "test_data.h"
-#include "bop/bop_images.h"
 #include "train/data_loader.h"
-#include "bop/json_file.h"
-#include "train/training_data.h"
 #include "train/test_datasets.h"
+#include "train/training_data.h"
 
 using namespace rag6d;
 namespace fs = std::filesystem;
@@ -205,5 +205,6 @@ TEST_CASE("data-parallel shards of a batch together are the batch one process bu
   }
   LoaderOptions too_many = options(1);
   too_many.ranks = 4;
-  CHECK_THROWS_WITH(DataLoader(f.data, "train", f.models, f.instances, too_many), Catch::Contains("rank < ranks <= batch"));
+  CHECK_THROWS_WITH(DataLoader(f.data, "train", f.models, f.instances, too_many),
+                    Catch::Contains("rank < ranks <= batch"));
 }

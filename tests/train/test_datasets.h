@@ -21,7 +21,9 @@ struct TinyTrainingSet {
   std::vector<TrainingInstance> instances;
 
   explicit TinyTrainingSet(const std::string& tag)
-      : root(temp_dir(tag)), data(write_tiny_train_split(root, 1, 2)), models(load_object_models(data.models_dir(), {})) {
+      : root(temp_dir(tag)),
+        data(write_tiny_train_split(root, 1, 2)),
+        models(load_object_models(data.models_dir(), {})) {
     InstanceFilter f;
     for (const auto& entry : models) f.known_objects.insert(entry.first);
     f.min_px_count_visib = 300;

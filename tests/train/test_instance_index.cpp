@@ -2,9 +2,9 @@
 
 #include <filesystem>
 
-#include "test_data.h"
 #include "bop/bop_dataset.h"
 #include "bop/bop_scene.h"
+#include "test_data.h"
 #include "train/instance_index.h"
 
 using namespace rag6d;
@@ -92,8 +92,9 @@ TEST_CASE("the instance index keeps visible, selected instances and counts every
   CHECK(index.skipped.empty_mask == 2);
   CHECK(index.skipped.low_visibility == 1);
   CHECK(index.skipped.too_few_pixels == 1);
-  CHECK(describe(index) == "4 instances in 3 images; skipped 7: 3 other objects, 0 objects without a model, 2 empty "
-                           "or out-of-frame masks, 1 below min_visib_fract, 1 below min_px_count_visib");
+  CHECK(describe(index) ==
+        "4 instances in 3 images; skipped 7: 3 other objects, 0 objects without a model, 2 empty "
+        "or out-of-frame masks, 1 below min_visib_fract, 1 below min_px_count_visib");
 
   SECTION("without a selection, objects without a model are counted as such") {
     const InstanceIndex all = build_instance_index(split.data, "train", filter({}));

@@ -4,10 +4,10 @@
 #include <fstream>
 
 #include "core/ops.h"
-#include "train/knowledge_base_builder.h"
-#include "models/rag6d_model.h"
 #include "models/model_fixtures.h"
+#include "models/rag6d_model.h"
 #include "test_data.h"
+#include "train/knowledge_base_builder.h"
 
 using namespace rag6d;
 

@@ -3,8 +3,8 @@
 #include <fstream>
 
 #include "core/strict_json.h"
-#include "train/run_config.h"
 #include "test_data.h"
+#include "train/run_config.h"
 
 using namespace rag6d;
 

@@ -22,8 +22,9 @@ LoadedConfig tiny_run(const fs::path& root, const std::string& out, int steps) {
   c["dataset"] = {{"root", "data"}, {"models", "../objects/models"}, {"min_px_count_visib", 100}};
   c["kb"]["out"] = "kb";
   c["kb"]["points"] = 64;
-  c["train"] = {{"out", out}, {"batch", 2}, {"steps", steps}, {"n_pos", 32}, {"n_neg", 32},
-                {"checkpoint_every", 2}, {"log_every", 1}, {"workers", 1}, {"lr", 1e-3}, {"warmup_steps", 1}};
+  c["train"] = {
+      {"out", out},     {"batch", 2},   {"steps", steps}, {"n_pos", 32},      {"n_neg", 32}, {"checkpoint_every", 2},
+      {"log_every", 1}, {"workers", 1}, {"lr", 1e-3},     {"warmup_steps", 1}};
   const std::string path = (root / (out + ".json")).string();
   std::ofstream(path) << c.dump(1);
   return load_run_config(path);

@@ -3,8 +3,8 @@
 #include <filesystem>
 #include <opencv2/imgproc.hpp>
 
-#include "test_data.h"
 #include "bop/bop_images.h"
+#include "test_data.h"
 #include "train/test_datasets.h"
 #include "train/training_sample.h"
 
@@ -67,12 +67,14 @@ TEST_CASE("the crop mask is the warped mask_visib within the rendered object, an
   test::TinyTrainingSet& f = test::tiny_training_set();
   TrainingSampleBuilder builder(f.data, "train", f.models, options(true));
   const TrainingInstance& instance = f.instances[1];
-  const TrainingSample a = *builder.build(instance, 9), b = *builder.build(instance, 9), c = *builder.build(instance, 10);
+  const TrainingSample a = *builder.build(instance, 9), b = *builder.build(instance, 9),
+                       c = *builder.build(instance, 10);
   CHECK(cv::norm(a.rgb, b.rgb, cv::NORM_INF) == 0);
   CHECK(a.samples.pixels == b.samples.pixels);
   CHECK(a.samples.negative_coords.to_floats() == b.samples.negative_coords.to_floats());
   CHECK(a.samples.pixels != c.samples.pixels);
-  const cv::Mat visib = bop::read_mask(f.data.mask_path("train", instance.scene_id, instance.im_id, instance.gt_id, true));
+  const cv::Mat visib =
+      bop::read_mask(f.data.mask_path("train", instance.scene_id, instance.im_id, instance.gt_id, true));
   const cv::Mat warped = warp_to_crop(visib, a.crop, cv::INTER_NEAREST) > 0;
   CHECK(cv::countNonZero((a.mask > 0) & ~warped) == 0);
   CHECK(cv::countNonZero(a.mask) > 0.9 * cv::countNonZero(warped));
