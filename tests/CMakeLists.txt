@@ -32,13 +32,13 @@ foreach(area core nn render pose bop synth models train apps)
 endforeach()
 
 # The dependency order of the libraries, checked on the sources; the second test proves the check
-# fails on a violation (a copy of core/ that includes a train/ header).
-add_test(NAME "layout: no library includes a header of a library above it"
+# fails on a violation (a tree whose core/ includes a train/ header).
+add_test(NAME layout_no_library_includes_a_library_above_it
   COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_SOURCE_DIR} -P ${CMAKE_SOURCE_DIR}/cmake/check_layering.cmake)
 set(layering_bad ${CMAKE_CURRENT_BINARY_DIR}/layering_violation)
 file(MAKE_DIRECTORY ${layering_bad}/core ${layering_bad}/train)
 file(WRITE ${layering_bad}/core/uses_train.h "#include \"train/trainer.h\"\n")
-add_test(NAME "layout: the layering check catches a core header that includes train/"
+add_test(NAME layout_check_catches_core_including_train
   COMMAND ${CMAKE_COMMAND} -DROOT=${layering_bad} -P ${CMAKE_SOURCE_DIR}/cmake/check_layering.cmake)
-set_tests_properties("layout: the layering check catches a core header that includes train/"
+set_tests_properties(layout_check_catches_core_including_train
   PROPERTIES PASS_REGULAR_EXPRESSION "core/uses_train.h: #include \"train/trainer.h\"")
