@@ -54,6 +54,7 @@ struct Renderer::Impl {
   detail::GlContext context;
   GLuint program = 0;
   std::vector<GpuMesh> meshes;
+  std::vector<GLuint> textures;  // upload_texture(), shared by any instance
   Framebuffer framebuffer;
 
   const detail::Gl& gl() const { return context.gl(); }
@@ -178,11 +179,28 @@ struct Renderer::Impl {
     gl().glUniform3f(uniform("coords_offset"), offset.x(), offset.y(), offset.z());
     gl().glUniform1f(uniform("coords_scale"), normalized ? static_cast<float>(1.0 / mesh.sphere.radius) : 1.f);
     gl().glUniform1f(uniform("label"), static_cast<float>(index + 1));
-    gl().glUniform1i(uniform("textured"), mesh.texture ? 1 : 0);
+    if (instance.texture.index >= static_cast<int>(textures.size()))
+      throw std::invalid_argument("renderer: instance " + std::to_string(index) + " has an invalid texture handle " +
+                                  std::to_string(instance.texture.index));
+    const GLuint texture = instance.texture.index >= 0 ? textures[instance.texture.index] : mesh.texture;
+    gl().glUniform1i(uniform("textured"), texture ? 1 : 0);
     gl().glActiveTexture(GL_TEXTURE0);
-    gl().glBindTexture(GL_TEXTURE_2D, mesh.texture);
+    gl().glBindTexture(GL_TEXTURE_2D, texture);
     gl().glBindVertexArray(mesh.vao);
     gl().glDrawElements(GL_TRIANGLES, mesh.index_count, GL_UNSIGNED_INT, nullptr);
+  }
+
+  GLuint create_texture(const cv::Mat& bgr) {
+    const cv::Mat texture = bgr.isContinuous() ? bgr : bgr.clone();
+    GLuint id = 0;
+    gl().glGenTextures(1, &id);
+    gl().glBindTexture(GL_TEXTURE_2D, id);
+    gl().glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    gl().glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB8, texture.cols, texture.rows, 0, GL_BGR, GL_UNSIGNED_BYTE, texture.data);
+    gl().glGenerateMipmap(GL_TEXTURE_2D);
+    gl().glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+    gl().glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    return id;
   }
 
   cv::Mat read(GLenum attachment, int type, GLenum format, GLenum gl_type) {
@@ -211,6 +229,8 @@ Renderer::~Renderer() {
     gl.glDeleteBuffers(1, &m.index_buffer);
     if (m.texture) gl.glDeleteTextures(1, &m.texture);
   }
+  if (!impl_->textures.empty())
+    gl.glDeleteTextures(static_cast<GLsizei>(impl_->textures.size()), impl_->textures.data());
   impl_->release_framebuffer();
   gl.glDeleteProgram(impl_->program);
 }
@@ -249,19 +269,18 @@ MeshHandle Renderer::upload(const Mesh& mesh) {
                   GL_STATIC_DRAW);
   g.index_count = static_cast<GLsizei>(mesh.faces.size() * 3);
   gl.glBindVertexArray(0);
-  if (mesh.has_texture()) {
-    const cv::Mat texture = mesh.texture.isContinuous() ? mesh.texture : mesh.texture.clone();
-    gl.glGenTextures(1, &g.texture);
-    gl.glBindTexture(GL_TEXTURE_2D, g.texture);
-    gl.glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-    gl.glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB8, texture.cols, texture.rows, 0, GL_BGR, GL_UNSIGNED_BYTE, texture.data);
-    gl.glGenerateMipmap(GL_TEXTURE_2D);
-    gl.glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
-    gl.glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-  }
+  if (mesh.has_texture()) g.texture = impl_->create_texture(mesh.texture);
   impl_->context.check("uploading a mesh");
   impl_->meshes.push_back(g);
   return MeshHandle{static_cast<int>(impl_->meshes.size()) - 1};
+}
+
+TextureHandle Renderer::upload_texture(const cv::Mat& bgr) {
+  if (bgr.empty() || bgr.type() != CV_8UC3) throw std::invalid_argument("renderer: a texture must be a CV_8UC3 image");
+  impl_->context.make_current();
+  impl_->textures.push_back(impl_->create_texture(bgr));
+  impl_->context.check("uploading a texture");
+  return TextureHandle{static_cast<int>(impl_->textures.size()) - 1};
 }
 
 RenderOutput Renderer::render(const Intrinsics& camera, const std::vector<RenderInstance>& instances,

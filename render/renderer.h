@@ -43,11 +43,22 @@ struct MeshHandle {
   int index = -1;
 };
 
+struct TextureHandle {
+  int index = -1;  // -1: none
+};
+
 // One object in a frame: which mesh, where (model to camera), and its object id for `object_ids`.
+// `texture`, when given, replaces the mesh's own texture or colours (the mesh needs uvs), so that one
+// mesh can be drawn with any of many textures uploaded once.
 struct RenderInstance {
+  RenderInstance() = default;
+  RenderInstance(MeshHandle mesh, const Pose& pose, int object_id = 0, TextureHandle texture = {})
+      : mesh(mesh), pose(pose), object_id(object_id), texture(texture) {}
+
   MeshHandle mesh;
   Pose pose;
   int object_id = 0;
+  TextureHandle texture;
 };
 
 // Images of one frame, each height x width of the intrinsics, empty when not requested.
@@ -75,6 +86,8 @@ class Renderer {
 
   // Copies the mesh to the GL context (vertex data, texture); the Mesh need not outlive this.
   MeshHandle upload(const Mesh& mesh);
+  // Copies a CV_8UC3 (BGR) image to the GL context as a repeating, mipmapped texture.
+  TextureHandle upload_texture(const cv::Mat& bgr);
 
   RenderOutput render(const Intrinsics& camera, const std::vector<RenderInstance>& instances,
                       const RenderOptions& options = {});

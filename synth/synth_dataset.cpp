@@ -30,9 +30,13 @@ uint64_t image_seed(uint64_t seed, int scene_id, int im_id) {
   return derive_seed(seed, {static_cast<uint64_t>(scene_id), static_cast<uint64_t>(im_id)});
 }
 
+nlohmann::json range(double min, double max) { return nlohmann::json::array({min, max}); }
+
 // What determines the images: a split made with different values cannot be resumed.
 nlohmann::json options_record(const SynthOptions& o, const SynthAssets& assets) {
   const Intrinsics& k = o.camera;
+  const LayoutOptions& l = o.image.layout;
+  const LightingOptions& light = o.image.lighting;
   return {
       {"seed", o.seed},
       {"images_per_scene", o.images_per_scene},
@@ -43,6 +47,19 @@ nlohmann::json options_record(const SynthOptions& o, const SynthAssets& assets) 
       {"depth_scale", o.image.depth_scale},
       {"visibility_delta", o.image.visibility_delta},
       {"ground_probability", o.image.ground_probability},
+      {"walls_probability", o.image.walls_probability},
+      {"textures", o.assets.textures_dir},
+      {"surface_textures", assets.surface_textures.size()},
+      {"distractor_models", o.assets.distractor_models_dir},
+      {"distractor_pool", assets.distractors.size()},
+      {"elevation_deg", range(l.elevation_min_deg, l.elevation_max_deg)},
+      {"roll_max_deg", l.roll_max_deg},
+      {"camera_distance_mm", range(l.camera_distance_min_mm, l.camera_distance_max_mm)},
+      {"resting_fraction", l.resting_fraction},
+      {"cluster_radius", l.cluster_radius},
+      {"ambient", range(light.ambient_min, light.ambient_max)},
+      {"temperature_k", range(light.temperature_min_k, light.temperature_max_k)},
+      {"exposure", range(light.exposure_min, light.exposure_max)},
       {"jpg_quality", o.jpg_quality}};
 }
 
@@ -149,7 +166,9 @@ std::string partial_scene_dir(const std::string& split_dir, int scene_id) {
 
 SynthReport generate_synthetic_dataset(const SynthOptions& o) {
   check_options(o);
-  const SynthAssets assets = load_synth_assets(o.models_dir, o.seed);
+  SynthAssetOptions asset_options = o.assets;
+  asset_options.room_side_mm = std::max(asset_options.room_side_mm, 4 * o.image.layout.camera_distance_max_mm);
+  const SynthAssets assets = load_synth_assets(o.models_dir, o.seed, asset_options);
   const fs::path out(o.out_dir), split_dir = out / o.split;
   create_output_folder(split_dir.string(), "the split folder");
   check_or_record_options(split_dir, options_record(o, assets));

@@ -24,6 +24,7 @@ struct SynthOptions {
   int threads = 0;  // worker threads (each with its own renderer); 0 = rag6d's thread setting
   int jpg_quality = 95;
   SynthImageOptions image;
+  SynthAssetOptions assets;  // room_side_mm is set from the camera distance
 };
 
 struct SynthReport {

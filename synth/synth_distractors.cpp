@@ -130,4 +130,23 @@ Mesh ground_plane(float side_mm, const cv::Mat& texture, float tiles) {
   return mesh;
 }
 
+Mesh room_walls(float side_mm, float height_mm, const cv::Mat& texture, float tiles) {
+  Mesh mesh;
+  mesh.texture = texture;
+  const float h = side_mm / 2, v_tiles = tiles * height_mm / side_mm;
+  for (int wall = 0; wall < 4; ++wall) {
+    // wall `wall` stands at distance h from the centre along `out`, its normal pointing back in
+    const float angle = static_cast<float>(M_PI) / 2 * wall;
+    const Vec3 out(std::cos(angle), std::sin(angle), 0), along(-std::sin(angle), std::cos(angle), 0);
+    const Vec3 n = -out, up(0, 0, 1);
+    // a -> b runs against `along`: (b - a) x (d - a) points inwards, counter-clockwise seen from inside
+    const int a = add_vertex(mesh, h * out + h * along, n, 0, 0);
+    const int b = add_vertex(mesh, h * out - h * along, n, tiles, 0);
+    const int c = add_vertex(mesh, h * out - h * along + height_mm * up, n, tiles, v_tiles);
+    const int d = add_vertex(mesh, h * out + h * along + height_mm * up, n, 0, v_tiles);
+    add_quad(mesh, a, b, c, d);
+  }
+  return mesh;
+}
+
 }  // namespace rag6d

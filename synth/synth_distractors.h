@@ -21,4 +21,8 @@ Mesh random_distractor(float size_mm, Generator& rng);
 // A square of the given side in the z = 0 plane, normal +z, its texture repeated `tiles` times per side.
 Mesh ground_plane(float side_mm, const cv::Mat& texture, float tiles);
 
+// Four walls of the given height standing on the edges of that square, facing inwards, the texture
+// repeated `tiles` times along each.
+Mesh room_walls(float side_mm, float height_mm, const cv::Mat& texture, float tiles);
+
 }  // namespace rag6d

@@ -44,6 +44,16 @@ cv::Mat stored_depth(const cv::Mat& depth_mm, double depth_scale) {
   return out;
 }
 
+// A random part of `texture` stretched over the whole image (the backdrop where no surface is).
+cv::Mat backdrop(const cv::Mat& texture, int width, int height, Generator& rng) {
+  const double scale = rng.uniform(0.5, 1.0);
+  const int w = std::max(1, static_cast<int>(scale * texture.cols)), h = std::max(1, static_cast<int>(scale * texture.rows));
+  const int x = static_cast<int>(rng.randint(0, texture.cols - w + 1)), y = static_cast<int>(rng.randint(0, texture.rows - h + 1));
+  cv::Mat out;
+  cv::resize(texture(cv::Rect(x, y, w, h)), out, cv::Size(width, height), 0, 0, cv::INTER_LINEAR);
+  return out;
+}
+
 // Camera-like imperfections: a slight blur now and then and pixel noise.
 void degrade(cv::Mat& rgb, Generator& rng) {
   if (rng.uniform() < 0.3) cv::GaussianBlur(rgb, rgb, cv::Size(0, 0), rng.uniform(0.4, 1.2));
@@ -59,7 +69,9 @@ SynthImageRenderer::SynthImageRenderer(const SynthAssets& assets)
     : assets_(assets), renderer_(std::make_unique<Renderer>()) {
   for (const Mesh& m : assets.objects) objects_.push_back(renderer_->upload(m));
   for (const Mesh& m : assets.distractors) distractors_.push_back(renderer_->upload(m));
-  for (const Mesh& m : assets.planes) planes_.push_back(renderer_->upload(m));
+  for (const Mesh& m : assets.floors) floors_.push_back(renderer_->upload(m));
+  walls_ = renderer_->upload(assets.walls);
+  for (const cv::Mat& t : assets.surface_textures) surfaces_.push_back(renderer_->upload_texture(t));
 }
 
 SynthImage SynthImageRenderer::render(const Intrinsics& camera, const SynthImageOptions& options, Generator& rng) {
@@ -78,30 +90,43 @@ SynthImage SynthImageRenderer::render(const Intrinsics& camera, const SynthImage
   if (!ground) layout_options.resting_fraction = 0;
   const Layout layout = sample_layout(camera, items, assets_.typical_diameter, rng, layout_options);
 
-  // The plane turned about its normal, so that its texture runs in any direction.
-  const Pose plane_in_world{Eigen::AngleAxisd(rng.uniform(0, 2 * M_PI), Eigen::Vector3d::UnitZ()).toRotationMatrix(),
-                            Eigen::Vector3d::Zero()};
-  const MeshHandle plane = planes_[rng.randint(0, static_cast<int64_t>(planes_.size()))];
+  // The room turned about the vertical, so that its texture runs in any direction.
+  const Pose room_in_world{Eigen::AngleAxisd(rng.uniform(0, 2 * M_PI), Eigen::Vector3d::UnitZ()).toRotationMatrix(),
+                           Eigen::Vector3d::Zero()};
+  const Pose room = layout.world_to_camera * room_in_world;
+  auto random_surface = [&] { return surfaces_[rng.randint(0, static_cast<int64_t>(surfaces_.size()))]; };
+  const MeshHandle floor = floors_[rng.randint(0, static_cast<int64_t>(floors_.size()))];
+  const TextureHandle floor_texture = random_surface();
+  const bool walls = ground && rng.uniform() < options.walls_probability;
+  const TextureHandle wall_texture = rng.uniform() < options.same_texture_probability ? floor_texture : random_surface();
   std::vector<RenderInstance> scene;
-  if (ground) scene.push_back({plane, layout.world_to_camera * plane_in_world, 0});
+  if (ground) scene.push_back({floor, room, 0, floor_texture});
+  if (walls) scene.push_back({walls_, room, 0, wall_texture});
   SynthImage image;
   image.world_to_camera = layout.world_to_camera;
   for (size_t i = 0; i < items.size(); ++i) {
     if (!layout.placed[i]) continue;
     const bool annotated = i < objects.size();
-    const MeshHandle mesh = annotated ? objects_[objects[i]] : distractors_[distractors[i - objects.size()]];
+    const int distractor = annotated ? -1 : distractors[i - objects.size()];
+    const MeshHandle mesh = annotated ? objects_[objects[i]] : distractors_[distractor];
     const int obj_id = annotated ? assets_.obj_ids[objects[i]] : 0;
-    scene.push_back({mesh, layout.poses[i], obj_id});
+    // photographs on the textured shapes too (they have uvs); procedural ones keep their own texture
+    const bool photo = !annotated && assets_.photographs && distractor < assets_.primitive_distractors;
+    scene.push_back({mesh, layout.poses[i], obj_id, photo ? random_surface() : TextureHandle{}});
     if (annotated) image.gt.push_back({obj_id, layout.poses[i]});
   }
 
   RenderOptions render_options;
   render_options.labels = false;
-  render_options.lighting = random_lighting(layout.world_to_camera, layout.camera_distance, rng);
+  const SceneLighting light = random_lighting(layout.world_to_camera, layout.camera_distance, rng, options.lighting);
+  render_options.lighting = light.lighting;
   render_options.far_mm = std::max(render_options.far_mm, 10 * layout.camera_distance);
   const RenderOutput out = renderer_->render(camera, scene, render_options);
   image.rgb = out.rgb;
-  random_texture(camera.width, camera.height, rng).copyTo(image.rgb, out.depth == 0);  // where no surface is
+  const cv::Mat behind = assets_.photographs ? backdrop(assets_.surface_textures[rng.randint(0, static_cast<int64_t>(assets_.surface_textures.size()))], camera.width, camera.height, rng)
+                                             : random_texture(camera.width, camera.height, rng);
+  behind.copyTo(image.rgb, out.depth == 0);  // where no surface is
+  cv::multiply(image.rgb, light.gain, image.rgb);
   degrade(image.rgb, rng);
   image.depth_mm = stored_depth(out.depth, options.depth_scale);
 

@@ -1,7 +1,8 @@
 #pragma once
-// One synthetic training image: sample a layout of objects and distractors over a textured ground
-// plane, light it randomly, render it with occlusions, put a procedural background behind, and compute
-// every annotated instance's GT info and masks from the depth the image is stored with.
+// One synthetic training image: sample a layout of objects and distractors over a textured floor
+// (with walls around it, sometimes), light it randomly, render it with occlusions, put a textured
+// backdrop behind, and compute every annotated instance's GT info and masks from the depth the image
+// is stored with.
 #include <memory>
 #include <opencv2/core.hpp>
 #include <vector>
@@ -11,6 +12,7 @@
 #include "core/random.h"
 #include "render/renderer.h"
 #include "synth/synth_assets.h"
+#include "synth/synth_lighting.h"
 
 namespace rag6d {
 
@@ -20,8 +22,11 @@ struct SynthImageOptions {
   double depth_scale = 0.1;   // of the stored depth png (mm per unit), as BOP's PBR data
   double visibility_delta = kVisibilityDeltaSynthetic;
   double ground_probability = 0.65;  // images with a visible ground plane; in the others everything floats
-                                     // in front of a procedural background
+                                     // in front of a textured backdrop
+  double walls_probability = 0;      // images (with a ground plane) with four walls around it
+  double same_texture_probability = 0.5;  // walls with the floor's texture (else another one)
   LayoutOptions layout;
+  LightingOptions lighting;
 };
 
 struct SynthImage {
@@ -44,7 +49,9 @@ class SynthImageRenderer {
  private:
   const SynthAssets& assets_;
   std::unique_ptr<Renderer> renderer_;
-  std::vector<MeshHandle> objects_, distractors_, planes_;
+  std::vector<MeshHandle> objects_, distractors_, floors_;
+  MeshHandle walls_;
+  std::vector<TextureHandle> surfaces_;
 };
 
 }  // namespace rag6d

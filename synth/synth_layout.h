@@ -12,19 +12,24 @@
 
 namespace rag6d {
 
-// What placement needs to know about a mesh: its bounding sphere, and a few well-spread vertices to find
-// its lowest point when it rests on the plane.
+// What placement needs to know about a mesh: its bounding sphere, a few well-spread vertices to find
+// its lowest point and support when it rests on the plane, and its centre of mass (of the surface).
 struct Placeable {
   BoundingSphere sphere;
   std::vector<Eigen::Vector3d> support_points;
+  Eigen::Vector3d centre_of_mass = Eigen::Vector3d::Zero();
 };
 Placeable make_placeable(const Mesh& mesh);
 
 struct LayoutOptions {
   double elevation_min_deg = 20, elevation_max_deg = 80;  // camera above the plane
   double roll_max_deg = 20;                               // camera rotation about its optical axis
-  double fill_min = 0.15, fill_max = 0.35;        // a typical object's diameter as a fraction of the image height
-  double resting_fraction = 0.6;                  // the rest float between the camera and the plane
+  double fill_min = 0.15, fill_max = 0.35;  // a typical object's diameter as a fraction of the image height
+  double camera_distance_min_mm = 0, camera_distance_max_mm = 0;  // when set (> 0): the camera's distance
+                                                                  // to the looked-at point, instead of fill
+  double resting_fraction = 0.6;  // objects resting stably on the plane; the rest float above it
+  double cluster_radius = 0;      // > 0: items gather within this many typical diameters of the looked-at
+                                  // point (close together: frequent occlusion); 0: anywhere in the image
   double distance_min = 0.5, distance_max = 1.6;  // object distances, relative to the camera distance
   double inside_fraction = 0.85;                  // annotated objects kept entirely inside the image; the others
                                                   // only have their centre inside (truncated instances)
