@@ -89,6 +89,15 @@ int run_synth(const Args& args) {
   std::tie(light.ambient_min, light.ambient_max) = range_of(args, "ambient", 0, 1);
   std::tie(light.temperature_min_k, light.temperature_max_k) = range_of(args, "temperature", 1000, 40000);
   std::tie(light.exposure_min, light.exposure_max) = range_of(args, "exposure", 0.01, 10);
+  CameraModelOptions& m = o.image.camera_model;
+  m.defocus_max_px = in_range("blur", args.get_double("blur"), 0, 20);
+  m.motion_max_px = in_range("motion-blur", args.get_double("motion-blur"), 0, 50);
+  m.shot_noise_max = in_range("shot-noise", args.get_double("shot-noise"), 0, 20);
+  m.read_noise_max = in_range("read-noise", args.get_double("read-noise"), 0, 50);
+  std::tie(m.gamma_min, m.gamma_max) = range_of(args, "gamma", 0.2, 5);
+  const auto [quality_min, quality_max] = range_of(args, "jpeg-quality", 10, 100);
+  m.jpeg_quality_min = static_cast<int>(quality_min);
+  m.jpeg_quality_max = static_cast<int>(quality_max);
   const SynthReport r = generate_synthetic_dataset(o);
   std::printf("%s/%s: %d scenes rendered (%ld images, %.2f images/s), %d kept from an earlier run\n", o.out_dir.c_str(),
               o.split.c_str(), r.scenes_rendered, r.images_rendered, r.images_per_second, r.scenes_kept);
@@ -123,6 +132,12 @@ const Command cmd_synth{
      {"ambient", "MIN,MAX", "ambient light weight", "0.05,0.45"},
      {"temperature", "MIN,MAX", "illuminant colour temperature, Kelvin (6500 = white)", "3000,9000"},
      {"exposure", "MIN,MAX", "image brightness factor (< 1: dim)", "0.5,1.2"},
+     {"blur", "PX", "defocus blur (half of the images): Gaussian sigma up to PX pixels (0: none)", "1.2"},
+     {"motion-blur", "PX", "motion blur (a fifth of the images): up to PX pixels long (0: none)", "6"},
+     {"shot-noise", "K", "shot noise: variance up to K x intensity (8-bit units)", "0.3"},
+     {"read-noise", "S", "read noise: sigma up to S (8-bit units)", "3"},
+     {"gamma", "MIN,MAX", "tone curve exponent", "0.8,1.25"},
+     {"jpeg-quality", "MIN,MAX", "JPEG quality of the stored images", "70,95"},
      {"seed", "S", "random seed", "1"},
      {"camera", "FILE", "BOP camera.json with the intrinsics and image size (default: LM-O's camera)", ""},
      {"width", "W", "image width (default 640; LM-O's K is scaled to it)", ""},

@@ -37,6 +37,7 @@ nlohmann::json options_record(const SynthOptions& o, const SynthAssets& assets) 
   const Intrinsics& k = o.camera;
   const LayoutOptions& l = o.image.layout;
   const LightingOptions& light = o.image.lighting;
+  const CameraModelOptions& m = o.image.camera_model;
   return {
       {"seed", o.seed},
       {"images_per_scene", o.images_per_scene},
@@ -60,7 +61,13 @@ nlohmann::json options_record(const SynthOptions& o, const SynthAssets& assets) 
       {"ambient", range(light.ambient_min, light.ambient_max)},
       {"temperature_k", range(light.temperature_min_k, light.temperature_max_k)},
       {"exposure", range(light.exposure_min, light.exposure_max)},
-      {"jpg_quality", o.jpg_quality}};
+      {"camera_model",
+       {{"defocus", {m.defocus_probability, m.defocus_max_px}},
+        {"motion", {m.motion_probability, m.motion_max_px}},
+        {"shot_noise_max", m.shot_noise_max},
+        {"read_noise_max", m.read_noise_max},
+        {"gamma", range(m.gamma_min, m.gamma_max)},
+        {"jpeg_quality", range(m.jpeg_quality_min, m.jpeg_quality_max)}}}};
 }
 
 void check_or_record_options(const fs::path& split_dir, const nlohmann::json& record) {
@@ -111,7 +118,7 @@ void write_scene(const SynthOptions& o, SynthImageRenderer& renderer, const fs::
     Generator rng(image_seed(o.seed, scene_id, im));
     const SynthImage image = renderer.render(o.camera, o.image, rng);
     const std::string name = bop::six_digits(im);
-    bop::write_rgb((dir / "rgb" / (name + ".jpg")).string(), image.rgb, o.jpg_quality);
+    bop::write_rgb((dir / "rgb" / (name + ".jpg")).string(), image.rgb, image.jpeg_quality);
     bop::write_depth_mm((dir / "depth" / (name + ".png")).string(), image.depth_mm, o.image.depth_scale);
     for (size_t g = 0; g < image.instances.size(); ++g) {
       const std::string mask_name = name + "_" + bop::six_digits(static_cast<int>(g)) + ".png";

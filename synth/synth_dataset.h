@@ -22,7 +22,6 @@ struct SynthOptions {
   uint64_t seed = 1;
   Intrinsics camera = lmo_camera();
   int threads = 0;  // worker threads (each with its own renderer); 0 = rag6d's thread setting
-  int jpg_quality = 95;
   SynthImageOptions image;
   SynthAssetOptions assets;  // room_side_mm is set from the camera distance
 };

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <numeric>
 
+#include "synth/camera_model.h"
 #include "synth/synth_lighting.h"
 #include "synth/synth_textures.h"
 
@@ -52,15 +53,6 @@ cv::Mat backdrop(const cv::Mat& texture, int width, int height, Generator& rng) 
   cv::Mat out;
   cv::resize(texture(cv::Rect(x, y, w, h)), out, cv::Size(width, height), 0, 0, cv::INTER_LINEAR);
   return out;
-}
-
-// Camera-like imperfections: a slight blur now and then and pixel noise.
-void degrade(cv::Mat& rgb, Generator& rng) {
-  if (rng.uniform() < 0.3) cv::GaussianBlur(rgb, rgb, cv::Size(0, 0), rng.uniform(0.4, 1.2));
-  cv::Mat noise(rgb.size(), CV_16SC3);
-  cv::RNG local(rng.engine()());
-  local.fill(noise, cv::RNG::NORMAL, 0, rng.uniform(0, 5));
-  cv::add(rgb, noise, rgb, cv::noArray(), CV_8UC3);
 }
 
 }  // namespace
@@ -127,7 +119,7 @@ SynthImage SynthImageRenderer::render(const Intrinsics& camera, const SynthImage
                                              : random_texture(camera.width, camera.height, rng);
   behind.copyTo(image.rgb, out.depth == 0);  // where no surface is
   cv::multiply(image.rgb, light.gain, image.rgb);
-  degrade(image.rgb, rng);
+  image.jpeg_quality = apply_camera_model(image.rgb, rng, options.camera_model);
   image.depth_mm = stored_depth(out.depth, options.depth_scale);
 
   const SceneDepth depth = scene_depth(image.depth_mm, camera);

@@ -11,6 +11,7 @@
 #include "bop/gt_info.h"
 #include "core/random.h"
 #include "render/renderer.h"
+#include "synth/camera_model.h"
 #include "synth/synth_assets.h"
 #include "synth/synth_lighting.h"
 
@@ -27,10 +28,12 @@ struct SynthImageOptions {
   double same_texture_probability = 0.5;  // walls with the floor's texture (else another one)
   LayoutOptions layout;
   LightingOptions lighting;
+  CameraModelOptions camera_model;
 };
 
 struct SynthImage {
   cv::Mat rgb;                        // CV_8UC3 BGR
+  int jpeg_quality = 95;              // to store rgb with (the camera model's)
   cv::Mat depth_mm;                   // CV_32F, exactly the values the depth png stores (0 = none)
   Pose world_to_camera;               // world = the ground plane's frame
   std::vector<bop::GtPose> gt;        // annotated instances, in gt_id order
