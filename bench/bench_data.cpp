@@ -105,6 +105,7 @@ int run(int argc, char** argv) {
       LoaderOptions o = loader_options(config, true);
       o.batch = 16;
       o.sample.augment = true;
+      o.input_normalization = "imagenet";  // the grid undoes it
       write_grid(grid, *DataLoader(data, "train", models, index.instances, o).next());
     }
   }

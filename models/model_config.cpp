@@ -29,6 +29,8 @@ void validate_model_config(const ModelConfig& m, const KbConfig& kb, const std::
           "expected \"rag6d\" or \"surfemb\", got \"" + m.variant + "\"");
   require(m.crop >= 16 && m.crop % 8 == 0, at + ".crop", "must be a multiple of 8, got " + std::to_string(m.crop));
   require(m.emb_dim >= 1, at + ".emb_dim", "must be positive");
+  require(m.input_normalization == "per_crop" || m.input_normalization == "imagenet", at + ".input_normalization",
+          "expected \"per_crop\" or \"imagenet\", got \"" + m.input_normalization + "\"");
   validate_resnet(m.trunk, at + ".trunk");
   require(m.query_decoder.size() == 4, at + ".query_decoder",
           "needs 4 stages (crop/8, crop/4 with layer1, crop/2 with the stem, crop), got " +

@@ -75,9 +75,12 @@ struct ModelConfig {
   // Mask decoder: one double conv per resolution from crop/8 to crop (no skips).
   std::vector<int> mask_decoder = {512, 256, 128, 64};
   KeyModelConfig keys;
+  // The crop's RGB as network input (train/input_normalization.h): "per_crop" standardises each channel
+  // by the crop's own mean and std, "imagenet" by ImageNet's. Training and inference use the same.
+  std::string input_normalization = "per_crop";
 };
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ModelConfig, variant, crop, emb_dim, vit, trunk, global, respc,
-                                                query_decoder, mask_decoder, keys)
+                                                query_decoder, mask_decoder, keys, input_normalization)
 
 struct KbConfig {
   int points = 3000;           // N_p surface points per object (farthest-point subsampled)

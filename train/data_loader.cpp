@@ -148,7 +148,7 @@ void DataLoader::build_batch(int64_t b, TrainingSampleBuilder& builder, std::map
     }
   }
   if (samples.empty()) return;
-  slot.batch = collate(std::move(samples));
+  slot.batch = collate(std::move(samples), options_.input_normalization);
   slot.batch->index = b;
   slot.batch->first_position = begin;
 }

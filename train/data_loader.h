@@ -38,6 +38,7 @@ struct LoaderOptions {
   int64_t first_batch = 0;
   int rank = 0, ranks = 1;  // build only batch_shard(batch, rank, ranks) of every batch
   SampleOptions sample;
+  std::string input_normalization = "per_crop";  // model.input_normalization of the batches' images
 };
 
 struct LoaderStats {

@@ -30,6 +30,7 @@
 #include "train/checkpoint.h"
 #include "train/crop.h"
 #include "train/inference_crop.h"
+#include "train/input_normalization.h"
 #include "train/knowledge_bases.h"
 #include "train/object_models.h"
 #include "train/run_model.h"
@@ -132,8 +133,8 @@ InstancePose estimate_in_box(const InstanceContext& ctx, const cv::Mat& bgr, con
   InferenceCrop best_crop;
   cv::Mat best_mask_logits;
   for (int r = 0; r < rotations; ++r) {
-    InferenceCrop crop =
-        inference_crop(bgr, K, box, ctx.config.dataset.crop_scale, ctx.config.model.crop, r * M_PI / 2);
+    InferenceCrop crop = inference_crop(bgr, K, box, ctx.config.dataset.crop_scale, ctx.config.model.crop,
+                                        ctx.config.model.input_normalization, r * M_PI / 2);
     NetworkOutput out;
     {
       NoGradGuard no_grad;
@@ -184,7 +185,7 @@ PoseEstimationConfig pose_config(const InferConfig& c) {
 InferenceReport run_inference(const LoadedConfig& c, const InferenceOptions& o) {
   const auto start = Clock::now();
   // The given files are read, and the output checked, before the network is built: bad input fails at once.
-  read_checkpoint_info(o.checkpoint);
+  check_input_normalization(read_checkpoint_info(o.checkpoint).config_json, c.config.model, o.checkpoint);
   check_output_file(o.out);
   // The overlays appear next to the CSV only when the run completes: a failed run leaves neither.
   const std::string overlay_dir =

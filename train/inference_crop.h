@@ -4,6 +4,8 @@
 // back to the image camera with camera.to_image().
 #include <opencv2/core.hpp>
 
+#include <string>
+
 #include "core/tensor.h"
 #include "train/crop.h"
 #include "train/crop_window.h"
@@ -13,11 +15,12 @@ namespace rag6d {
 struct InferenceCrop {
   CropCamera camera;
   cv::Mat rgb;   // CV_32FC3 RGB in [0, 1], size x size
-  Tensor image;  // (1, 3, size, size), ImageNet-normalised
+  Tensor image;  // (1, 3, size, size), normalised as training normalised its batches
 };
 
-// `angle` rotates the crop camera about its optical axis (a test-time rotation ensemble).
+// `angle` rotates the crop camera about its optical axis (a test-time rotation ensemble);
+// `input_normalization` is the run's model.input_normalization.
 InferenceCrop inference_crop(const cv::Mat& bgr, const Intrinsics& camera, const CropBox& box, double crop_scale,
-                             int size, double angle = 0);
+                             int size, const std::string& input_normalization, double angle = 0);
 
 }  // namespace rag6d

@@ -30,11 +30,7 @@ LoadedConfig load_run_config(const std::string& path) {
   require(c.train.mask_loss == "l1" || c.train.mask_loss == "bce", "train.mask_loss", "must be \"l1\" or \"bce\"");
   require(c.train.workers >= 1, "train.workers", "must be at least 1");
   require(c.train.validation_images >= 0, "train.validation_images", "must not be negative");
-  const AugmentConfig& a = c.train.augmentation;
-  for (double p : {a.color_probability, a.blur_probability, a.noise_probability, a.dropout_probability})
-    require(p >= 0 && p <= 1, "train.augmentation", "probabilities must be in [0, 1]");
-  require(a.crop.zoom >= 0 && a.crop.zoom < 1 && a.crop.offset >= 0, "train.augmentation.crop",
-          "zoom must be in [0, 1) and offset not negative");
+  validate_augment_config(c.train.augmentation, path + ": train.augmentation");
   require(c.infer.hypotheses >= 1 && c.infer.scored >= 1 && c.infer.downsample >= 1, "infer",
           "hypotheses, scored and downsample must be at least 1");
   for (const std::string& e : c.eval.errors)

@@ -2,7 +2,7 @@
 
 #include <stdexcept>
 
-#include "models/rag6d_model.h"
+#include "train/input_normalization.h"
 
 namespace rag6d {
 
@@ -22,7 +22,7 @@ void copy_planes(const cv::Mat& image, float* planes) {
 
 }  // namespace
 
-Tensor image_tensor(const std::vector<cv::Mat>& rgb_crops) {
+Tensor image_tensor(const std::vector<cv::Mat>& rgb_crops, const std::string& input_normalization) {
   if (rgb_crops.empty()) throw std::invalid_argument("image_tensor: no crops");
   const int size = rgb_crops.front().rows;
   const int64_t b = static_cast<int64_t>(rgb_crops.size()), area = static_cast<int64_t>(size) * size;
@@ -34,10 +34,10 @@ Tensor image_tensor(const std::vector<cv::Mat>& rgb_crops) {
                                   std::to_string(size) + " CV_32FC3");
     copy_planes(crop, rgb.data<float>() + i * 3 * area);
   }
-  return normalize_imagenet(rgb);
+  return normalize_input(rgb, input_normalization);
 }
 
-TrainingBatch collate(std::vector<TrainingSample> samples) {
+TrainingBatch collate(std::vector<TrainingSample> samples, const std::string& input_normalization) {
   if (samples.empty()) throw std::invalid_argument("collate: no samples");
   const int size = samples.front().rgb.rows;
   const int64_t b = static_cast<int64_t>(samples.size()), area = static_cast<int64_t>(size) * size;
@@ -56,7 +56,7 @@ TrainingBatch collate(std::vector<TrainingSample> samples) {
     batch.poses.push_back(s.pose);
     batch.instances.push_back(s.instance);
   }
-  batch.images = image_tensor(crops);
+  batch.images = image_tensor(crops, input_normalization);
   return batch;
 }
 

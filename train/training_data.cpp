@@ -37,6 +37,7 @@ LoaderOptions loader_options(const RunConfig& config, bool training) {
   o.sample.n_neg = config.train.n_neg;
   o.sample.augment = training && config.train.augment;
   o.sample.augmentation = config.train.augmentation;
+  o.input_normalization = config.model.input_normalization;
   return o;
 }
 

@@ -101,7 +101,10 @@ std::optional<TrainingSample> TrainingSampleBuilder::build(const TrainingInstanc
   if (cv::countNonZero(s.mask) == 0) return std::nullopt;
 
   s.rgb = crop_rgb(image, s.crop);
-  if (o.augment) augment_crop(s.rgb, o.augmentation, rng);
+  if (o.augment) {
+    s.mask.setTo(0, augment_crop(s.rgb, o.augmentation, rng));  // occluding patches hide the object
+    if (cv::countNonZero(s.mask) == 0) return std::nullopt;
+  }
 
   sample_positives(s.mask, gt.coords, o.n_pos, rng, s.samples);
   s.samples.negative_coords = sample_negatives(models_.at(instance.obj_id), o.n_neg, rng.engine()());

@@ -2,7 +2,8 @@
 // One training example: the crop of an instance with its targets. The crop is a virtual camera
 // (train/crop.h); the ground-truth object coordinates are rendered in it, the visible mask is
 // mask_visib warped into it and intersected with the rendered silhouette, and the contrastive samples
-// (models/losses.h) are drawn from that mask and from the model surface.
+// (models/losses.h) are drawn from that mask and from the model surface. With augmentation, the
+// occluding patches (train/occluding_patches.h) are taken out of the mask before the samples are drawn.
 #include <map>
 #include <memory>
 #include <optional>
@@ -43,8 +44,8 @@ class TrainingSampleBuilder {
                         SampleOptions options);
 
   // Everything random comes from `seed`. Empty when no pixel of the object is visible in the crop
-  // (an empty mask_visib file, or a mask that disagrees with the pose). Throws naming a missing or
-  // unreadable image.
+  // (an empty mask_visib file, a mask that disagrees with the pose, or occluding patches over all of
+  // it). Throws naming a missing or unreadable image.
   std::optional<TrainingSample> build(const TrainingInstance& instance, uint64_t seed);
 
   const SampleOptions& options() const { return options_; }

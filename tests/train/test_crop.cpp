@@ -138,7 +138,7 @@ TEST_CASE("the inference crop is the network input of the centred box crop, and 
   cv::Mat bgr(kCamera.height, kCamera.width, CV_8UC3, cv::Scalar(0, 0, 0));
   cv::rectangle(bgr, cv::Rect(300, 200, 40, 20), cv::Scalar(255, 128, 0), cv::FILLED);  // blue-ish in BGR
   const CropBox box = box_from_detection({300, 200, 40, 20});
-  const InferenceCrop crop = inference_crop(bgr, kCamera, box, 1.5, 56, 0.3);
+  const InferenceCrop crop = inference_crop(bgr, kCamera, box, 1.5, 56, "imagenet", 0.3);
   CHECK(crop.image.shape() == Shape{1, 3, 56, 56});
   CHECK(crop.camera.intrinsics.fx == Approx(kCamera.fx * 56 / 60));
   const Eigen::Vector2d centre = crop.camera.crop_pixel(box.center);

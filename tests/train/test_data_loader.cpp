@@ -56,10 +56,15 @@ TEST_CASE("batches have the network's layout") {
   }
   const std::vector<float> masks = batch.masks.to_floats();
   CHECK(std::set<float>(masks.begin(), masks.end()) == std::set<float>{0, 1});
-  // ImageNet normalisation: [0, 1] maps to about [-2.12, 2.64]
-  const std::vector<float> pixels = batch.images.to_floats();
-  CHECK(*std::min_element(pixels.begin(), pixels.end()) >= -2.12f);
-  CHECK(*std::max_element(pixels.begin(), pixels.end()) <= 2.65f);
+  // per_crop normalisation (the default): every channel of every crop has mean 0 and std 1
+  for (int64_t i = 0; i < 3; ++i)
+    for (int64_t c = 0; c < 3; ++c) {
+      const std::vector<float> plane = batch.images.select(0, i).select(0, c).contiguous().to_floats();
+      double sum = 0, sum_sq = 0;
+      for (float v : plane) sum += v, sum_sq += double(v) * v;
+      CHECK(sum / plane.size() == Approx(0).margin(1e-4));
+      CHECK(sum_sq / plane.size() == Approx(1).epsilon(1e-3));
+    }
 }
 
 TEST_CASE("the batches for a seed are the same with 1 and 2 workers") {

@@ -39,5 +39,11 @@ TEST_CASE("config errors name the file and the key") {
   CHECK_THROWS_WITH(load_run_config(path), Catch::Contains("unknown error 'add'"));
   write(R"({"train": {"mask_loss": "l2"}})");
   CHECK_THROWS_WITH(load_run_config(path), Catch::Contains("train.mask_loss: must be \"l1\" or \"bce\""));
+  write(R"({"train": {"augmentation": {"jpeg_probability": 1.5}}})");
+  CHECK_THROWS_WITH(load_run_config(path),
+                    Catch::Contains(path + ": train.augmentation.jpeg_probability: must be in [0, 1]"));
+  write(R"({"model": {"input_normalization": "global"}})");
+  CHECK_THROWS_WITH(load_run_config(path),
+                    Catch::Contains("model.input_normalization: expected \"per_crop\" or \"imagenet\""));
   std::filesystem::remove_all(dir);
 }
