@@ -6,6 +6,20 @@
 #   scripts/lmo_experiment.sh [OUT [MINUTES]]      default: lmo-experiment, 60 minutes of training
 # Both trainings run side by side with one thread each. Rerunning resumes: finished synthetic scenes
 # are kept, training continues from the checkpoints for another MINUTES.
+#
+# The levers of docs/results.md are set by the environment (all optional):
+#   LMO_DATA=DIR        the synthetic LM-O dataset (default OUT/data): runs that differ only in training
+#                       settings share one (its train split is rendered once)
+#   LMO_SCENES, LMO_IMAGES  training scenes x images per scene (default 200 x 50 = 10,000 images)
+#   LMO_SYNTH="..."     the `rag6d synth` scene options of both splits (default: $realistic below);
+#                       LMO_SYNTH=plain renders the scenes of the first experiments (procedural textures,
+#                       floating objects, default camera and lights)
+#   LMO_TEXTURES=DIR    the photographs of scripts/install-textures.sh (default: installed on first use)
+#   LMO_CONFIG=FILE     the run config of the RAG-6DPose variant (default configs/lmo-synth.json)
+#   LMO_SET='{"train": {...}}'  a JSON object merged into that config (e.g. one augmentation switch)
+#   LMO_VARIANTS="rag6d surfemb"  which networks to train and evaluate
+# OUT/pids lists the training processes while they run (to pause them for a benchmark:
+# kill -STOP $(cat OUT/pids), then kill -CONT).
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 out="$(mkdir -p "${1:-lmo-experiment}" && cd "${1:-lmo-experiment}" && pwd)"
@@ -13,29 +27,62 @@ minutes="${2:-60}"
 lmo="$(cd "${RAG6D_SHARED_DATA:-$root/../shared/data}/lmo" && pwd)"
 rag6d="${RAG6D_BUILD_DIR:-$root/build}/apps/rag6d"
 [ -x "$rag6d" ] || "$root/scripts/build.sh"
+data="${LMO_DATA:-$out/data}"
+mkdir -p "$data" && data="$(cd "$data" && pwd)"
+variants="${LMO_VARIANTS:-rag6d surfemb}"
 
-# Synthetic training and test scenes of the real LM-O models at LM-O's camera.
-"$rag6d" synth --models "$lmo/models" --out "$out/data" --scenes 24 --images 40 --objects-per-image 6 --seed 1
-"$rag6d" synth --models "$lmo/models" --out "$out/data" --split test --scenes 2 --images 10 --objects-per-image 6 \
+# Synthetic training and test scenes of the real LM-O models at LM-O's camera (BOP's LM-O parameters:
+# depth 346-1500 mm, elevation 0-90 degrees), photographs on the planes and distractors.
+if [ "${LMO_SYNTH:-}" = plain ]; then
+  scene_options=(--objects-per-image 6)
+else
+  textures="${LMO_TEXTURES:-$root/data/textures}"
+  [ -d "$textures" ] || "$root/scripts/install-textures.sh" "$textures"
+  distractors="$data/distractor_objects"  # the built-in procedural objects as distractor CAD models
+  [ -f "$distractors/models/models_info.json" ] || "$rag6d" objects --out "$distractors"
+  realistic="--objects-per-image 8 --textures $textures --distractor-models $distractors/models --distractors 16
+    --camera-distance 346,1500 --elevation 5,89 --roll 45 --cluster 2 --walls 1 --resting 0.8
+    --exposure 0.35,1.1 --temperature 4000,12000"
+  read -r -d '' -a scene_options <<< "${LMO_SYNTH:-$realistic}" || true
+fi
+"$rag6d" synth --models "$lmo/models" --out "$data" --scenes "${LMO_SCENES:-200}" --images "${LMO_IMAGES:-50}" \
+  "${scene_options[@]}" --seed 1
+"$rag6d" synth --models "$lmo/models" --out "$data" --split test --scenes 2 --images 10 "${scene_options[@]}" \
   --seed 99
 
-# configs/lmo-synth.json for the full model; the ablation differs in the variant and the run folder;
-# the real-image configs differ in the dataset root (the same models, KB and checkpoints).
-cp "$root/configs/lmo-synth.json" "$out/rag6d.json"
-sed 's/"variant": "rag6d"/"variant": "surfemb"/; s/"out": "run_rag6d"/"out": "run_surfemb"/' \
-  "$root/configs/lmo-synth.json" > "$out/surfemb.json"
-for variant in rag6d surfemb; do
-  sed "s|\"root\": \"data\"|\"root\": \"$lmo\"|" "$out/$variant.json" > "$out/${variant}_real.json"
-done
+# The RAG-6DPose config (LMO_CONFIG with LMO_SET merged, the dataset at LMO_DATA); the ablation
+# differs in the variant and the run folder; the real-image configs differ in the dataset root (the
+# same models, KB and checkpoints).
+changes="${LMO_SET:-}"
+python3 - "${LMO_CONFIG:-$root/configs/lmo-synth.json}" "${changes:-{\}}" "$data" "$lmo" "$out" <<'EOF'
+import json, sys
+base, changes, data, lmo, out = sys.argv[1:]
+def merge(a, b):
+    for k, v in b.items():
+        a[k] = merge(a.get(k, {}), v) if isinstance(v, dict) and isinstance(a.get(k), dict) else v
+    return a
+config = merge(json.load(open(base)), json.loads(changes))
+config["dataset"]["root"] = data
+for variant in ("rag6d", "surfemb"):
+    c = json.loads(json.dumps(config))
+    c["model"]["variant"] = variant
+    c["train"]["out"] = f"run_{variant}"
+    json.dump(c, open(f"{out}/{variant}.json", "w"), indent=2)
+    c["dataset"]["root"] = lmo
+    json.dump(c, open(f"{out}/{variant}_real.json", "w"), indent=2)
+EOF
 "$rag6d" kb --config "$out/rag6d.json"
 
-for variant in rag6d surfemb; do
+: > "$out/pids"
+for variant in $variants; do
   resume=""
   [ -f "$out/run_$variant/checkpoint.safetensors" ] && resume="--resume"
-  OMP_NUM_THREADS=1 "$rag6d" --quiet train --config "$out/$variant.json" --minutes "$minutes" $resume \
+  "$rag6d" --threads 1 --quiet train --config "$out/$variant.json" --minutes "$minutes" $resume \
     > "$out/train_$variant.log" 2>&1 &
+  echo $! >> "$out/pids"
 done
 wait
+: > "$out/pids"
 
 # The targets of the 20 test images whose RGB is in the shared data.
 python3 - "$lmo" "$out/lmo_targets_20.json" <<'EOF'
@@ -46,7 +93,7 @@ targets = [t for t in json.load(open(os.path.join(lmo, "test_targets_bop19.json"
 json.dump(targets, open(path, "w"))
 EOF
 
-for variant in rag6d surfemb; do
+for variant in $variants; do
   checkpoint="$out/run_$variant/checkpoint.safetensors"
   real="$out/${variant}-synth_lmo-test.csv"
   "$rag6d" infer --config "$out/${variant}_real.json" --checkpoint "$checkpoint" --targets "$out/lmo_targets_20.json" \
@@ -56,5 +103,5 @@ for variant in rag6d surfemb; do
   synthetic="$out/${variant}-synth_lmosynth-test.csv"
   "$rag6d" infer --config "$out/$variant.json" --checkpoint "$checkpoint" --out "$synthetic" --overlays 4 |
     tee "$out/infer_${variant}_synthetic.log"
-  "$rag6d" eval --dataset "$out/data" --split test --results "$synthetic" --out "$out/scores_${variant}_synthetic.json"
+  "$rag6d" eval --dataset "$data" --split test --results "$synthetic" --out "$out/scores_${variant}_synthetic.json"
 done
