@@ -34,6 +34,8 @@ IMAGE_ENDINGS = (".jpg", ".jpeg", ".png", ".tga", ".webp")
 MIN_SIDE = 128       # smaller textures are icons, decals or light flares
 MIN_OPAQUE = 0.95    # partly transparent images are decals (grates, leaves): skip them
 MIN_CONTRAST = 6.0   # grey-level standard deviation: skip flat single-colour fills
+# normal, bump, gloss and specular maps of game materials are not what a surface looks like
+MAP_SUFFIXES = ("_nm", "_n", "_normal", "_bump", "_gloss", "_spec", "_s", "_h", "_height")
 MAX_BLACK = 0.2      # game textures with large black parts are masks, glows or arches into the void
 
 

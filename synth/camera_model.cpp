@@ -35,7 +35,8 @@ int apply_camera_model(cv::Mat& bgr, Generator& rng, const CameraModelOptions& o
     cv::RNG local(rng.engine()());
     local.fill(unit, cv::RNG::NORMAL, 0, 1);
     cv::Mat sigma;
-    cv::sqrt(shot * cv::max(image, 0.0) + read * read, sigma);
+    image.convertTo(sigma, CV_32FC3, shot, read * read);  // the variance: intensities are >= 0 here
+    cv::sqrt(sigma, sigma);
     image += unit.mul(sigma);
   }
   const double gamma = rng.uniform(o.gamma_min, o.gamma_max);
