@@ -98,15 +98,12 @@ std::optional<Eigen::Vector3d> spot_on_ray(const Intrinsics& camera, const Layou
 }
 
 // Where a shape's centre goes (world): a random point on the plane or in the air near the looked-at
-// point; nothing when a sampled spot is unusable.
-std::optional<Eigen::Vector3d> clustered_spot(const Layout& layout, double typical_diameter, bool resting,
-                                              Generator& rng, const LayoutOptions& o) {
+// point.
+Eigen::Vector3d clustered_spot(double typical_diameter, bool resting, Generator& rng, const LayoutOptions& o) {
   const double r = o.cluster_radius * typical_diameter * std::sqrt(rng.uniform());
   const double a = rng.uniform(0, 2 * M_PI);
-  const double height = resting ? 0 : rng.uniform(0, std::max(o.cluster_radius * typical_diameter, 1e-3));
-  const Eigen::Vector3d spot(r * std::cos(a), r * std::sin(a), height);
-  if ((spot - layout.world_to_camera.inverse().t).norm() < kNearClearance) return std::nullopt;
-  return spot;
+  const double height = resting ? 0 : rng.uniform(0, o.cluster_radius * typical_diameter);
+  return {r * std::cos(a), r * std::sin(a), height};
 }
 
 // One attempt at placing a shape: a random pixel's viewing ray and a point on it (on the plane when
@@ -119,14 +116,19 @@ std::optional<Pose> try_placement(const Intrinsics& camera, const Layout& layout
   Pose model_to_world;
   model_to_world.R = random_rotation(rng);
   if (resting) model_to_world.R = settle_on_plane(shape.support_points, shape.centre_of_mass, model_to_world.R);
-  std::optional<Eigen::Vector3d> spot =
-      o.cluster_radius > 0 ? clustered_spot(layout, typical_diameter, resting, rng, o) : spot_on_ray(camera, layout, resting, rng, o);
+  const bool clustered = o.cluster_radius > 0;
+  const std::optional<Eigen::Vector3d> spot =
+      clustered ? clustered_spot(typical_diameter, resting, rng, o) : spot_on_ray(camera, layout, resting, rng, o);
   if (!spot) return std::nullopt;
   model_to_world.t = *spot - model_to_world.R * shape.sphere.center;
   const double lowest = lowest_point(shape, model_to_world);
   if (resting || lowest < 0) model_to_world.t.z() -= lowest;  // touch the plane / do not sink into it
   const Eigen::Vector3d centre = model_to_world.apply(shape.sphere.center);
-  if (!in_frame(camera, layout.world_to_camera.apply(centre), shape.sphere.radius, whole)) return std::nullopt;
+  const Eigen::Vector3d in_camera = layout.world_to_camera.apply(centre);
+  if (!in_frame(camera, in_camera, shape.sphere.radius, whole)) return std::nullopt;
+  // nothing right in front of the lens, hiding the whole scene
+  if (clustered && in_camera.norm() - shape.sphere.radius < o.distance_min * layout.camera_distance)
+    return std::nullopt;
   for (const OccupiedSphere& s : occupied)
     if ((s.centre - centre).norm() < o.sphere_overlap * (s.radius + shape.sphere.radius)) return std::nullopt;
   return model_to_world;

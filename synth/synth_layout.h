@@ -30,7 +30,8 @@ struct LayoutOptions {
   double resting_fraction = 0.6;  // objects resting stably on the plane; the rest float above it
   double cluster_radius = 0;      // > 0: items gather within this many typical diameters of the looked-at
                                   // point (close together: frequent occlusion); 0: anywhere in the image
-  double distance_min = 0.5, distance_max = 1.6;  // object distances, relative to the camera distance
+  double distance_min = 0.5, distance_max = 1.6;  // object distances, relative to the camera distance (with
+                                                  // cluster_radius: the nearest surface at least distance_min)
   double inside_fraction = 0.85;                  // annotated objects kept entirely inside the image; the others
                                                   // only have their centre inside (truncated instances)
   double sphere_overlap = 0.8;                    // bounding-sphere centres at least this times the radii sum apart

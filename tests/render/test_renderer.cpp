@@ -214,6 +214,14 @@ TEST_CASE("unlit colours are the vertex colours, textures follow the v-up conven
   const RenderOutput textured = r.render(kCamera, r.upload(quad), front, unlit);
   CHECK(textured.rgb.at<cv::Vec3b>(242 - 40, 325) == cv::Vec3b(0, 0, 255));  // red above the centre
   CHECK(textured.rgb.at<cv::Vec3b>(242 + 40, 325) == cv::Vec3b(255, 0, 0));  // blue below
+  // an instance's texture replaces the mesh's own
+  const TextureHandle green = r.upload_texture(cv::Mat(8, 8, CV_8UC3, cv::Scalar(0, 255, 0)));
+  const MeshHandle quad_mesh = r.upload(quad);
+  const RenderOutput retextured = r.render(kCamera, {RenderInstance(quad_mesh, front, 0, green)}, unlit);
+  CHECK(retextured.rgb.at<cv::Vec3b>(242 - 40, 325) == cv::Vec3b(0, 255, 0));
+  CHECK(retextured.rgb.at<cv::Vec3b>(242 + 40, 325) == cv::Vec3b(0, 255, 0));
+  CHECK_THROWS_WITH(r.render(kCamera, {RenderInstance(quad_mesh, front, 0, TextureHandle{99})}, unlit),
+                    Catch::Contains("invalid texture handle 99"));
 
   // Phong with the head light: a face looking straight at the light gets ambient + diffuse + specular.
   const RenderOutput lit = r.render(kCamera, r.upload(test::box_mesh({100, 100, 100}, {0.5f, 0.5f, 0.5f})), front);

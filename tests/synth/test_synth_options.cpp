@@ -76,7 +76,7 @@ TEST_CASE("synth options: each changes the images and each is deterministic for 
   SECTION("walls") {
     // seen from low above the floor, where walls are in view
     check_option(assets, [](SynthImageOptions& o) { o.walls_probability = 1; }, nullptr, [](SynthImageOptions& o) {
-      o.ground_probability = 1, o.layout.elevation_min_deg = 5, o.layout.elevation_max_deg = 10;
+      o.walls_probability = 0, o.ground_probability = 1, o.layout.elevation_min_deg = 5, o.layout.elevation_max_deg = 10;
     });
   }
   SECTION("camera distance") {
