@@ -12,7 +12,8 @@ namespace {
 void motion_blur(cv::Mat& image, double length, double angle) {
   const int size = std::max(3, static_cast<int>(std::ceil(length)) | 1);
   cv::Mat kernel = cv::Mat::zeros(size, size, CV_32F);
-  const cv::Point2d centre(size / 2.0, size / 2.0), half(0.5 * length * std::cos(angle), 0.5 * length * std::sin(angle));
+  const cv::Point2d centre(size / 2.0, size / 2.0),
+      half(0.5 * length * std::cos(angle), 0.5 * length * std::sin(angle));
   cv::line(kernel, centre - half, centre + half, cv::Scalar(1), 1, cv::LINE_AA);
   kernel /= cv::sum(kernel)[0];
   cv::filter2D(image, image, -1, kernel);

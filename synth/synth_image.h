@@ -22,9 +22,9 @@ struct SynthImageOptions {
   int max_distractors = 8;    // 0..max per image
   double depth_scale = 0.1;   // of the stored depth png (mm per unit), as BOP's PBR data
   double visibility_delta = kVisibilityDeltaSynthetic;
-  double ground_probability = 0.65;  // images with a visible ground plane; in the others everything floats
-                                     // in front of a textured backdrop
-  double walls_probability = 0.5;    // images (with a ground plane) with four walls around it
+  double ground_probability = 0.65;       // images with a visible ground plane; in the others everything floats
+                                          // in front of a textured backdrop
+  double walls_probability = 0.5;         // images (with a ground plane) with four walls around it
   double same_texture_probability = 0.5;  // walls with the floor's texture (else another one)
   LayoutOptions layout;
   LightingOptions lighting;

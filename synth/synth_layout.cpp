@@ -111,8 +111,7 @@ Eigen::Vector3d clustered_spot(double typical_diameter, bool resting, Generator&
 // stable pose when resting. Returns the model-to-world pose, or nothing when the spot is unusable.
 std::optional<Pose> try_placement(const Intrinsics& camera, const Layout& layout, const Placeable& shape,
                                   double typical_diameter, bool whole, bool resting,
-                                  const std::vector<OccupiedSphere>& occupied, Generator& rng,
-                                  const LayoutOptions& o) {
+                                  const std::vector<OccupiedSphere>& occupied, Generator& rng, const LayoutOptions& o) {
   Pose model_to_world;
   model_to_world.R = random_rotation(rng);
   if (resting) model_to_world.R = settle_on_plane(shape.support_points, shape.centre_of_mass, model_to_world.R);

@@ -51,8 +51,9 @@ using Change = std::function<void(SynthImageOptions&)>;
 
 // Over a few seeds: the images repeat for a seed, and `change` (or other assets) makes them differ from
 // those of `base`.
-void check_option(const SynthAssets& assets, const Change& change, const SynthAssets* changed_assets = nullptr,
-                  const Change& base_change = [](SynthImageOptions&) {}) {
+void check_option(
+    const SynthAssets& assets, const Change& change, const SynthAssets* changed_assets = nullptr,
+    const Change& base_change = [](SynthImageOptions&) {}) {
   SynthImageOptions base;
   base.objects_per_image = 3;
   base_change(base);
@@ -75,12 +76,16 @@ TEST_CASE("synth options: each changes the images and each is deterministic for 
   const SynthAssets assets = load_synth_assets(f.models, 1);
   SECTION("walls") {
     // seen from low above the floor, where walls are in view
-    check_option(assets, [](SynthImageOptions& o) { o.walls_probability = 1; }, nullptr, [](SynthImageOptions& o) {
-      o.walls_probability = 0, o.ground_probability = 1, o.layout.elevation_min_deg = 5, o.layout.elevation_max_deg = 10;
-    });
+    check_option(
+        assets, [](SynthImageOptions& o) { o.walls_probability = 1; }, nullptr,
+        [](SynthImageOptions& o) {
+          o.walls_probability = 0, o.ground_probability = 1, o.layout.elevation_min_deg = 5,
+          o.layout.elevation_max_deg = 10;
+        });
   }
   SECTION("camera distance") {
-    check_option(assets, [](SynthImageOptions& o) { o.layout.camera_distance_min_mm = o.layout.camera_distance_max_mm = 900; });
+    check_option(assets,
+                 [](SynthImageOptions& o) { o.layout.camera_distance_min_mm = o.layout.camera_distance_max_mm = 900; });
   }
   SECTION("elevation and roll") {
     check_option(assets, [](SynthImageOptions& o) { o.layout.elevation_min_deg = 85, o.layout.roll_max_deg = 90; });
@@ -103,13 +108,15 @@ TEST_CASE("synth options: each changes the images and each is deterministic for 
     const SynthAssets with_photos = load_synth_assets(f.models, 1, photos);
     CHECK(with_photos.photographs);
     CHECK(with_photos.surface_textures.size() == 3);
-    check_option(assets, [](SynthImageOptions&) {}, &with_photos);
+    check_option(
+        assets, [](SynthImageOptions&) {}, &with_photos);
   }
   SECTION("distractor models") {
     SynthAssetOptions more;
     more.distractor_models_dir = f.distractors;
     const SynthAssets with_models = load_synth_assets(f.models, 1, more);
     CHECK(with_models.distractors.size() == assets.distractors.size() + with_models.objects.size());
-    check_option(assets, [](SynthImageOptions& o) { o.max_distractors = 12; }, &with_models);
+    check_option(
+        assets, [](SynthImageOptions& o) { o.max_distractors = 12; }, &with_models);
   }
 }

@@ -88,13 +88,14 @@ TEST_CASE("layout options: camera distance and elevation ranges, clustered items
       ++placed;
       const Pose model_to_world = camera_to_world * layout.poses[i];
       CHECK(model_to_world.apply(box.sphere.center).head<2>().norm() <= 2 * 60 + 1e-6);  // within the cluster
-      CHECK(model_to_world.R.row(2).cwiseAbs().maxCoeff() > 0.999);                     // on a face
+      CHECK(model_to_world.R.row(2).cwiseAbs().maxCoeff() > 0.999);                      // on a face
     }
   }
   CHECK(placed >= 30);
   // the same seed gives the same layout
   Generator a(3), b(3);
-  CHECK(sample_layout(kCamera, items, 60, a, o).world_to_camera.t == sample_layout(kCamera, items, 60, b, o).world_to_camera.t);
+  CHECK(sample_layout(kCamera, items, 60, a, o).world_to_camera.t ==
+        sample_layout(kCamera, items, 60, b, o).world_to_camera.t);
 }
 
 TEST_CASE("lighting: colour temperature, exposure and ambient ranges") {
