@@ -131,7 +131,7 @@ const Command cmd_synth{
      {"cluster", "R", "objects within R median object diameters of the looked-at point (0: anywhere in view)", "0"},
      {"ambient", "MIN,MAX", "ambient light weight", "0.05,0.45"},
      {"temperature", "MIN,MAX", "illuminant colour temperature, Kelvin (6500 = white)", "3000,9000"},
-     {"exposure", "MIN,MAX", "image brightness factor (< 1: dim)", "0.5,1.2"},
+     {"exposure", "MIN,MAX", "image brightness factor (< 1: dim)", "0.7,1.7"},
      {"blur", "PX", "defocus blur (half of the images): Gaussian sigma up to PX pixels (0: none)", "1.2"},
      {"motion-blur", "PX", "motion blur (a fifth of the images): up to PX pixels long (0: none)", "6"},
      {"shot-noise", "K", "shot noise: variance up to K x intensity (8-bit units)", "0.3"},

@@ -13,7 +13,7 @@ namespace rag6d {
 struct LightingOptions {
   double ambient_min = 0.05, ambient_max = 0.45;
   double temperature_min_k = 3000, temperature_max_k = 9000;  // illuminant colour temperature (Kelvin); 6500 = white
-  double exposure_min = 0.5, exposure_max = 1.2;              // image brightness factor (< 1: dim)
+  double exposure_min = 0.7, exposure_max = 1.7;              // image brightness factor (< 1: dim)
 };
 
 struct SceneLighting {
