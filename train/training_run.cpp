@@ -11,6 +11,7 @@
 #include "models/losses.h"
 #include "nn/non_finite.h"
 #include "train/checkpoint.h"
+#include "train/input_normalization.h"
 #include "train/loss_curve.h"
 
 namespace rag6d {
@@ -140,6 +141,7 @@ TrainingRun::TrainingRun(const LoadedConfig& c, const TrainOptions& options)
   if (options.resume && root_) {
     if (!fs::exists(checkpoint_)) throw std::runtime_error(checkpoint_ + ": no checkpoint to resume from");
     const CheckpointInfo info = load_checkpoint(checkpoint_, model, &adam);
+    check_input_normalization(info.config_json, c.config.model, checkpoint_);
     first_step_ = info.step;
     resumed_loss_ = info.loss;
   }

@@ -68,6 +68,9 @@ TEST_CASE("training writes checkpoints that resume to the same next-step loss") 
   CHECK_THROWS_WITH(train_run(tiny_run(root, "resumed", 4), {}), Catch::Contains("pass --resume"));
   TrainOptions resume;
   resume.resume = true;
+  LoadedConfig other_input = tiny_run(root, "resumed", 4);
+  other_input.config.model.input_normalization = "imagenet";  // the checkpoint's is the default, per_crop
+  CHECK_THROWS_WITH(train_run(other_input, resume), Catch::Contains("model.input_normalization \"per_crop\""));
   const TrainResult b = train_run(tiny_run(root, "resumed", 4), resume);
   CHECK(b.first_step == 2);
   const std::vector<double> resumed = logged_losses(tiny_run(root, "resumed", 4));
