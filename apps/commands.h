@@ -8,6 +8,8 @@ extern const Command cmd_objects;
 extern const Command cmd_synth;
 extern const Command cmd_gt_info;
 extern const Command cmd_kb;
+extern const Command cmd_kb_check;
+extern const Command cmd_pretrain;
 extern const Command cmd_train;
 extern const Command cmd_infer;
 extern const Command cmd_eval;

@@ -13,7 +13,7 @@ namespace rag6d::cli {
 
 const std::vector<const Command*>& all_commands() {
   static const std::vector<const Command*> commands = {
-      &cmd_objects, &cmd_models_info, &cmd_synth,  &cmd_gt_info, &cmd_kb,      &cmd_train,      &cmd_infer,
+      &cmd_objects, &cmd_models_info, &cmd_synth,  &cmd_gt_info, &cmd_pretrain, &cmd_kb, &cmd_kb_check,      &cmd_train,      &cmd_infer,
       &cmd_eval,    &cmd_demo,        &cmd_config, &cmd_check,   &cmd_forward, &cmd_model_info, &cmd_render_gt};
   return commands;
 }

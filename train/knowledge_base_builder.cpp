@@ -9,6 +9,7 @@
 #include "models/rag6d_model.h"
 #include "render/mesh_geometry.h"
 #include "render/view_sampling.h"
+#include "train/pixel_features.h"
 
 namespace rag6d {
 
@@ -25,28 +26,6 @@ Tensor view_tensor(const cv::Mat& bgr) {
       for (int ch = 0; ch < 3; ++ch) p[(ch * S + y) * S + x] = c[2 - ch] / 255.0f;
     }
   return normalize_imagenet(t);
-}
-
-// Adds to `out` (length D) the bilinear upsampling (align_corners = false) of the P x P grid
-// `grid` (P*P rows of D values) to S x S, evaluated at pixel (u, v).
-void add_upsampled_feature(const float* grid, int P, int D, int S, int u, int v, float* out) {
-  const double scale = static_cast<double>(P) / S;
-  auto source = [&](int i, int& i0, int& i1, float& w1) {
-    const double s = std::max(0.0, (i + 0.5) * scale - 0.5);
-    i0 = std::min(static_cast<int>(s), P - 1);
-    i1 = std::min(i0 + 1, P - 1);
-    w1 = static_cast<float>(s - i0);
-  };
-  int x0, x1, y0, y1;
-  float wx, wy;
-  source(u, x0, x1, wx);
-  source(v, y0, y1, wy);
-  const float w[4] = {(1 - wx) * (1 - wy), wx * (1 - wy), (1 - wx) * wy, wx * wy};
-  const int cells[4] = {y0 * P + x0, y0 * P + x1, y1 * P + x0, y1 * P + x1};
-  for (int k = 0; k < 4; ++k) {
-    const float* f = grid + static_cast<size_t>(cells[k]) * D;
-    for (int d = 0; d < D; ++d) out[d] += w[k] * f[d];
-  }
 }
 
 }  // namespace

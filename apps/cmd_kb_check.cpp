@@ -1,0 +1,100 @@
+// rag6d kb-check: the nearest-neighbour retrieval check of a config's ViT features
+// (train/retrieval_check.h) on rendered and, when given, real annotated crops.
+#include <cstdio>
+#include <nlohmann/json.hpp>
+
+#include "apps/commands.h"
+#include "apps/vit_objects.h"
+#include "core/atomic_file.h"
+#include "core/input_file.h"
+#include "models/encoders.h"
+#include "train/knowledge_base_builder.h"
+#include "train/retrieval_check.h"
+
+namespace rag6d::cli {
+
+namespace {
+
+nlohmann::json scores_json(const RetrievalScores& s) {
+  return {{"views", s.views},
+          {"pixels", s.pixels},
+          {"object_accuracy", s.object_accuracy},
+          {"chance_object_accuracy", s.chance_object},
+          {"point_accuracy", s.point_accuracy},
+          {"median_point_error", s.median_point_error}};
+}
+
+void print_scores(const char* what, const RetrievalScores& s, double near) {
+  std::printf("%-9s %5lld views %6lld px   object %.3f (chance %.3f)   point within %.2f %.3f   median error %.3f\n",
+              what, static_cast<long long>(s.views), static_cast<long long>(s.pixels), s.object_accuracy,
+              s.chance_object, near, s.point_accuracy, s.median_point_error);
+}
+
+int run_kb_check(const Args& args) {
+  const LoadedConfig config = load_run_config(args.get("config"));
+  require_vit(config, "kb-check");
+  const int per_object = args.get_int("views");
+  if (per_object <= 0) throw UsageError("--views must be positive");
+  if (args.has("real")) check_input_folder(args.get("real"), "the --real scene folder");
+  if (args.has("out")) check_output_file(args.get("out"));
+  ViewBackgrounds backgrounds = args.has("textures") ? ViewBackgrounds(args.get("textures")) : ViewBackgrounds();
+  const ViewObjects objects = load_view_objects(config, args.get("models"));
+
+  VitConfig vit_config = config.config.model.vit;
+  if (args.has("weights")) vit_config.weights = args.get("weights") == "random" ? "" : args.get("weights");
+  auto vit = make_vit(vit_config, args.has("weights") ? "." : config.base_dir);
+  const std::string encoder = weights_fingerprint(*vit);
+
+  Renderer renderer;
+  std::vector<KnowledgeBase> kbs;
+  for (size_t i = 0; i < objects.meshes.size(); ++i)
+    kbs.push_back(
+        build_knowledge_base(objects.meshes[i], objects.obj_ids[i], *vit, encoder, config.config.kb, renderer));
+
+  RetrievalCheckOptions options;
+  options.seed = static_cast<uint64_t>(args.get_int("seed"));
+  ObjectViewOptions view_options;
+  view_options.size = config.config.model.crop;
+  ObjectViewRenderer views(objects.meshes, renderer, std::move(backgrounds), view_options);
+  // Another stream than pretraining's (seed, step) generators.
+  Generator rng(derive_seed(options.seed, {0x6b63686b}));
+  std::vector<ObjectView> rendered;
+  for (int object = 0; object < views.objects(); ++object)
+    for (int k = 0; k < per_object; ++k) rendered.push_back(views.render(object, rng));
+  nlohmann::json out = {{"config", config.path},
+                        {"weights", vit_config.weights.empty() ? "random" : vit_config.weights},
+                        {"near", options.near}};
+  const RetrievalScores r = retrieval_scores(*vit, kbs, rendered, options);
+  out["rendered"] = scores_json(r);
+  print_scores("rendered", r, options.near);
+  if (args.has("real")) {
+    const std::vector<ObjectView> real = scene_views(args.get("real"), objects.meshes, objects.obj_ids, renderer,
+                                                     config.config.model.crop, config.config.dataset.crop_scale);
+    const RetrievalScores s = retrieval_scores(*vit, kbs, real, options);
+    out["real"] = scores_json(s);
+    print_scores("real", s, options.near);
+  }
+  if (args.has("out")) write_text_atomically(args.get("out"), out.dump(2) + "\n");
+  return 0;
+}
+
+}  // namespace
+
+const Command cmd_kb_check{
+    "kb-check",
+    "Check that a config's ViT features mean something before training on them.\n"
+    "Builds every object's knowledge base in memory, then lets the feature of each sampled pixel of\n"
+    "rendered (and --real annotated) crops retrieve its nearest KB point over all objects (cosine):\n"
+    "prints how often it is on the right object, and within 0.2 (normalised coordinates) of the\n"
+    "pixel's surface point. A random ViT scores near chance.",
+    {{"config", "CFG", "run config (JSON)", "", true},
+     {"models", "DIR", "CAD models folder with models_info.json (default: the config's dataset models)", ""},
+     {"weights", "FILE", "ViT weights instead of model.vit.weights ('random': none)", ""},
+     {"textures", "DIR", "photographs for the rendered crops' backgrounds (default: procedural)", ""},
+     {"views", "N", "rendered crops per object", "16"},
+     {"real", "DIR", "a BOP scene folder (rgb/, scene_camera.json, scene_gt.json, scene_gt_info.json)", ""},
+     {"seed", "S", "seed of the rendered crops and pixels", "7"},
+     {"out", "FILE", "also write the scores as JSON", ""}},
+    run_kb_check};
+
+}  // namespace rag6d::cli
