@@ -53,6 +53,8 @@ int run_kb_check(const Args& args) {
 
   RetrievalCheckOptions options;
   options.seed = static_cast<uint64_t>(args.get_int("seed"));
+  options.near = args.get_double("near");
+  if (!(options.near > 0)) throw UsageError("--near must be positive");
   ObjectViewOptions view_options;
   view_options.size = config.config.model.crop;
   ObjectViewRenderer views(objects.meshes, renderer, std::move(backgrounds), view_options);
@@ -85,7 +87,7 @@ const Command cmd_kb_check{
     "Check that a config's ViT features mean something before training on them.\n"
     "Builds every object's knowledge base in memory, then lets the feature of each sampled pixel of\n"
     "rendered (and --real annotated) crops retrieve its nearest KB point over all objects (cosine):\n"
-    "prints how often it is on the right object, and within 0.2 (normalised coordinates) of the\n"
+    "prints how often it is on the right object, and within --near (normalised coordinates) of the\n"
     "pixel's surface point. A random ViT scores near chance.",
     {{"config", "CFG", "run config (JSON)", "", true},
      {"models", "DIR", "CAD models folder with models_info.json (default: the config's dataset models)", ""},
@@ -93,6 +95,7 @@ const Command cmd_kb_check{
      {"textures", "DIR", "photographs for the rendered crops' backgrounds (default: procedural)", ""},
      {"views", "N", "rendered crops per object", "16"},
      {"real", "DIR", "a BOP scene folder (rgb/, scene_camera.json, scene_gt.json, scene_gt_info.json)", ""},
+     {"near", "R", "a retrieved point this close to the pixel's (normalised coordinates) is right", "0.2"},
      {"seed", "S", "seed of the rendered crops and pixels", "7"},
      {"out", "FILE", "also write the scores as JSON", ""}},
     run_kb_check};

@@ -27,7 +27,7 @@ struct VitPretrainingOptions {
   int pixels_per_pair = 32;         // matched pixels sampled per pair
   double temperature = 0.1;         // of the cosine logits
   double match_distance = 0.05;     // a positive: surface points this close (normalised coordinates)
-  double negative_exclusion = 0.6;  // same-object pixels closer than this are not negatives (~ one patch)
+  double negative_exclusion = 0.3;  // same-object pixels closer than this are not negatives
   double lr = 5e-4;
   int warmup_steps = 50;
   double max_grad_norm = 1.0;

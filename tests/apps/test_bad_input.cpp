@@ -156,6 +156,27 @@ TEST_CASE("bad input: objects, synth, gt-info, render-gt, check, demo") {
   check_fails_naming("demo --out " + in.unwritable, in.unwritable);
 }
 
+TEST_CASE("bad input: pretrain and kb-check (configs without a ViT, missing photo, model or scene folders)") {
+  const Inputs& in = inputs();
+  nlohmann::json c = read_json_file(in.config);
+  c["model"]["variant"] = "surfemb";
+  const std::string surfemb = (in.root / "surfemb.json").string();
+  std::ofstream(surfemb) << c.dump();
+  for (const char* command : {"pretrain", "kb-check"}) {
+    check_bad_files(std::string(command) + " --config {}", bad_files());
+    check_fails_naming(std::string(command) + " --config " + surfemb, surfemb);
+    check_bad_files(std::string(command) + " --config " + in.config + " --textures {}", bad_folders());
+    check_bad_files(std::string(command) + " --config " + in.config + " --models {}", bad_folders());
+  }
+  check_fails_naming("pretrain --config " + in.config + " --textures " + in.folder, in.folder);  // no photographs
+  check_bad_files("kb-check --config " + in.config + " --real {}", bad_folders());
+  check_fails_naming("pretrain --config " + in.config + " --out " + in.unwritable, in.unwritable);
+  check_fails_naming("pretrain --config " + in.config + " --resume", "run.vit.checkpoint.safetensors");
+  CHECK_FALSE(fs::exists(in.root / "run.vit.safetensors"));
+  CHECK_FALSE(fs::exists(in.root / "run.vit.checkpoint.safetensors"));
+  check_nothing_written(in.root);
+}
+
 TEST_CASE("bad input: a config whose output folders cannot be created (kb.out, train.out)") {
   const Inputs& in = inputs();
   nlohmann::json c = read_json_file(in.config);
