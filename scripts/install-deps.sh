@@ -12,6 +12,7 @@ packages=(
   nlohmann-json3-dev     # configs, BOP JSON, safetensors headers
   catch2                 # unit tests (v2)
   libopenmpi-dev openmpi-bin  # optional: data-parallel training (mpirun -np K rag6d train)
+  python3-torch python3-numpy # the PyTorch twin's parity tests (tools/rag6d_twin; skipped without)
 )
 
 missing=()

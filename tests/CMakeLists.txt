@@ -30,3 +30,24 @@ foreach(area core nn render pose bop synth models train apps)
     catch_discover_tests(test_${area} TEST_PREFIX "${area}: " EXTRA_ARGS --warn NoTests)
   endif()
 endforeach()
+
+# The PyTorch twin (tools/rag6d_twin, docs/pytorch-twin.md): write_twin_step runs a few rag6d
+# training steps and writes their inputs and results; the twin's scripts recompute and compare.
+# Skipped (exit 77) when the python below has no torch.
+set(RAG6D_TWIN_PYTHON /usr/bin/python3 CACHE FILEPATH "python3 with torch and numpy for the twin's tests")
+add_executable(write_twin_step twin/write_twin_step.cpp)
+target_link_libraries(write_twin_step PRIVATE rag6d_train rag6d_flags)
+set(twin ${CMAKE_SOURCE_DIR}/tools/rag6d_twin)
+foreach(variant rag6d surfemb)
+  add_test(NAME twin_parity_tiny_${variant} COMMAND ${RAG6D_TWIN_PYTHON} ${twin}/parity.py
+           --writer $<TARGET_FILE:write_twin_step> --config ${CMAKE_SOURCE_DIR}/configs/tiny.json
+           --variant ${variant} --work ${CMAKE_BINARY_DIR}/twin/tiny_${variant})
+  set_tests_properties(twin_parity_tiny_${variant} PROPERTIES SKIP_RETURN_CODE 77)
+endforeach()
+set_tests_properties(twin_parity_tiny_rag6d PROPERTIES FIXTURES_SETUP twin_checkpoint)
+add_test(NAME twin_export_round_trip COMMAND ${RAG6D_TWIN_PYTHON} ${twin}/test_export.py
+         --checkpoint ${CMAKE_BINARY_DIR}/twin/tiny_rag6d/f32/final.safetensors
+         --kb ${CMAKE_BINARY_DIR}/twin/tiny_rag6d/f32/kb --work ${CMAKE_BINARY_DIR}/twin/export)
+set_tests_properties(twin_export_round_trip PROPERTIES SKIP_RETURN_CODE 77 FIXTURES_REQUIRED twin_checkpoint)
+add_test(NAME twin_state_dict_snapshots COMMAND ${RAG6D_TWIN_PYTHON} ${twin}/test_snapshots.py --rag6d $<TARGET_FILE:rag6d>)
+set_tests_properties(twin_state_dict_snapshots PROPERTIES SKIP_RETURN_CODE 77)

@@ -42,6 +42,11 @@ def save(tensors, path, metadata=None):
 
 def load(path):
     """Reads {name: tensor} from a safetensors file."""
+    return load_with_metadata(path)[0]
+
+
+def load_with_metadata(path):
+    """Reads ({name: tensor}, {key: str}) from a safetensors file."""
     with open(path, "rb") as f:
         n = struct.unpack("<Q", f.read(8))[0]
         header = json.loads(f.read(n))
@@ -58,4 +63,4 @@ def load(path):
         else:
             t = torch.from_numpy(np.frombuffer(raw, dtype=torch.empty(0, dtype=dtype).numpy().dtype).copy())
         out[name] = t.reshape(info["shape"])
-    return out
+    return out, header.get("__metadata__", {})
