@@ -53,18 +53,7 @@ Timing time_pose(const RunConfig& c, int repeat) {
   return time_runs(1, repeat, [&] { estimate_pose(scene.query, scene.object, scene.camera, settings); });
 }
 
-}  // namespace
-
-StepResult run_network_step(const std::string& config_path, int batch, int repeat) {
-  setenv("RAG6D_QUIET", "1", 1);
-  const LoadedConfig loaded = load_run_config(config_path);
-  const RunConfig& c = loaded.config;
-  StepResult r;
-  r.batch = batch > 0 ? batch : c.train.batch;
-  std::map<int, KnowledgeBase> kbs = {{1, random_knowledge_base(1, c.kb.points, c.model.vit.embed_dim, 1)}};
-  Rag6dModel model(c.model, c.kb, kbs, loaded.base_dir);
-  Generator gen(3);
-
+void time_train_step(const RunConfig& c, Rag6dModel& model, StepResult& r, Generator& gen, int repeat) {
   model.train();
   const RandomBatch b = random_batch(c, r.batch, gen);
   std::vector<Tensor> trainable;
@@ -80,6 +69,21 @@ StepResult run_network_step(const std::string& config_path, int batch, int repea
     add(infonce, mul(mask_loss(out.mask_logits, b.masks), c.train.mask_weight)).backward();
     adam.step();
   });
+}
+
+}  // namespace
+
+StepResult run_network_step(const std::string& config_path, int batch, int repeat, bool forward_only) {
+  setenv("RAG6D_QUIET", "1", 1);
+  const LoadedConfig loaded = load_run_config(config_path);
+  const RunConfig& c = loaded.config;
+  StepResult r;
+  r.batch = batch > 0 ? batch : c.train.batch;
+  std::map<int, KnowledgeBase> kbs = {{1, random_knowledge_base(1, c.kb.points, c.model.vit.embed_dim, 1)}};
+  Rag6dModel model(c.model, c.kb, kbs, loaded.base_dir);
+  Generator gen(3);
+
+  if (!forward_only) time_train_step(c, model, r, gen, repeat);
   // Inference: eval mode, then with the batch norms folded into their convolutions as
   // train/inference.cpp runs it (after the training step, as a folded model cannot train).
   model.eval();
@@ -91,7 +95,7 @@ StepResult run_network_step(const std::string& config_path, int batch, int repea
   r.forward_one_crop_unfolded = time_runs(1, repeat, forward_one);
   nn::fold_batchnorm(model);
   r.forward_one_crop = time_runs(1, repeat, forward_one);
-  r.pose = time_pose(c, repeat);
+  if (!forward_only) r.pose = time_pose(c, repeat);
   return r;
 }
 

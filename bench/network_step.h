@@ -19,7 +19,8 @@ struct StepResult {
   Timing train_step, forward_one_crop, forward_one_crop_unfolded, pose;  // pose: estimate_pose alone
 };
 
-// batch <= 0: the config's train.batch.
-StepResult run_network_step(const std::string& config_path, int batch, int repeat);
+// batch <= 0: the config's train.batch. forward_only: only the forward of one crop (folded and
+// unfolded), e.g. for the paper-size network, whose training step needs more memory than a laptop.
+StepResult run_network_step(const std::string& config_path, int batch, int repeat, bool forward_only = false);
 
 }  // namespace rag6d::bench

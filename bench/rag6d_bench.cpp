@@ -4,11 +4,12 @@
 //       Times every case of FILE (bench/cases.json; format in bench/op_cases.h) and prints
 //       {"case name": median ms, ...} on stdout: forward + backward when the case has
 //       "backward": true, else forward. A table with the forward alone and CPU times goes to stderr.
-//   rag6d-bench --step CONFIG [--threads N] [--repeat R] [--batch B]
+//   rag6d-bench --step CONFIG [--threads N] [--repeat R] [--batch B] [--forward-only]
 //       Prints {"train_step_ms", "batch", "infer_ms_per_object", "forward_one_crop_ms",
 //       "forward_one_crop_unfolded_ms", "pose_ms"}: one training step (forward, backward, Adam) at
 //       the config's batch size (or B), and the inference of one object (network forward of one
-//       crop with the batch norms folded, as inference runs it, + pose estimation).
+//       crop with the batch norms folded, as inference runs it, + pose estimation). With
+//       --forward-only: the forward of one crop alone (forward_one_crop_ms and _unfolded_ms).
 //   rag6d-bench --peak [--threads N]
 //       Prints {"threads", "vector_floats", "fp32_peak_gflops_per_thread", "fp32_peak_gflops"}: the
 //       float32 FMA peak measured with register-resident FMA chains on every thread at once, the
@@ -37,12 +38,12 @@ namespace {
 struct Flags {
   std::string cases, step, only;
   int threads = 0, repeat = 5, batch = 0;
-  bool peak = false;
+  bool peak = false, forward_only = false;
 };
 
 constexpr const char* kUsage =
     "usage: rag6d-bench --cases FILE [--threads N] [--repeat R] [--only NAME,...]\n"
-    "       rag6d-bench --step CONFIG [--threads N] [--repeat R] [--batch B]\n"
+    "       rag6d-bench --step CONFIG [--threads N] [--repeat R] [--batch B] [--forward-only]\n"
     "       rag6d-bench --peak [--threads N]\n";
 
 [[noreturn]] void usage(const std::string& error) {
@@ -65,8 +66,8 @@ Flags parse(int argc, char** argv) {
       std::printf("%s", kUsage);
       std::exit(0);
     }
-    if (flag == "--peak") {
-      f.peak = true;
+    if (flag == "--peak" || flag == "--forward-only") {
+      (flag == "--peak" ? f.peak : f.forward_only) = true;
       continue;
     }
     if (i + 1 >= argc) usage(flag + " needs a value");
@@ -130,7 +131,15 @@ void run_cases(const Flags& f) {
 }
 
 void run_step(const Flags& f) {
-  const bench::StepResult r = bench::run_network_step(f.step, f.batch, f.repeat);
+  const bench::StepResult r = bench::run_network_step(f.step, f.batch, f.repeat, f.forward_only);
+  if (f.forward_only) {
+    const json out = {{"config", f.step},
+                      {"threads", num_threads()},
+                      {"forward_one_crop_ms", r.forward_one_crop.wall_ms},
+                      {"forward_one_crop_unfolded_ms", r.forward_one_crop_unfolded.wall_ms}};
+    std::printf("%s\n", out.dump(1).c_str());
+    return;
+  }
   const json out = {{"config", f.step},
                     {"threads", num_threads()},
                     {"batch", r.batch},

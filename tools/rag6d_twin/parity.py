@@ -39,9 +39,10 @@ OUTPUT_TOLERANCE, GRADIENT_TOLERANCE, PARAMETER_TOLERANCE = 1e-4, 1e-3, 1e-3
 # Some gradients are zero in exact arithmetic (a bias followed by a batch norm, the keys' last
 # bias under the softmax's shift invariance) and only roundoff in practice: a tensor is compared
 # relative to at least sqrt(machine epsilon) of the norm of all tensors of its kind.
-def zero_floor(tensors):
+def zero_floor(tensors, dtype=None):
     tensors = list(tensors)
-    return math.sqrt(torch.finfo(tensors[0].dtype).eps) * math.sqrt(sum(norm(t) ** 2 for t in tensors))
+    eps = torch.finfo(dtype or tensors[0].dtype).eps
+    return math.sqrt(eps) * math.sqrt(sum(norm(t) ** 2 for t in tensors))
 
 
 def norm(t):
@@ -57,23 +58,22 @@ def relative_error(ours, theirs, floor=0.0):
 class Report:
     """Worst relative error per kind of tensor; failures where a tolerance is given and exceeded."""
 
-    def __init__(self):
-        self.worst, self.failures = {}, []
+    def __init__(self, shown=1):
+        self.worst, self.failures, self.shown = {}, [], shown
 
     def check(self, kind, name, ours, theirs, tolerance=None, floor=0.0):
         if tuple(ours.shape) != tuple(theirs.shape):
             self.failures.append(f"{kind} {name}: shape {tuple(ours.shape)} vs rag6d {tuple(theirs.shape)}")
             return
         e = relative_error(ours, theirs, floor)
-        if e > self.worst.get(kind, (-1, ""))[0]:
-            self.worst[kind] = (e, name)
+        self.worst[kind] = sorted(self.worst.get(kind, []) + [(e, name)], reverse=True)[:self.shown]
         if tolerance is not None and not e <= tolerance:
             self.failures.append(f"{kind} {name}: relative error {e:.3g} > {tolerance:g}")
 
     def print(self, title):
         print(title)
-        for kind, (e, name) in sorted(self.worst.items()):
-            print(f"  worst {kind:24s} relative error {e:.2e}  ({name})")
+        for kind, worst in sorted(self.worst.items()):
+            print(f"  worst {kind:24s} relative error " + ", ".join(f"{e:.2e} ({name})" for e, name in worst))
 
 
 def twin_from_files(work, config, dtype):
@@ -98,7 +98,7 @@ def batch_from(dump):
 
 def compare(work, report, check_gradients):
     """Recomputes rag6d's steps in `work`; gradients and parameters fail the check only when
-    check_gradients (else their worst errors are reported)."""
+    check_gradients (else their worst errors are reported). Returns the twin's first gradients."""
     dump, meta = safetensors_io.load_with_metadata(os.path.join(work, "step.safetensors"))
     config = json.loads(meta["config"])
     model = twin_from_files(work, config, dump["input.images"].dtype)
@@ -114,7 +114,7 @@ def compare(work, report, check_gradients):
             report.check("output", f"keys.{b}", model.keys(obj, s["positive_coords"]), dump[f"output.keys.{b}"],
                          OUTPUT_TOLERANCE)
     adam = make_adam(model, train["lr"])
-    steps = int(meta["steps"])
+    steps, first_gradients = int(meta["steps"]), {}
     step_tolerance = PARAMETER_TOLERANCE if check_gradients else None
     for step in range(steps):
         _, infonce, mask, queries, mask_logits = train_step(model, adam, batch, train, step, train["lr"])
@@ -126,6 +126,7 @@ def compare(work, report, check_gradients):
             report.check("output", "mask_logits", mask_logits, dump["output.mask_logits"], OUTPUT_TOLERANCE)
             theirs = {n: dump["grad." + n] for n in names if "grad." + n in dump}
             floor = zero_floor(theirs.values())
+            first_gradients = {n: p.grad.clone() for n, p in trainable_parameters(model) if p.grad is not None}
             for name, p in trainable_parameters(model):
                 if (name in theirs) != (p.grad is not None):
                     report.failures.append(f"gradient {name}: only one side has it")
@@ -136,6 +137,7 @@ def compare(work, report, check_gradients):
     floor = zero_floor(t for t in final.values() if t.is_floating_point())
     for name, t in model.state_dict().items():
         report.check(f"state after {steps} steps", name, t, final[name], step_tolerance, floor)
+    return first_gradients
 
 
 def run(args, dtype, steps, check_gradients):
@@ -143,9 +145,22 @@ def run(args, dtype, steps, check_gradients):
     subprocess.run([args.writer, args.config, work, "--variant", args.variant, "--batch", str(args.batch),
                     "--samples", str(args.samples), "--steps", str(steps), "--dtype", dtype], check=True)
     report = Report()
-    compare(work, report, check_gradients)
+    gradients = compare(work, report, check_gradients)
     report.print(f"{args.config} ({args.variant}, batch {args.batch}, {dtype}, {steps} Adam steps):")
-    return report.failures
+    return report.failures, gradients
+
+
+def float32_gradient_errors(args, twin32):
+    """Each side's float32 gradients against rag6d's float64 ones (same weights and batch): which
+    side a float32 difference comes from."""
+    ours32, ref = (safetensors_io.load(os.path.join(args.work, d, "step.safetensors")) for d in ("f32", "f64"))
+    ref = {k[len("grad."):]: t for k, t in ref.items() if k.startswith("grad.")}
+    floor = zero_floor(ref.values(), torch.float32)
+    report = Report(shown=3)
+    for name, g in ref.items():
+        report.check("rag6d float32 gradient", name, ours32["grad." + name], g, floor=floor)
+        report.check("twin float32 gradient", name, twin32[name], g, floor=floor)
+    report.print("float32 gradients against rag6d's float64 gradients:")
 
 
 def main():
@@ -165,7 +180,10 @@ def main():
     # float32 (the training precision): outputs and losses. float64: the same plus every gradient
     # and the state after the Adam steps, where float32 roundoff would blur the comparison (Adam
     # turns a roundoff-sized gradient into a full step).
-    failures = run(args, "f32", 1, check_gradients=False) + run(args, "f64", args.steps, check_gradients=True)
+    failures32, twin32 = run(args, "f32", 1, check_gradients=False)
+    failures64, _ = run(args, "f64", args.steps, check_gradients=True)
+    float32_gradient_errors(args, twin32)
+    failures = failures32 + failures64
     for f in failures:
         print("FAIL", f)
     print("twin parity:", "FAILED" if failures else "ok")
