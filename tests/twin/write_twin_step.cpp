@@ -46,16 +46,25 @@ Options parse(int argc, char** argv) {
   o.out = argv[2];
   for (int i = 3; i + 1 < argc; i += 2) {
     const std::string key = argv[i], value = argv[i + 1];
-    if (key == "--variant") o.variant = value;
-    else if (key == "--batch") o.batch = std::stoi(value);
-    else if (key == "--samples") o.samples = std::stoi(value);
-    else if (key == "--steps") o.steps = std::stoi(value);
-    else if (key == "--lr") o.lr = std::stod(value);
-    else if (key == "--warmup") o.warmup = std::stoi(value);
-    else if (key == "--dtype") o.dtype = value == "f64" ? DType::F64 : DType::F32;
-    else throw std::invalid_argument("write_twin_step: unknown option " + key);
+    if (key == "--variant")
+      o.variant = value;
+    else if (key == "--batch")
+      o.batch = std::stoi(value);
+    else if (key == "--samples")
+      o.samples = std::stoi(value);
+    else if (key == "--steps")
+      o.steps = std::stoi(value);
+    else if (key == "--lr")
+      o.lr = std::stod(value);
+    else if (key == "--warmup")
+      o.warmup = std::stoi(value);
+    else if (key == "--dtype" && (value == "f32" || value == "f64"))
+      o.dtype = value == "f64" ? DType::F64 : DType::F32;
+    else
+      throw std::invalid_argument("write_twin_step: unknown option or value: " + key + " " + value);
   }
-  if ((argc - 3) % 2) throw std::invalid_argument("write_twin_step: option " + std::string(argv[argc - 1]) + " needs a value");
+  if ((argc - 3) % 2)
+    throw std::invalid_argument("write_twin_step: option " + std::string(argv[argc - 1]) + " needs a value");
   return o;
 }
 
@@ -73,7 +82,8 @@ Tensor random_mask(int batch, int crop, Generator& gen) {
 }
 
 Batch random_batch(int batch, int crop, int samples, DType dtype, Generator& gen) {
-  Batch b{normalize_imagenet(rand({batch, 3, crop, crop}, gen)).to(dtype), random_mask(batch, crop, gen).to(dtype), {}, {}};
+  Batch b{
+      normalize_imagenet(rand({batch, 3, crop, crop}, gen)).to(dtype), random_mask(batch, crop, gen).to(dtype), {}, {}};
   for (int i = 0; i < batch; ++i) {
     b.ids.push_back(1 + i % 2);
     ContrastiveSamples s;
@@ -144,8 +154,8 @@ int run(const Options& o) {
     adam.zero_grad();
     const NetworkOutput out = model.forward(b.images, b.ids);
     const Tensor infonce = infonce_loss(out.queries, *model.keys, b.ids, b.samples, 0, noise);
-    const Tensor mask = mask_loss(out.mask_logits, b.masks, c.train.mask_loss == "bce" ? MaskLoss::BinaryCrossEntropy
-                                                                                        : MaskLoss::L1);
+    const Tensor mask =
+        mask_loss(out.mask_logits, b.masks, c.train.mask_loss == "bce" ? MaskLoss::BinaryCrossEntropy : MaskLoss::L1);
     const Tensor total = add(infonce, mul(mask, c.train.mask_weight));
     dump["loss.infonce." + std::to_string(step)] = infonce.detach();
     dump["loss.mask." + std::to_string(step)] = mask.detach();
@@ -163,10 +173,9 @@ int run(const Options& o) {
   }
   info.step = o.steps;
   save_checkpoint(o.out + "/final.safetensors", model, &adam, info);
-  save_safetensors(o.out + "/step.safetensors", dump,
-                   {{"trainable", trainable_names},
-                    {"steps", std::to_string(o.steps)},
-                    {"config", nlohmann::json(c).dump()}});
+  save_safetensors(
+      o.out + "/step.safetensors", dump,
+      {{"trainable", trainable_names}, {"steps", std::to_string(o.steps)}, {"config", nlohmann::json(c).dump()}});
   return 0;
 }
 
