@@ -106,7 +106,7 @@ def compare(work, report, check_gradients):
     if names != meta["trainable"].split(","):
         report.failures.append(f"trainable parameters differ in names or order: twin {names[:4]}..., rag6d "
                                f"{meta['trainable'].split(',')[:4]}...")
-        return
+        return {}
     batch, train = batch_from(dump), config["train"]
     model.train()
     with torch.no_grad():
@@ -159,7 +159,8 @@ def float32_gradient_errors(args, twin32):
     report = Report(shown=3)
     for name, g in ref.items():
         report.check("rag6d float32 gradient", name, ours32["grad." + name], g, floor=floor)
-        report.check("twin float32 gradient", name, twin32[name], g, floor=floor)
+        if name in twin32:
+            report.check("twin float32 gradient", name, twin32[name], g, floor=floor)
     report.print("float32 gradients against rag6d's float64 gradients:")
 
 
