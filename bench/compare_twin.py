@@ -120,8 +120,10 @@ def main():
                         with paused:
                             runs[f].append(run_measured(pin + [a.python, TWIN_STEP, "--config", resolved,
                                                                "--attention", f] + common, twin_env))
-                    print(f"{name}, {threads} thread(s): round {r + 1} of {a.rounds} (load {load:.2f})",
-                          file=sys.stderr)
+                    # Every round's numbers at once, so that an interrupted comparison keeps them.
+                    got = {k: (v[-1][0].get(key_ours if k == "ours" else key_twin), round(v[-1][1])) for k, v in runs.items()}
+                    print(f"{name}, {threads} thread(s): round {r + 1} of {a.rounds} (load {load:.2f}): "
+                          f"{json.dumps(got)}", file=sys.stderr)
                 rows.append((name, batch, forward_only, threads, runs, key_ours, key_twin))
     print(f"commit {commit}, {a.rounds} alternating rounds, median of {a.repeat} runs each (ms); "
           f"load average after: {os.getloadavg()[0]:.2f}\n")
