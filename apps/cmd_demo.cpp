@@ -1,5 +1,8 @@
 // rag6d demo: the whole pipeline on the built-in objects, by running the other commands in turn:
-// objects -> synth (train and test) -> kb -> train (time-boxed) -> infer (GT boxes) -> eval.
+// objects -> synth (train and test) -> kb -> train -> infer (GT boxes) -> eval -> report.
+// By default the training starts from the demo checkpoint in configs/demo/ (made by `rag6d train`
+// with configs/demo/run.json, configs/demo/README.md) and fine-tunes it for --minutes; with
+// --from-scratch it starts from the random initialisation (docs/design-decisions.md).
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -7,13 +10,21 @@
 #include "apps/commands.h"
 #include "core/atomic_file.h"
 #include "core/strict_json.h"
+#include "train/checkpoint.h"
 
 namespace rag6d::cli {
 
 namespace {
 
-// Runs `command` with the given option values (the rest take their defaults).
-void run_step(const Command& command, const std::vector<std::pair<std::string, std::string>>& values) {
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+constexpr int kImagesPerScene = 50;  // the demo checkpoint's data: the first scenes of the same seed
+
+const fs::path kDemoFolder = fs::path(RAG6D_SOURCE_DIR) / "configs" / "demo";
+
+// Runs `command` with the given option values (the rest take their defaults); returns its seconds.
+double run_step(const Command& command, const std::vector<std::pair<std::string, std::string>>& values) {
   std::vector<std::string> argv;
   for (const auto& [name, value] : values) {
     argv.push_back("--" + name);
@@ -21,69 +32,105 @@ void run_step(const Command& command, const std::vector<std::pair<std::string, s
   }
   std::printf("\n== rag6d %s\n", command.name.c_str());
   std::fflush(stdout);
+  const auto start = Clock::now();
   const int status = command.run(parse(command, argv));
   if (status != 0) throw std::runtime_error("rag6d " + command.name + " failed with status " + std::to_string(status));
+  return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
 int run_demo(const Args& args) {
-  namespace fs = std::filesystem;
   const fs::path out = fs::absolute(args.get("out"));
   const std::string data = (out / "data").string(), config = (out / "run.json").string();
   const int images = args.get_int("images");
   if (images < 2) throw UsageError("--images must be at least 2");
   const double minutes = args.get_double("minutes");
   if (!(minutes > 0)) throw UsageError("--minutes must be positive");
+  const bool from_scratch = args.flag("from-scratch");
+  const fs::path shipped = kDemoFolder / "checkpoint.safetensors";
+  if (!from_scratch && !fs::exists(shipped))
+    throw std::runtime_error(shipped.string() + " is missing: run with --from-scratch, or remake it (" +
+                             (kDemoFolder / "README.md").string() + ")");
   create_output_folder(out.string(), "the demo folder");
-  const auto start = std::chrono::steady_clock::now();
+  const auto start = Clock::now();
+  nlohmann::ordered_json timings;
 
-  run_step(cmd_objects, {{"out", data}, {"resolution", "24"}});
-  const std::string per_scene = std::to_string(std::max(1, images / 4));
-  run_step(cmd_synth, {{"models", data + "/models"},
-                       {"out", data},
-                       {"scenes", "4"},
-                       {"images", per_scene},
-                       {"width", "320"},
-                       {"height", "240"}});
-  run_step(cmd_synth, {{"models", data + "/models"},
-                       {"out", data},
-                       {"split", "test"},
-                       {"scenes", "1"},
-                       {"images", "4"},
-                       {"width", "320"},
-                       {"height", "240"},
-                       {"seed", "7"}});
+  timings["objects"] = run_step(cmd_objects, {{"out", data}, {"resolution", "24"}});
+  const int scenes = (images + kImagesPerScene - 1) / kImagesPerScene;
+  const std::string per_scene = std::to_string(std::min(images, kImagesPerScene));
+  timings["synth (train)"] = run_step(cmd_synth, {{"models", data + "/models"},
+                                                  {"out", data},
+                                                  {"scenes", std::to_string(scenes)},
+                                                  {"images", per_scene},
+                                                  {"width", "320"},
+                                                  {"height", "240"}});
+  timings["synth (test)"] = run_step(cmd_synth, {{"models", data + "/models"},
+                                                 {"out", data},
+                                                 {"split", "test"},
+                                                 {"scenes", "2"},
+                                                 {"images", "8"},
+                                                 {"width", "320"},
+                                                 {"height", "240"},
+                                                 {"seed", "7"}});
+  // The demo config, paths relative to the demo folder (docs/design-decisions.md says why these values).
+  write_text_atomically(config, read_json_file((kDemoFolder / "run.json").string()).dump(2) + "\n");
+  timings["kb"] = run_step(cmd_kb, {{"config", config}});
 
-  // The tiny network of configs/tiny.json over the demo data, time-boxed training.
-  nlohmann::json c = read_json_file(std::string(RAG6D_SOURCE_DIR) + "/configs/tiny.json");
-  c["dataset"] = {{"root", "data"}, {"min_px_count_visib", 256}};
-  c["kb"]["out"] = "kb";
-  // BCE: the paper's L1 mask loss settles on the all-background mask in a few minutes of training,
-  // leaving the pose module no pixels (docs/design-decisions.md).
-  c["train"] = {{"out", "run"}, {"batch", 8},         {"steps", 100000},        {"n_pos", 256},  {"n_neg", 256},
-                {"lr", 1e-3},   {"mask_loss", "bce"}, {"checkpoint_every", 50}, {"log_every", 5}};
-  c["infer"] = {{"hypotheses", 2000}, {"scored", 200}, {"surface_points", 5000}, {"downsample", 1}};
-  write_text_atomically(config, c.dump(2) + "\n");
-
-  run_step(cmd_kb, {{"config", config}});
-  const bool resume = fs::exists(out / "run" / "checkpoint.safetensors");
+  const fs::path run = out / "run", checkpoint = run / "checkpoint.safetensors";
+  const bool resume = fs::exists(checkpoint);
+  int64_t first_step = 0;
+  if (resume) {
+    first_step = read_checkpoint_info(checkpoint.string()).step;
+  } else if (!from_scratch) {
+    // The shipped run: its checkpoint and its log (so that the loss curves show the whole training).
+    fs::create_directories(run);
+    fs::copy_file(shipped, checkpoint, fs::copy_options::overwrite_existing);
+    fs::copy_file(kDemoFolder / "log.jsonl", run / "log.jsonl", fs::copy_options::overwrite_existing);
+    first_step = read_checkpoint_info(checkpoint.string()).step;
+  }
   std::vector<std::pair<std::string, std::string>> train = {{"config", config}, {"minutes", args.get("minutes")}};
-  if (resume) train.push_back({"resume", ""});
-  run_step(cmd_train, train);
+  if (fs::exists(checkpoint)) train.push_back({"resume", ""});
+  timings["train"] = run_step(cmd_train, train);
+  const int64_t last_step = read_checkpoint_info(checkpoint.string()).step;
+
   const std::string csv = (out / "rag6ddemo_builtin-test.csv").string(), scores = (out / "scores.json").string();
-  run_step(cmd_infer, {{"config", config},
-                       {"checkpoint", (out / "run" / "checkpoint.safetensors").string()},
-                       {"out", csv},
-                       {"overlays", "4"}});
-  run_step(cmd_eval, {{"dataset", data}, {"split", "test"}, {"results", csv}, {"out", scores}});
+  timings["infer"] = run_step(cmd_infer, {{"config", config},
+                                          {"checkpoint", checkpoint.string()},
+                                          {"out", csv},
+                                          {"overlays", "4"}});
+  timings["eval"] = run_step(cmd_eval, {{"dataset", data}, {"split", "test"}, {"results", csv}, {"out", scores}});
+  const std::string timings_path = (out / "timings.json").string(), report = (out / "report.html").string();
+  write_text_atomically(timings_path, timings.dump(2) + "\n");
+  run_step(cmd_report, {{"config", config},
+                        {"results", csv},
+                        {"scores", scores},
+                        {"timings", timings_path},
+                        {"out", report}});
 
   const nlohmann::json s = read_json_file(scores);
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
   std::printf("\n== demo finished in %.0f s\n", seconds);
+  std::printf("What it did: rendered %d training and 16 test images (320x240) of the 6 built-in objects;\n",
+              scenes * std::min(images, kImagesPerScene));
+  if (resume)
+    std::printf("resumed the training in %s (steps %lld..%lld) for %s minutes;\n", run.string().c_str(),
+                static_cast<long long>(first_step), static_cast<long long>(last_step), args.get("minutes").c_str());
+  else if (from_scratch)
+    std::printf("trained configs/demo/run.json from its random initialisation for %s minutes (%lld steps);\n",
+                args.get("minutes").c_str(), static_cast<long long>(last_step));
+  else
+    std::printf("started from the demo checkpoint (%lld steps of rag6d train, configs/demo/README.md) and\n"
+                "fine-tuned it for %s minutes (steps %lld..%lld);\n",
+                static_cast<long long>(first_step), args.get("minutes").c_str(), static_cast<long long>(first_step),
+                static_cast<long long>(last_step));
+  std::printf("estimated the poses of the %d test instances from their ground-truth boxes (RGB, then depth\n"
+              "refinement and ICP) and scored them as the BOP toolkit does:\n",
+              s.value("instances", 0));
   for (const char* key :
        {"bop19_average_recall", "bop19_average_recall_vsd", "bop19_average_recall_mssd", "bop19_average_recall_mspd"})
     if (s.contains(key)) std::printf("  %-28s %.4f\n", key, s[key].get<double>());
-  std::printf("  loss curve: %s\n  results:    %s\n  scores:     %s\n  overlays:   %s\n",
-              (out / "run" / "loss_curve.png").string().c_str(), csv.c_str(), scores.c_str(),
+  std::printf("  report:     %s   <- open this in a browser\n  loss curve: %s\n  results:    %s\n"
+              "  scores:     %s\n  overlays:   %s\n",
+              report.c_str(), (run / "loss_curve.png").string().c_str(), csv.c_str(), scores.c_str(),
               (out / "rag6ddemo_builtin-test_overlays").string().c_str());
   return 0;
 }
@@ -92,12 +139,14 @@ int run_demo(const Args& args) {
 
 const Command cmd_demo{"demo",
                        "Run the whole pipeline on the built-in objects and print the BOP scores.\n"
-                       "objects -> synth (train, test) -> kb -> train for --minutes -> infer -> eval, in OUT.\n"
-                       "A few CPU minutes of training give a barely trained network: the scores show the\n"
-                       "pipeline works end to end, not what the method reaches. Rerunning resumes the training.",
+                       "objects -> synth (train, test) -> kb -> train -> infer -> eval -> report, in OUT.\n"
+                       "The training fine-tunes the demo checkpoint of configs/demo/ for --minutes; with\n"
+                       "--from-scratch it starts from random weights (which needs far longer to find the\n"
+                       "objects). Rerunning resumes the training in OUT.",
                        {{"out", "DIR", "demo folder", "demo"},
-                        {"minutes", "M", "training time", "5"},
-                        {"images", "N", "synthetic training images", "40"}},
+                        {"minutes", "M", "training time", "2"},
+                        {"images", "N", "synthetic training images (50 per scene)", "200"},
+                        {"from-scratch", "", "train from the random initialisation, not the demo checkpoint", ""}},
                        run_demo};
 
 }  // namespace rag6d::cli

@@ -9,6 +9,7 @@
 #include "apps/commands.h"
 #include "core/atomic_file.h"
 #include "core/autograd.h"
+#include "core/log.h"
 #include "core/safetensors.h"
 #include "core/strict_json.h"
 #include "models/encoders.h"
@@ -52,7 +53,10 @@ EncoderBlock parse_block(const std::string& path) {
 // Built as the run configs build it; all four ResNet stages, so every output can be compared.
 std::shared_ptr<nn::FeatureExtractor> build_encoder(const EncoderBlock& b, const std::string& path) {
   const std::string base_dir = std::filesystem::path(path).parent_path().string();
-  if (b.arch == "dinov2") return make_vit(b.vit, base_dir);
+  const bool dinov2 = b.arch == "dinov2";
+  if (dinov2 ? b.vit.weights.empty() : b.resnet.weights.empty())
+    warn_once(random_weights_warning({"the " + (dinov2 ? encoder_name(b.vit) : encoder_name(b.resnet))}));
+  if (dinov2) return make_vit(b.vit, base_dir);
   return make_resnet(b.resnet, 4, base_dir);
 }
 

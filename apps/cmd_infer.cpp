@@ -2,6 +2,8 @@
 #include <cstdio>
 
 #include "apps/commands.h"
+#include "core/log.h"
+#include "models/encoders.h"
 #include "train/inference.h"
 
 namespace rag6d::cli {
@@ -10,6 +12,8 @@ namespace {
 
 int run_infer(const Args& args) {
   const LoadedConfig config = load_run_config(args.get("config"));
+  // The checkpoint holds the trained trunk and global encoder: only a random frozen ViT is worth a warning.
+  warn_once(random_encoders_warning(config.config.model, true));
   InferenceOptions o;
   o.checkpoint = args.get("checkpoint");
   o.split = args.get("split");

@@ -1,9 +1,9 @@
 // rag6d kb: builds the knowledge base of every object of a run config (train/knowledge_bases.h).
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
 
 #include "apps/commands.h"
+#include "core/log.h"
 #include "models/encoders.h"
 #include "train/knowledge_bases.h"
 
@@ -19,11 +19,11 @@ int run_kb(const Args& args) {
     return 0;
   }
   const auto start = std::chrono::steady_clock::now();
+  warn_once(random_encoders_warning(config.config.model, true));  // the knowledge base uses the frozen ViT alone
   auto vit = make_vit(config.config.model.vit, config.base_dir);
-  const bool quiet = std::getenv("RAG6D_QUIET") != nullptr;
   const KnowledgeBaseBuildReport report = build_run_knowledge_bases(
       config, *vit, args.flag("force"), [&](int done, int total, int id, const std::string& status) {
-        if (quiet) return;
+        if (quiet()) return;
         const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         std::printf("[%d/%d] object %d: %s (%.1f s)\n", done, total, id, status.c_str(), s);
         std::fflush(stdout);

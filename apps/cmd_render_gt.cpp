@@ -11,6 +11,7 @@
 #include <ostream>
 
 #include "apps/commands.h"
+#include "core/log.h"
 #include "bop/bop_dataset.h"
 #include "bop/bop_images.h"
 #include "bop/bop_scene.h"
@@ -71,7 +72,7 @@ int run(const Args& args) {
     listed +=
         (listed.empty() ? "" : " ") + std::to_string(objects[i].obj_id) + "(" + std::to_string(visible[i]) + " px)";
   bop::write_rgb(args.get("out"), overlay);
-  if (!std::getenv("RAG6D_QUIET"))
+  if (!quiet())
     std::cout << "wrote " << args.get("out") << ": " << objects.size() << " objects, visible pixels: " << listed
               << "\n";
   return 0;

@@ -4,11 +4,12 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <cstdlib>
 #include <thread>
 
 #include "apps/commands.h"
+#include "core/log.h"
 #include "core/parallel.h"
+#include "models/encoders.h"
 #include "train/process_group.h"
 #include "train/trainer.h"
 
@@ -19,7 +20,7 @@ namespace {
 // K processes on one machine share its cores (at most the cores mpirun bound this process to),
 // unless --threads (RAG6D_THREADS) or OMP_NUM_THREADS say otherwise.
 void share_cores(const ProcessGroup& group) {
-  if (group.local_size() == 1 || std::getenv("RAG6D_THREADS") || std::getenv("OMP_NUM_THREADS")) return;
+  if (group.local_size() == 1 || program_settings().threads > 0) return;
   const int cores = static_cast<int>(std::thread::hardware_concurrency());
   cpu_set_t bound;
   const int bound_cores = sched_getaffinity(0, sizeof bound, &bound) == 0 ? CPU_COUNT(&bound) : cores;
@@ -34,12 +35,15 @@ int run_train(const Args& args) {
   if (options.max_minutes < 0) throw UsageError("--minutes must not be negative");
   const double timeout = args.get_double("timeout");
   if (!(timeout > 0)) throw UsageError("--timeout must be positive");
+  ProcessGroup::set_started_by_launcher(program_settings().started_by_mpi_launcher);
   ProcessGroup& group = ProcessGroup::world();
   group.set_timeout_minutes(timeout);
   share_cores(group);
-  if (group.size() > 1 && group.is_root() && !std::getenv("RAG6D_QUIET"))
+  if (group.size() > 1 && group.is_root() && !quiet())
     std::fprintf(stderr, "data-parallel training: %d processes (%d on this machine); compute threads per process: %d\n",
                  group.size(), group.local_size(), num_threads());
+  // Resumed, the trunk and global encoder hold trained weights: only a random frozen ViT is worth a warning.
+  if (group.is_root()) warn_once(random_encoders_warning(config.config.model, options.resume));
   TrainResult r;
   try {
     r = train_run(config, options);

@@ -1,6 +1,7 @@
 #pragma once
 // Every subcommand of the rag6d program, each defined in its own cmd_*.cpp.
 #include "apps/cli.h"
+#include "apps/program_environment.h"
 
 namespace rag6d::cli {
 
@@ -11,6 +12,7 @@ extern const Command cmd_kb;
 extern const Command cmd_train;
 extern const Command cmd_infer;
 extern const Command cmd_eval;
+extern const Command cmd_report;
 extern const Command cmd_render_gt;
 extern const Command cmd_model_info;
 extern const Command cmd_forward;
@@ -21,5 +23,8 @@ extern const Command cmd_check;
 
 // The registry, in the order --help lists them.
 const std::vector<const Command*>& all_commands();
+
+// What main() read from the environment and the global options (--quiet, --threads).
+const ProgramSettings& program_settings();
 
 }  // namespace rag6d::cli

@@ -1,22 +1,28 @@
 // rag6d: the command-line program. Global options come before the command:
 //   rag6d [--threads N] [--quiet] <command> [options]      rag6d <command> --help
 #include <cstdio>
-#include <cstdlib>
 #include <exception>
 #include <iostream>
 #include <string>
 #include <vector>
 
 #include "apps/commands.h"
+#include "apps/program_environment.h"
 
 namespace rag6d::cli {
 
 const std::vector<const Command*>& all_commands() {
   static const std::vector<const Command*> commands = {
       &cmd_objects, &cmd_models_info, &cmd_synth,  &cmd_gt_info, &cmd_kb,      &cmd_train,      &cmd_infer,
-      &cmd_eval,    &cmd_demo,        &cmd_config, &cmd_check,   &cmd_forward, &cmd_model_info, &cmd_render_gt};
+      &cmd_eval,    &cmd_report, &cmd_demo,        &cmd_config, &cmd_check,   &cmd_forward, &cmd_model_info, &cmd_render_gt};
   return commands;
 }
+
+namespace {
+rag6d::ProgramSettings g_settings;
+}  // namespace
+
+const rag6d::ProgramSettings& program_settings() { return g_settings; }
 
 }  // namespace rag6d::cli
 
@@ -49,6 +55,8 @@ const Command* find_command(const std::string& name) {
 
 int main(int argc, char** argv) {
   std::vector<std::string> args(argv + 1, argv + argc);
+  rag6d::ProgramSettings& settings = rag6d::cli::g_settings;
+  settings = rag6d::read_program_environment();  // the only place rag6d reads its environment
   size_t i = 0;
   for (; i < args.size() && args[i].rfind("--", 0) == 0; ++i) {
     const std::string& a = args[i];
@@ -59,19 +67,20 @@ int main(int argc, char** argv) {
       std::cout << "rag6d " << RAG6D_VERSION << "\n";
       return 0;
     } else if (a == "--quiet") {
-      setenv("RAG6D_QUIET", "1", 1);
+      settings.quiet = true;
     } else if (a == "--threads" && i + 1 < args.size()) {
       const std::string n = args[++i];
       if (n.empty() || n.size() > 6 || n.find_first_not_of("0123456789") != std::string::npos || std::stoi(n) < 1) {
         std::cerr << "rag6d: error: --threads expects a positive integer, got '" << n << "'\n";
         return 2;
       }
-      setenv("RAG6D_THREADS", n.c_str(), 1);
+      settings.threads = std::stoi(n);
     } else {
       std::cerr << "rag6d: error: unknown global option " << a << " (see rag6d --help)\n";
       return 2;
     }
   }
+  rag6d::apply_program_settings(settings);
   if (i == args.size()) {
     print_help();
     return 2;

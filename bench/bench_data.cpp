@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "apps/program_environment.h"
 #include "train/training_data.h"
 
 using namespace rag6d;
@@ -114,6 +115,7 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  apply_program_settings(read_program_environment());  // RAG6D_THREADS, RAG6D_QUIET
   try {
     return run(argc, argv);
   } catch (const std::exception& e) {

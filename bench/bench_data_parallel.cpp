@@ -11,11 +11,15 @@
 #include <cstdlib>
 #include <vector>
 
+#include "apps/program_environment.h"
 #include "train/data_parallel.h"
 
 using namespace rag6d;
 
 int main(int argc, char** argv) {
+  const ProgramSettings settings = read_program_environment();
+  apply_program_settings(settings);
+  ProcessGroup::set_started_by_launcher(settings.started_by_mpi_launcher);
   const double millions = argc > 1 ? std::atof(argv[1]) : 13.2;
   ProcessGroup& group = ProcessGroup::world();
   DataParallel parallel(group, group.size());

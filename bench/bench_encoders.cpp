@@ -6,6 +6,7 @@
 #include <functional>
 #include <string>
 
+#include "apps/program_environment.h"
 #include "core/autograd.h"
 #include "core/ops.h"
 #include "core/random.h"
@@ -45,6 +46,7 @@ void train_step(const char* name, nn::ResNet& trunk, const Tensor& x, int repeat
 }  // namespace
 
 int main(int argc, char** argv) {
+  apply_program_settings(read_program_environment());  // RAG6D_THREADS, RAG6D_QUIET
   const int repeats = argc > 1 ? std::atoi(argv[1]) : 3;
   Generator gen(1);
   const Tensor x224 = randn({1, 3, 224, 224}, gen), x112 = randn({1, 3, 112, 112}, gen);

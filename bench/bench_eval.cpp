@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "apps/program_environment.h"
 #include "bop/evaluation.h"
 #include "core/parallel.h"
 #include "pose/vsd.h"
@@ -21,6 +22,7 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  apply_program_settings(read_program_environment());  // RAG6D_THREADS, RAG6D_QUIET
   if (argc < 3) {
     std::fprintf(stderr, "usage: bench_eval DATASET_DIR RESULTS.csv [THREADS]\n");
     return 2;

@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <ctime>
 
+#include "apps/program_environment.h"
 #include "core/parallel.h"
 #include "pose/estimate_pose.h"
 #include "pose/pnp_ransac.h"
@@ -26,6 +27,7 @@ double cpu_ms() { return 1000.0 * double(std::clock()) / CLOCKS_PER_SEC; }
 }  // namespace
 
 int main(int argc, char** argv) {
+  apply_program_settings(read_program_environment());  // RAG6D_THREADS, RAG6D_QUIET
   const int dim = argc > 1 ? std::atoi(argv[1]) : 64;
   const int repeats = argc > 2 ? std::atoi(argv[2]) : 3;
   test::SceneOptions options;

@@ -7,6 +7,7 @@
 #include <ctime>
 #include <string>
 
+#include "apps/program_environment.h"
 #include "render/renderer.h"
 
 using namespace rag6d;
@@ -68,6 +69,7 @@ int run(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  apply_program_settings(read_program_environment());  // RAG6D_THREADS, RAG6D_QUIET
   try {
     return run(argc, argv);
   } catch (const std::exception& e) {

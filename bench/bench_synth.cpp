@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <string>
 
+#include "apps/program_environment.h"
 #include "core/parallel.h"
 #include "synth/builtin_models_folder.h"
 #include "synth/synth_dataset.h"
@@ -38,7 +39,9 @@ void run(const std::string& models, const fs::path& out, int threads, int images
 }  // namespace
 
 int main(int argc, char** argv) {
-  setenv("RAG6D_QUIET", "1", 1);
+  ProgramSettings settings = read_program_environment();  // RAG6D_THREADS
+  settings.quiet = true;
+  apply_program_settings(settings);
   const fs::path root = fs::temp_directory_path() / ("rag6d_bench_synth_" + std::to_string(getpid()));
   std::string models = argc > 1 && *argv[1] ? argv[1] : "";
   if (models.empty()) {

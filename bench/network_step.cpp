@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "core/autograd.h"
+#include "core/log.h"
 #include "core/ops.h"
 #include "core/random.h"
 #include "models/losses.h"
@@ -56,7 +57,7 @@ Timing time_pose(const RunConfig& c, int repeat) {
 }  // namespace
 
 StepResult run_network_step(const std::string& config_path, int batch, int repeat) {
-  setenv("RAG6D_QUIET", "1", 1);
+  set_verbosity(Verbosity::quiet);
   const LoadedConfig loaded = load_run_config(config_path);
   const RunConfig& c = loaded.config;
   StepResult r;

@@ -24,6 +24,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "apps/program_environment.h"
 #include "bench/fma_peak.h"
 #include "bench/network_step.h"
 #include "bench/op_cases.h"
@@ -155,6 +156,7 @@ void run_peak() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  apply_program_settings(read_program_environment());  // RAG6D_THREADS, RAG6D_QUIET
   const Flags f = parse(argc, argv);
   if (f.threads > 0) set_num_threads(f.threads);
   try {

@@ -2,7 +2,6 @@
 
 #include <atomic>
 #include <condition_variable>
-#include <cstdlib>
 #include <exception>
 #include <memory>
 #include <mutex>
@@ -17,13 +16,7 @@ namespace rag6d {
 
 namespace {
 
-int from_environment() {
-  for (const char* name : {"RAG6D_THREADS", "OMP_NUM_THREADS"}) {
-    if (const char* v = std::getenv(name)) {
-      const int n = std::atoi(v);
-      if (n > 0) return n;
-    }
-  }
+int all_cores() {
   const unsigned hw = std::thread::hardware_concurrency();
   return hw ? static_cast<int>(hw) : 1;
 }
@@ -152,12 +145,12 @@ class Pool {
 };
 
 std::mutex g_setting_mutex;
-int g_threads = 0;       // 0: not read from the environment yet
+int g_threads = 0;       // 0: not set yet
 Pool* g_pool = nullptr;  // never destroyed at exit: kernels may run during static destruction
 
 int& thread_setting() {
   static const bool once = [] {
-    g_threads = from_environment();
+    g_threads = all_cores();
     return true;
   }();
   (void)once;

@@ -1,7 +1,5 @@
 #include "models/encoders.h"
 
-#include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <sstream>
 
@@ -15,14 +13,6 @@ namespace {
 constexpr uint64_t kVitSeed = 0x51e7;
 constexpr uint64_t kResNetSeed = 0x7e57;
 
-void warn_random(const std::string& what) {
-  if (std::getenv("RAG6D_QUIET")) return;
-  std::fprintf(stderr,
-               "warning: %s has no pretrained weights (\"weights\": null): using a seeded random initialisation; "
-               "see docs/weights.md to convert and load real weights\n",
-               what.c_str());
-}
-
 void load_weights(nn::Module& module, const std::string& path, const std::vector<std::string>& ignore,
                   const std::string& what) {
   nn::LoadOptions options;
@@ -33,6 +23,15 @@ void load_weights(nn::Module& module, const std::string& path, const std::vector
 }
 }  // namespace
 
+std::string encoder_name(const VitConfig& c) {
+  return "DINOv2 ViT (" + std::to_string(c.embed_dim) + "-d, " + std::to_string(c.depth) + " blocks)";
+}
+
+std::string encoder_name(const ResNetConfig& c) {
+  return "ResNet-" + std::to_string(c.depth) +
+         (c.groups > 1 ? " (" + std::to_string(c.groups) + "x" + std::to_string(c.width_per_group) + "d)" : "");
+}
+
 std::shared_ptr<nn::VisionTransformer> make_vit(const VitConfig& c, const std::string& base_dir) {
   nn::VitOptions o = nn::VitOptions::dinov2(c.embed_dim, c.depth, c.heads, c.registers);
   o.patch = c.patch;
@@ -40,11 +39,7 @@ std::shared_ptr<nn::VisionTransformer> make_vit(const VitConfig& c, const std::s
   o.img_size = 37 * c.patch;  // DINOv2's pretraining grid (518 / 14 = 37): pos_embed has 1 + 37^2 rows
   default_generator().seed(kVitSeed);
   auto vit = std::make_shared<nn::VisionTransformer>(o);
-  const std::string what = "DINOv2 ViT (" + std::to_string(c.embed_dim) + "-d, " + std::to_string(c.depth) + " blocks)";
-  if (c.weights.empty())
-    warn_random(what);
-  else
-    load_weights(*vit, resolve_path(c.weights, base_dir), {}, what);
+  if (!c.weights.empty()) load_weights(*vit, resolve_path(c.weights, base_dir), {}, encoder_name(c));
   vit->eval();
   vit->freeze();
   return vit;
@@ -58,14 +53,28 @@ std::shared_ptr<nn::ResNet> make_resnet(const ResNetConfig& c, int stages, const
   o.stages = stages;
   default_generator().seed(kResNetSeed + static_cast<uint64_t>(c.depth) * 131 + stages);
   auto net = std::make_shared<nn::ResNet>(o);
-  const std::string what =
-      "ResNet-" + std::to_string(c.depth) +
-      (c.groups > 1 ? " (" + std::to_string(c.groups) + "x" + std::to_string(c.width_per_group) + "d)" : "");
-  if (c.weights.empty())
-    warn_random(what);
-  else
-    load_weights(*net, resolve_path(c.weights, base_dir), net->absent_checkpoint_prefixes(), what);
+  if (!c.weights.empty())
+    load_weights(*net, resolve_path(c.weights, base_dir), net->absent_checkpoint_prefixes(), encoder_name(c));
   return net;
+}
+
+std::string random_encoders_warning(const ModelConfig& c, bool frozen_only) {
+  std::vector<std::string> names;
+  const bool rag6d = c.variant == "rag6d";
+  if (rag6d && c.vit.weights.empty()) names.push_back("the frozen " + encoder_name(c.vit));
+  if (!frozen_only && c.trunk.weights.empty()) names.push_back("the " + encoder_name(c.trunk) + " trunk");
+  if (!frozen_only && rag6d && c.global.weights.empty()) names.push_back("the global " + encoder_name(c.global));
+  return random_weights_warning(names);
+}
+
+std::string random_weights_warning(const std::vector<std::string>& names) {
+  if (names.empty()) return "";
+  std::string list;
+  for (size_t i = 0; i < names.size(); ++i)
+    list += (i == 0 ? "" : i + 1 == names.size() ? " and " : ", ") + names[i];
+  return list + (names.size() > 1 ? " have" : " has") +
+         " no pretrained weights (\"weights\": null) and start from a seeded random initialisation; see "
+         "docs/weights.md to convert and load real weights";
 }
 
 std::string weights_fingerprint(const nn::Module& module) {

@@ -2,9 +2,11 @@
 // The image encoders built from their config blocks (models/model_config.h): the frozen DINOv2
 // ViT, the trainable ResNet trunk and the global ResNet. Pretrained weights load from safetensors
 // with the original PyTorch names (tools/convert_weights.py); without them an encoder keeps a
-// seeded random initialisation and a warning says so (the method then has no pretrained prior).
+// seeded random initialisation (the method then has no pretrained prior), which
+// random_encoders_warning names for the program to print.
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "models/model_config.h"
 #include "nn/resnet.h"
@@ -18,6 +20,17 @@ namespace rag6d {
 std::shared_ptr<nn::VisionTransformer> make_vit(const VitConfig& config, const std::string& base_dir);
 // `stages` = 2 builds stem, layer1, layer2 only (the trunk up to stride 8).
 std::shared_ptr<nn::ResNet> make_resnet(const ResNetConfig& config, int stages, const std::string& base_dir);
+
+// The warning for the encoders of `config` without pretrained weights ("weights": null), which
+// start from the seeded random initialisation; empty when there are none. `frozen_only`: only the
+// frozen ViT counts (building knowledge bases, or inference with a trained checkpoint, whose trunk
+// and global encoder hold trained weights).
+std::string random_encoders_warning(const ModelConfig& config, bool frozen_only);
+// The same warning for the encoders named ("the ResNet-18 trunk"); empty for none.
+std::string random_weights_warning(const std::vector<std::string>& names);
+// "DINOv2 ViT (64-d, 2 blocks)", "ResNet-18", "ResNet-101 (32x8d)".
+std::string encoder_name(const VitConfig& config);
+std::string encoder_name(const ResNetConfig& config);
 
 // A fingerprint of a module's weights (names, shapes and values), stored with a knowledge base so
 // that a KB built with another encoder is detected.

@@ -31,4 +31,10 @@ std::vector<int> draw_pose_contours(cv::Mat& image, Renderer& renderer, const In
   return visible;
 }
 
+void draw_estimates_over_truth(cv::Mat& image, Renderer& renderer, const Intrinsics& camera,
+                               const std::vector<RenderInstance>& truth, const std::vector<RenderInstance>& estimates) {
+  if (!truth.empty()) draw_pose_contours(image, renderer, camera, truth, {cv::Scalar(255, 120, 0)}, 1);
+  if (!estimates.empty()) draw_pose_contours(image, renderer, camera, estimates, {cv::Scalar(0, 220, 0)}, 2);
+}
+
 }  // namespace rag6d

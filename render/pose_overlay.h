@@ -14,4 +14,9 @@ std::vector<int> draw_pose_contours(cv::Mat& image, Renderer& renderer, const In
                                     const std::vector<RenderInstance>& instances,
                                     const std::vector<cv::Scalar>& colours, int thickness = 2);
 
+// The overlay of estimates against the ground truth (rag6d infer, rag6d report): the GT contours
+// thin in blue, the estimates' thick in green on top.
+void draw_estimates_over_truth(cv::Mat& image, Renderer& renderer, const Intrinsics& camera,
+                               const std::vector<RenderInstance>& truth, const std::vector<RenderInstance>& estimates);
+
 }  // namespace rag6d

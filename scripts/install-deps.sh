@@ -1,5 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian packages rag6d builds against; only what is missing, quiet when all is there.
+# --tests adds what the test suite needs beyond the build: headless Chromium (the report test
+# opens `rag6d report`'s page in it).
 set -euo pipefail
 
 packages=(
@@ -13,6 +15,8 @@ packages=(
   catch2                 # unit tests (v2)
   libopenmpi-dev openmpi-bin  # optional: data-parallel training (mpirun -np K rag6d train)
 )
+
+if [ "${1:-}" = "--tests" ]; then packages+=(chromium); fi
 
 missing=()
 for p in "${packages[@]}"; do

@@ -83,8 +83,7 @@ std::string write_overlay(const std::string& dir, int scene_id, int im_id, const
   for (const auto& g : gt)
     if (meshes.count(g.obj_id)) truth.push_back({meshes.at(g.obj_id), g.pose, g.obj_id});
   for (const auto& e : estimates) found.push_back({meshes.at(e.obj_id), e.pose, e.obj_id});
-  if (!truth.empty()) draw_pose_contours(image, renderer, K, truth, {cv::Scalar(255, 120, 0)}, 1);
-  if (!found.empty()) draw_pose_contours(image, renderer, K, found, {cv::Scalar(0, 220, 0)}, 2);
+  draw_estimates_over_truth(image, renderer, K, truth, found);
   char name[64];
   std::snprintf(name, sizeof(name), "%06d_%06d.png", scene_id, im_id);
   bop::write_rgb((std::filesystem::path(dir) / name).string(), image);

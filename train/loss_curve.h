@@ -1,17 +1,19 @@
 #pragma once
-// A loss-curve picture of a training run (OpenCV drawing): the training losses against the step,
-// on a log scale, with the validation loss when there is one.
+// The loss curves of a training run's log.jsonl (train/trainer.h), one panel per loss: InfoNCE
+// (with the chance level), the mask loss, and their weighted total with the validation loss.
+// `rag6d train` writes them to loss_curve.png at every checkpoint; `rag6d report` shows them.
 #include <string>
 #include <vector>
 
+#include "train/plot.h"
+#include "train/run_config.h"
+
 namespace rag6d {
 
-struct LossSeries {
-  std::string name;
-  std::vector<std::pair<double, double>> points;  // (step, loss)
-};
+// Lines that do not parse (a torn last line of a killed run) are skipped.
+std::vector<PlotPanel> loss_panels(const std::string& log_path, const TrainConfig& train);
 
-// Writes a PNG atomically; series with no positive loss are skipped.
-void write_loss_curve(const std::string& path, const std::vector<LossSeries>& series);
+// Writes draw_panels(panels) as a PNG, atomically.
+void write_loss_curve(const std::string& path, const std::vector<PlotPanel>& panels);
 
 }  // namespace rag6d

@@ -16,16 +16,15 @@
 
 namespace rag6d {
 
+namespace {
+bool g_started_by_launcher = false;
+}  // namespace
+
+void ProcessGroup::set_started_by_launcher(bool started) { g_started_by_launcher = started; }
+
 #ifdef RAG6D_WITH_MPI
 
 namespace {
-
-// Environment variables an MPI launcher sets in the processes it starts (OpenMPI, PMI, PMIx).
-bool started_by_mpi_launcher() {
-  for (const char* name : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_RANK"})
-    if (std::getenv(name)) return true;
-  return false;
-}
 
 // MPI counts are int: longer buffers go in pieces.
 template <class F>
@@ -93,7 +92,7 @@ class ProcessGroup::Watchdog {
 };
 
 ProcessGroup::ProcessGroup() {
-  if (!started_by_mpi_launcher()) return;
+  if (!g_started_by_launcher) return;
   int provided = 0;
   MPI_Init_thread(nullptr, nullptr, MPI_THREAD_MULTIPLE, &provided);
   initialised_mpi_ = true;

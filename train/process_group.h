@@ -15,8 +15,11 @@ namespace rag6d {
 class ProcessGroup {
  public:
   // This run's processes. The first call initialises MPI when an MPI launcher started the process
-  // (OpenMPI's mpirun, or any PMI/PMIx launcher); MPI is finalised at exit.
+  // (OpenMPI's mpirun, or any PMI/PMIx launcher), as the program said before; MPI is finalised at exit.
   static ProcessGroup& world();
+  // The program tells, before the first world(), whether a launcher started it (it reads the
+  // launcher's environment variables: apps/program_environment.h).
+  static void set_started_by_launcher(bool started);
 
   int rank() const { return rank_; }
   int size() const { return size_; }

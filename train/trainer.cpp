@@ -75,22 +75,6 @@ std::vector<std::string> log_lines_up_to(const std::string& path, int64_t step) 
   return kept;
 }
 
-std::vector<LossSeries> curves_from_log(const std::string& path) {
-  LossSeries train{"train loss", {}}, validation{"validation loss", {}};
-  std::ifstream in(path);
-  std::string line;
-  while (std::getline(in, line)) {
-    try {
-      const nlohmann::json j = nlohmann::json::parse(line);
-      const double step = j.at("step").get<double>();
-      if (j.contains("loss")) train.points.emplace_back(step, j["loss"].get<double>());
-      if (j.contains("validation_loss")) validation.points.emplace_back(step, j["validation_loss"].get<double>());
-    } catch (const std::exception&) {
-    }
-  }
-  return {train, validation};
-}
-
 // The log's record of what the run trains on, including the instances the filters left out.
 nlohmann::json data_log_line(const TrainingData& data, const DataLoader& loader, int64_t step) {
   const SkipCounts& s = data.index.skipped;
@@ -128,7 +112,6 @@ TrainResult train_run(const LoadedConfig& c, const TrainOptions& options) {
   // Data-parallel runs: rank 0 alone reads and writes the run folder and reports progress.
   DataParallel parallel(ProcessGroup::world(), t.batch);
   const bool root = parallel.is_root();
-  if (!root) setenv("RAG6D_QUIET", "1", 1);
   if (root) create_output_folder(out_dir, "the run folder");
   if (root && !options.resume && fs::exists(checkpoint))
     throw std::runtime_error(checkpoint + " exists: pass --resume to continue that run, or choose another train.out");
@@ -166,7 +149,7 @@ TrainResult train_run(const LoadedConfig& c, const TrainOptions& options) {
       "the run config or the training instances (each machine needs the same config and data)");
   std::unique_ptr<DataLoader> loader =
       training_loader(data, c.config, result.first_step, parallel.rank(), parallel.size());
-  if (!std::getenv("RAG6D_QUIET"))
+  if (root && !quiet())
     std::fprintf(stderr, "training on %s (%lld instances): %s\n", data.split.c_str(),
                  static_cast<long long>(loader->instances()), describe(data.index).c_str());
 
@@ -195,12 +178,13 @@ TrainResult train_run(const LoadedConfig& c, const TrainOptions& options) {
         const double vl = validation_loss(model, *v, t);
         log << nlohmann::json{{"step", step}, {"validation_loss", vl}}.dump() << "\n" << std::flush;
       }
-    write_loss_curve(out_dir + "/loss_curve.png", curves_from_log(log_path));
+    write_loss_curve(out_dir + "/loss_curve.png", loss_panels(log_path, t));
   };
 
   int64_t step = result.first_step;
   {
-    ProgressBar bar("train", t.steps, "steps", static_cast<long>(step));
+    ProgressBar bar("train", t.steps, "steps", static_cast<long>(step), root ? verbosity() : Verbosity::quiet);
+    if (options.max_minutes > 0) bar.set_time_limit(60 * options.max_minutes);
     for (; step < t.steps; ++step) {
       if (options.max_minutes > 0 && parallel.any(elapsed() > 60 * options.max_minutes)) break;
       const std::optional<TrainingBatch> batch = loader->next();

@@ -105,12 +105,14 @@ TEST_CASE("objects -> synth -> kb -> train -> infer -> eval runs end to end") {
   fs::remove_all(root);
 }
 
-TEST_CASE("rag6d demo completes a short run and prints the AR") {
+TEST_CASE("rag6d demo fine-tunes the demo checkpoint, prints what it did and the AR, and writes the report") {
   const fs::path out = rag6d::test::temp_dir("demo");
   const auto r = run_rag6d("--quiet demo --out " + out.string() + " --minutes 0.05 --images 8");
   INFO(r.output);
   REQUIRE(r.status == 0);
+  CHECK(r.output.find("started from the demo checkpoint") != std::string::npos);
   CHECK(r.output.find("bop19_average_recall_mspd") != std::string::npos);
   CHECK(fs::exists(out / "run" / "loss_curve.png"));
+  CHECK(fs::exists(out / "report.html"));
   fs::remove_all(out);
 }

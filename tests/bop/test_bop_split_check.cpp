@@ -3,13 +3,14 @@
 #include <fstream>
 
 #include "bop/bop_split_check.h"
+#include "core/log.h"
 #include "synth/synth_datasets.h"
 
 using namespace rag6d;
 namespace fs = std::filesystem;
 
 TEST_CASE("check_split finds missing files, torn images and disagreeing annotations") {
-  setenv("RAG6D_QUIET", "1", 1);
+  rag6d::set_verbosity(rag6d::Verbosity::quiet);
   const fs::path root = test::temp_dir("split_check");
   const bop::BopDataset data(test::write_tiny_train_split(root, 2, 2));
   bop::SplitCheck check = bop::check_split(data, "train");

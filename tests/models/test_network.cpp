@@ -3,6 +3,7 @@
 #include "../core/grad_helpers.h"
 #include "core/autograd.h"
 #include "core/gradcheck.h"
+#include "core/log.h"
 #include "model_fixtures.h"
 #include "models/rag6d_model.h"
 #include "nn/batchnorm_folding.h"
@@ -22,7 +23,7 @@ test::ModelSections tiny_sections(const std::string& variant) {
   test::ModelSections c = test::load_model_sections("tiny.json");
   c.model.variant = variant;
   if (c.model.variant == "surfemb") c.model.keys.geometry.out = c.model.emb_dim;
-  setenv("RAG6D_QUIET", "1", 1);
+  rag6d::set_verbosity(rag6d::Verbosity::quiet);
   return c;
 }
 }  // namespace

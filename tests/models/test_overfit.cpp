@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 
+#include "core/log.h"
 #include "core/ops.h"
 #include "model_fixtures.h"
 #include "models/losses.h"
@@ -10,7 +11,7 @@ using namespace rag6d;
 
 TEST_CASE("the tiny model overfits a fixed batch") {
   test::ModelSections c = test::load_model_sections("tiny.json");
-  setenv("RAG6D_QUIET", "1", 1);
+  rag6d::set_verbosity(rag6d::Verbosity::quiet);
   std::map<int, KnowledgeBase> kbs;
   for (int id : {3, 7}) kbs[id] = test::random_knowledge_base(id, c.kb.points, c.model.vit.embed_dim, id);
   Rag6dModel model(c.model, c.kb, kbs, "");

@@ -3,6 +3,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "core/log.h"
 #include "model_fixtures.h"
 #include "models/rag6d_model.h"
 
@@ -24,7 +25,7 @@ std::string state_dict_listing(const std::string& config) {
 // The state-dict names and shapes are the checkpoint format: a change must be deliberate. Regenerate
 // with RAG6D_UPDATE_SNAPSHOTS=1 build/tests/test_models "*snapshot*" and review the diff.
 TEST_CASE("the state-dict keys and shapes of every shipped config match their snapshot") {
-  setenv("RAG6D_QUIET", "1", 1);
+  rag6d::set_verbosity(rag6d::Verbosity::quiet);
   for (const char* name : {"tiny", "cpu", "paper"}) {
     INFO(name);
     const std::string path = std::string(RAG6D_SOURCE_DIR) + "/tests/models/snapshots/" + name + ".txt";

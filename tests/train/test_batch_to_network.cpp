@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "core/log.h"
 #include "core/ops.h"
 #include "models/losses.h"
 #include "models/model_fixtures.h"
@@ -14,7 +15,7 @@ using namespace rag6d;
 TEST_CASE("a loader batch at tiny.json's crop feeds the network and both losses") {
   test::TinyTrainingSet& set = test::tiny_training_set();
   const test::ModelSections c = test::load_model_sections("tiny.json");
-  setenv("RAG6D_QUIET", "1", 1);
+  rag6d::set_verbosity(rag6d::Verbosity::quiet);
   std::map<int, KnowledgeBase> kbs;
   for (const auto& entry : set.models)
     kbs[entry.first] = test::random_knowledge_base(entry.first, c.kb.points, c.model.vit.embed_dim, entry.first);

@@ -2,6 +2,7 @@
 
 #include <fstream>
 
+#include "core/log.h"
 #include "core/safetensors.h"
 #include "core/strict_json.h"
 #include "models/encoders.h"
@@ -50,7 +51,7 @@ std::vector<double> logged_losses(const LoadedConfig& c) {
 }  // namespace
 
 TEST_CASE("training writes checkpoints that resume to the same next-step loss") {
-  setenv("RAG6D_QUIET", "1", 1);
+  rag6d::set_verbosity(rag6d::Verbosity::quiet);
   const fs::path root = test::temp_dir("trainer");
   test::write_tiny_train_split(root, 1, 3);
   const LoadedConfig straight = tiny_run(root, "straight", 4);
@@ -87,7 +88,7 @@ TEST_CASE("training writes checkpoints that resume to the same next-step loss") 
 }
 
 TEST_CASE("a diverging run stops at the first non-finite value, naming the step, and keeps a good checkpoint") {
-  setenv("RAG6D_QUIET", "1", 1);
+  rag6d::set_verbosity(rag6d::Verbosity::quiet);
   const fs::path root = test::temp_dir("trainer_nan");
   test::write_tiny_train_split(root, 1, 3);
   const LoadedConfig sane = tiny_run(root, "diverging", 20);
