@@ -92,7 +92,7 @@ TEST_CASE("rag6d report writes a page that headless Chromium renders with its im
   const std::string html((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   CHECK(html.find("src=\"file:") == std::string::npos);  // self-contained: no file references
   CHECK(html.find("src=\"http") == std::string::npos);
-  for (const char* id : {"scores-table", "training-table", "recall-table", "timings-table", "best", "worst"})
+  for (const char* id : {"scores-table", "training-table", "recall-table", "timings-table", "gallery"})
     CHECK(html.find(std::string("id=\"") + id + "\"") != std::string::npos);
 
   const std::string browser = chromium();
@@ -111,7 +111,7 @@ TEST_CASE("rag6d report writes a page that headless Chromium renders with its im
   // The page's own script counts the images that decoded (a broken data: URI has no natural width).
   std::smatch m;
   REQUIRE(std::regex_search(dom.output, m, std::regex("data-images=\"(\\d+)\" data-images-decoded=\"(\\d+)\"")));
-  CHECK(std::stoi(m[1]) >= 4);  // loss curves, recall plots, at least one instance at each end
+  CHECK(std::stoi(m[1]) >= 2);  // loss curves, recall plots, and the instances (when a pose was found)
   CHECK(m[1] == m[2]);
   CHECK(count(dom.output, "<table") >= 4);
   CHECK(dom.output.find("AR_MSSD") != std::string::npos);
