@@ -1,5 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian packages rag6d builds against; only what is missing, quiet when all is there.
+# --tests adds what the test suite needs beyond the build: headless Chromium (the report test
+# opens `rag6d report`'s page in it).
 set -euo pipefail
 
 packages=(
@@ -14,6 +16,8 @@ packages=(
   libopenmpi-dev openmpi-bin  # optional: data-parallel training (mpirun -np K rag6d train)
   python3-torch python3-numpy # the PyTorch twin's parity tests (tools/rag6d_twin; skipped without)
 )
+
+if [ "${1:-}" = "--tests" ]; then packages+=(chromium); fi
 
 missing=()
 for p in "${packages[@]}"; do

@@ -54,7 +54,10 @@ TrainResult train_run(const LoadedConfig& config, const TrainOptions& options) {
   TrainResult result{run.first_step(), run.first_step(), run.resumed_loss(), 0, ""};
   int64_t step = run.first_step();
   {
-    ProgressBar bar("train", t.steps, "steps", static_cast<long>(step));
+    // Only rank 0 reports progress; a time-boxed run's bar and ETA follow the clock.
+    ProgressBar bar("train", t.steps, "steps", static_cast<long>(step),
+                    run.parallel.is_root() ? verbosity() : Verbosity::quiet);
+    if (options.max_minutes > 0) bar.set_time_limit(60 * options.max_minutes);
     for (; step < t.steps && !run.out_of_time(); ++step) {
       const StepLosses losses = training_step(run, run.next_batch(), step);
       result.last_loss = losses.total;

@@ -7,6 +7,7 @@
 
 #include "core/atomic_file.h"
 #include "core/autograd.h"
+#include "core/log.h"
 #include "core/ops.h"
 #include "models/losses.h"
 #include "nn/non_finite.h"
@@ -50,22 +51,6 @@ std::vector<std::string> log_lines_up_to(const std::string& path, int64_t step) 
   return kept;
 }
 
-std::vector<LossSeries> curves_from_log(const std::string& path) {
-  LossSeries train{"train loss", {}}, validation{"validation loss", {}};
-  std::ifstream in(path);
-  std::string line;
-  while (std::getline(in, line)) {
-    try {
-      const nlohmann::json j = nlohmann::json::parse(line);
-      const double step = j.at("step").get<double>();
-      if (j.contains("loss")) train.points.emplace_back(step, j["loss"].get<double>());
-      if (j.contains("validation_loss")) validation.points.emplace_back(step, j["validation_loss"].get<double>());
-    } catch (const std::exception&) {
-    }
-  }
-  return {train, validation};
-}
-
 // The log's record of what the run trains on, including the instances the filters left out.
 nlohmann::json data_log_line(const TrainingData& data, const DataLoader& loader, int64_t step) {
   const SkipCounts& s = data.index.skipped;
@@ -95,11 +80,9 @@ double validation_loss(Rag6dModel& model, DataLoader& loader, const TrainConfig&
   return items ? total / items : std::nan("");
 }
 
-// The run folder, created by rank 0, which refuses to overwrite a run unless it resumes it; only
-// rank 0 reports progress.
+// The run folder, created by rank 0, which refuses to overwrite a run unless it resumes it.
 std::string prepare_run_folder(const LoadedConfig& c, const TrainOptions& options, bool root) {
   const std::string out_dir = c.resolve(c.config.train.out), checkpoint = run_checkpoint_path(c);
-  if (!root) setenv("RAG6D_QUIET", "1", 1);
   if (root) create_output_folder(out_dir, "the run folder");
   if (root && !options.resume && fs::exists(checkpoint))
     throw std::runtime_error(checkpoint + " exists: pass --resume to continue that run, or choose another train.out");
@@ -159,7 +142,7 @@ TrainingRun::TrainingRun(const LoadedConfig& c, const TrainOptions& options)
       nlohmann::json(c.config).dump() + describe(data_.index) + std::to_string(data_.instances.train.size()),
       "the run config or the training instances (each machine needs the same config and data)");
   loader_ = training_loader(data_, c.config, first_step_, parallel.rank(), parallel.size());
-  if (!std::getenv("RAG6D_QUIET"))
+  if (root_ && !quiet())
     std::fprintf(stderr, "training on %s (%lld instances): %s\n", data_.split.c_str(),
                  static_cast<long long>(loader_->instances()), describe(data_.index).c_str());
   if (root_) {
@@ -216,7 +199,7 @@ void TrainingRun::save_checkpoint(int64_t step, double loss) {
       const double vl = validation_loss(model, *v, settings());
       log_ << nlohmann::json{{"step", step}, {"validation_loss", vl}}.dump() << "\n" << std::flush;
     }
-  write_loss_curve(out_dir_ + "/loss_curve.png", curves_from_log(log_path_));
+  write_loss_curve(out_dir_ + "/loss_curve.png", loss_panels(log_path_, settings()));
 }
 
 }  // namespace rag6d
