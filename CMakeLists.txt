@@ -21,6 +21,17 @@ option(RAG6D_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only; implie
 add_library(rag6d_flags INTERFACE)
 target_compile_options(rag6d_flags INTERFACE -Wall -Wextra -Wno-unused-parameter -fno-math-errno
   $<$<CONFIG:Release>:-O3> $<$<AND:$<CONFIG:Release>,$<NOT:$<BOOL:${RAG6D_PORTABLE}>>>:-march=native>)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  # The libraries are position-independent (cmake/Dependencies.cmake); this keeps GCC inlining and
+  # optimising across their exported functions as it does in a non-PIC build.
+  target_compile_options(rag6d_flags INTERFACE -fno-semantic-interposition)
+endif()
+# GCC 12 reports false 'may be used uninitialized' warnings inside its own AVX-512 intrinsics when
+# Eigen is built with -march=native (GCC bug 105593, fixed in GCC 13): every user of the Eigen
+# headers of pose/ (tests, bench) instantiates the same code.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  target_compile_options(rag6d_flags INTERFACE -Wno-maybe-uninitialized)
+endif()
 if(RAG6D_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "rag6d: RAG6D_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++-14")
@@ -54,7 +65,9 @@ add_subdirectory(synth)
 add_subdirectory(models)
 add_subdirectory(train)
 add_subdirectory(apps)
+add_subdirectory(python)
 add_subdirectory(bench)
+include(Package)
 
 if(RAG6D_BUILD_TESTS)
   enable_testing()

@@ -8,7 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/commands.h"
-#include "bop/evaluation.h"
+#include "bop/bop19_scores.h"
 #include "bop/json_file.h"
 #include "core/atomic_file.h"
 
@@ -17,27 +17,6 @@ namespace rag6d::cli {
 namespace {
 
 using namespace rag6d::bop;
-
-nlohmann::ordered_json scores_json(const EvaluationReport& report, const std::map<std::string, std::string>& skipped) {
-  nlohmann::ordered_json j;
-  if (report.average_recall) j["bop19_average_recall"] = *report.average_recall;
-  for (const ErrorRecalls& e : report.errors) j["bop19_average_recall_" + error_name(e.type)] = e.average_recall;
-  j["bop19_average_time_per_image"] = report.average_time_per_image;
-  for (const ErrorRecalls& e : report.errors) {
-    nlohmann::ordered_json per_object;
-    for (const auto& [obj_id, ar] : e.object_average_recall) per_object[std::to_string(obj_id)] = ar;
-    j["object_average_recall_" + error_name(e.type)] = per_object;
-    j["recalls_" + error_name(e.type)] = e.recalls;
-  }
-  nlohmann::ordered_json instances;
-  for (const auto& [obj_id, n] : report.object_instances) instances[std::to_string(obj_id)] = n;
-  j["object_instances"] = instances;
-  j["instances"] = report.instances;
-  j["estimates"] = report.estimates;
-  j["estimates_evaluated"] = report.estimates_evaluated;
-  for (const auto& [name, reason] : skipped) j["skipped_" + name] = reason;
-  return j;
-}
 
 void print_table(const EvaluationReport& report) {
   std::printf("%8s %10s", "obj_id", "instances");
@@ -86,27 +65,17 @@ int run_eval(const Args& args) {
     throw UsageError(std::string("--errors: ") + e.what());
   }
 
-  EvaluationData data = load_evaluation_data(dataset, split, args.get("results"), args.get("targets"), settings.errors);
-
-  std::map<std::string, std::string> skipped;
-  const auto vsd = std::find(settings.errors.begin(), settings.errors.end(), PoseErrorType::vsd);
-  if (vsd != settings.errors.end()) {
-    const std::string reason = vsd_unavailable_reason(dataset, split, data);
-    if (!reason.empty()) {
-      std::cout << "VSD skipped: " << reason << "; AR_VSD and the overall AR are not computed\n";
-      skipped["vsd"] = reason;
-      settings.errors.erase(vsd);
-    }
-  }
-  if (settings.errors.empty())
-    throw std::runtime_error("nothing to evaluate: VSD was the only error requested and it was skipped");
-
-  const EvaluationReport report = evaluate_bop19(data, settings);
+  const EvaluationData data =
+      load_evaluation_data(dataset, split, args.get("results"), args.get("targets"), settings.errors);
+  const Bop19Scores scores = evaluate_split(dataset, split, data, settings);
+  if (scores.skipped.count("vsd"))
+    std::cout << "VSD skipped: " << scores.skipped.at("vsd") << "; AR_VSD and the overall AR are not computed\n";
+  const EvaluationReport& report = scores.report;
   describe_results_name(args.get("results"), split);
   std::cout << report.estimates << " estimates, " << report.estimates_evaluated << " evaluated against "
             << report.instances << " target instances in " << report.images << " images\n";
   print_table(report);
-  write_text_file_atomic(args.get("out"), scores_json(report, skipped).dump(2) + "\n");
+  write_text_file_atomic(args.get("out"), scores_json(scores).dump(2) + "\n");
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::printf("wrote %s (%.2f s)\n", args.get("out").c_str(), seconds);
   return 0;

@@ -27,41 +27,12 @@ Tensor read_input(const std::string& path) {
   return it->second.to(DType::F32);
 }
 
-// An encoder block, validated strictly before any input is read or weight loaded.
-struct EncoderBlock {
-  std::string arch;
-  VitConfig vit;
-  ResNetConfig resnet;
-};
-
-EncoderBlock parse_block(const std::string& path) {
-  const nlohmann::json block = read_json_file(path);
-  if (!block.is_object() || !block.contains("arch") || !block.at("arch").is_string())
-    throw ConfigError(path + ": expected an encoder block with \"arch\": \"dinov2\" or \"resnet\"");
-  EncoderBlock b;
-  b.arch = block.at("arch").get<std::string>();
-  if (b.arch == "dinov2")
-    b.vit = parse_strict<VitConfig>(block, path);
-  else if (b.arch == "resnet")
-    b.resnet = parse_strict<ResNetConfig>(block, path);
-  else
-    throw ConfigError(path + ".arch: expected \"dinov2\" or \"resnet\", got \"" + b.arch + "\"");
-  return b;
-}
-
-// Built as the run configs build it; all four ResNet stages, so every output can be compared.
-std::shared_ptr<nn::FeatureExtractor> build_encoder(const EncoderBlock& b, const std::string& path) {
-  const std::string base_dir = std::filesystem::path(path).parent_path().string();
-  if (b.arch == "dinov2") return make_vit(b.vit, base_dir);
-  return make_resnet(b.resnet, 4, base_dir);
-}
-
 int run_forward(const Args& args) {
   const std::string module_path = args.get("module");
-  const EncoderBlock block = parse_block(module_path);
+  const EncoderBlock block = parse_encoder_block(read_json_file(module_path), module_path);
   const Tensor x = read_input(args.get("input"));
   check_output_file(args.get("output"));
-  auto encoder = build_encoder(block, module_path);
+  auto encoder = make_encoder(block, std::filesystem::path(module_path).parent_path().string());
   encoder->eval();
 
   const auto start = std::chrono::steady_clock::now();

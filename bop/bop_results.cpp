@@ -91,6 +91,36 @@ std::string format_number(double v) {
   return std::string(buf, end);
 }
 
+// What read_results checks of each estimate, one after another; positions are lines of a file or
+// indices of estimates given in memory, named by `unit`.
+class EstimateChecker {
+ public:
+  EstimateChecker(const ResultsCheck& check, std::string unit) : check_(check), unit_(std::move(unit)) {}
+
+  // Why the estimate at `position` is refused; "" when it is fine.
+  std::string fault(const PoseEstimate& e, int position) {
+    if (!check_.obj_ids.empty() && !check_.obj_ids.count(e.obj_id))
+      return "obj_id " + std::to_string(e.obj_id) + " is not an object of the dataset";
+    if (check_.has_image && !check_.has_image(e.scene_id, e.im_id))
+      return "scene " + std::to_string(e.scene_id) + " image " + std::to_string(e.im_id) + " is not in the dataset split";
+    const auto key = std::make_pair(e.scene_id, e.im_id);
+    const auto it = image_time_.find(key);
+    if (it == image_time_.end()) {
+      image_time_[key] = {e.time, position};
+    } else if (std::abs(it->second.first - e.time) > kTimeTolerance) {
+      return "time " + format_number(e.time) + " differs from the time " + format_number(it->second.first) + " on " +
+             unit_ + " " + std::to_string(it->second.second) + " for the same image (scene " +
+             std::to_string(e.scene_id) + ", image " + std::to_string(e.im_id) + "); the time is per image";
+    }
+    return "";
+  }
+
+ private:
+  const ResultsCheck& check_;
+  std::string unit_;
+  std::map<std::pair<int, int>, std::pair<double, int>> image_time_;  // (scene, im) -> (time, first position)
+};
+
 }  // namespace
 
 std::vector<PoseEstimate> read_results(const std::string& path, const ResultsCheck& check) {
@@ -104,29 +134,28 @@ std::vector<PoseEstimate> read_results(const std::string& path, const ResultsChe
     throw std::runtime_error(path + ":1: expected the header '" + std::string(kHeader) + "', got '" + trim(text) + "'");
 
   std::vector<PoseEstimate> out;
-  std::map<std::pair<int, int>, std::pair<double, int>> image_time;  // (scene, im) -> (time, first line)
+  EstimateChecker checker(check, "line");
   while (std::getline(in, text)) {
     ++line;
     if (trim(text).empty()) continue;
     const Row row{path, line};
     PoseEstimate e = parse_row(row, text);
-    if (!check.obj_ids.empty() && !check.obj_ids.count(e.obj_id))
-      row.fail("obj_id " + std::to_string(e.obj_id) + " is not an object of the dataset");
-    if (check.has_image && !check.has_image(e.scene_id, e.im_id))
-      row.fail("scene " + std::to_string(e.scene_id) + " image " + std::to_string(e.im_id) +
-               " is not in the dataset split");
-    const auto key = std::make_pair(e.scene_id, e.im_id);
-    const auto it = image_time.find(key);
-    if (it == image_time.end()) {
-      image_time[key] = {e.time, line};
-    } else if (std::abs(it->second.first - e.time) > kTimeTolerance) {
-      row.fail("time " + format_number(e.time) + " differs from the time " + format_number(it->second.first) +
-               " on line " + std::to_string(it->second.second) + " for the same image (scene " +
-               std::to_string(e.scene_id) + ", image " + std::to_string(e.im_id) + "); the time is per image");
-    }
+    const std::string fault = checker.fault(e, line);
+    if (!fault.empty()) row.fail(fault);
     out.push_back(e);
   }
   return out;
+}
+
+void check_estimates(const std::vector<PoseEstimate>& estimates, const ResultsCheck& check, const std::string& source) {
+  EstimateChecker checker(check, "estimate");
+  for (size_t i = 0; i < estimates.size(); ++i) {
+    const PoseEstimate& e = estimates[i];
+    if (!std::isfinite(e.score) || !e.pose.R.allFinite() || !e.pose.t.allFinite())
+      throw std::runtime_error(source + ": estimate " + std::to_string(i) + ": score, R and t must be finite");
+    const std::string fault = checker.fault(e, static_cast<int>(i));
+    if (!fault.empty()) throw std::runtime_error(source + ": estimate " + std::to_string(i) + ": " + fault);
+  }
 }
 
 void write_results(const std::string& path, const std::vector<PoseEstimate>& estimates) {

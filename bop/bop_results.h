@@ -32,6 +32,10 @@ struct ResultsCheck {
 // more than 1 ms (the toolkit's tolerance).
 std::vector<PoseEstimate> read_results(const std::string& path, const ResultsCheck& check = {});
 
+// Checks estimates made in memory (e.g. arrays from Python) as read_results checks a file's rows;
+// errors name `source` and the estimate's index.
+void check_estimates(const std::vector<PoseEstimate>& estimates, const ResultsCheck& check, const std::string& source);
+
 // Writes a results file (atomically). Throws when the estimates of one image disagree on the time.
 void write_results(const std::string& path, const std::vector<PoseEstimate>& estimates);
 

@@ -311,9 +311,14 @@ Eigen::Matrix3Xd mesh_points(const Mesh& mesh) {
 
 }  // namespace
 
-EvaluationData load_evaluation_data(const BopDataset& dataset, const std::string& split,
-                                    const std::string& results_path, const std::string& targets_path,
-                                    const std::vector<PoseErrorType>& errors) {
+namespace {
+
+// load_evaluation_data with the estimates from `estimates`, given what they are checked against.
+using EstimatesSource = std::function<std::vector<PoseEstimate>(const ResultsCheck&)>;
+
+EvaluationData load_evaluation_data_from(const BopDataset& dataset, const std::string& split,
+                                         const EstimatesSource& estimates, const std::string& targets_path,
+                                         const std::vector<PoseErrorType>& errors) {
   namespace fs = std::filesystem;
   EvaluationData data;
   data.targets = read_targets(targets_path.empty() ? dataset.targets_path() : targets_path);
@@ -355,7 +360,7 @@ EvaluationData load_evaluation_data(const BopDataset& dataset, const std::string
     }
     return it->second.count(im_id) > 0;
   };
-  data.estimates = read_results(results_path, check);
+  data.estimates = estimates(check);
 
   const bool vsd = std::find(errors.begin(), errors.end(), PoseErrorType::vsd) != errors.end();
   const bool point_errors =
@@ -385,6 +390,25 @@ EvaluationData load_evaluation_data(const BopDataset& dataset, const std::string
     return read_depth_mm(dataset.depth_path(split, scene_id, im_id), depth_scales.at({scene_id, im_id}));
   };
   return data;
+}
+
+}  // namespace
+
+EvaluationData load_evaluation_data(const BopDataset& dataset, const std::string& split,
+                                    const std::string& results_path, const std::string& targets_path,
+                                    const std::vector<PoseErrorType>& errors) {
+  const EstimatesSource read = [&](const ResultsCheck& check) { return read_results(results_path, check); };
+  return load_evaluation_data_from(dataset, split, read, targets_path, errors);
+}
+
+EvaluationData load_evaluation_data(const BopDataset& dataset, const std::string& split,
+                                    const std::vector<PoseEstimate>& estimates, const std::string& source,
+                                    const std::string& targets_path, const std::vector<PoseErrorType>& errors) {
+  const EstimatesSource given = [&](const ResultsCheck& check) {
+    check_estimates(estimates, check, source);
+    return estimates;
+  };
+  return load_evaluation_data_from(dataset, split, given, targets_path, errors);
 }
 
 std::string vsd_unavailable_reason(const BopDataset& dataset, const std::string& split, const EvaluationData& data) {

@@ -94,6 +94,12 @@ EvaluationData load_evaluation_data(const BopDataset& dataset, const std::string
                                     const std::string& results_path, const std::string& targets_path,
                                     const std::vector<PoseErrorType>& errors);
 
+// The same with estimates made in memory (e.g. arrays from Python), checked as a results file's rows
+// are; errors name `source` and the estimate's index.
+EvaluationData load_evaluation_data(const BopDataset& dataset, const std::string& split,
+                                    const std::vector<PoseEstimate>& estimates, const std::string& source,
+                                    const std::string& targets_path, const std::vector<PoseErrorType>& errors);
+
 // Why VSD cannot be computed on the targets of `data` ("" when it can): target images without a
 // depth image (names the count and the first missing file), or no depth renderer.
 std::string vsd_unavailable_reason(const BopDataset& dataset, const std::string& split, const EvaluationData& data);

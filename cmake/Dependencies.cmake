@@ -1,4 +1,7 @@
 # Finds every external dependency; a missing one stops configuration with the Debian package to install.
+# The installed package finds the same ones again (cmake/rag6dConfig.cmake.in).
+
+include(GNUInstallDirs)
 
 macro(rag6d_require found package)
   if(NOT ${found})
@@ -41,11 +44,22 @@ endif()
 
 # rag6d_library(NAME [PUBLIC deps...] [PRIVATE deps...]): one static library per top-level folder, built
 # from the folder's .cpp files (globbed, so adding a file needs no CMake edit). Headers are included
-# as "folder/file.h" from the repository root.
+# as "folder/file.h" from the repository root, and installed in that layout under include/rag6d/.
+# rag6d_NAME is also rag6d::NAME, in this build as in the installed package (cmake/Package.cmake).
+# Position-independent, so that the Python module (python/) and consumers' shared libraries can
+# link it. rag6d_flags stays in this build: consumers inherit no -march=native and no warnings.
 function(rag6d_library name)
   cmake_parse_arguments(ARG "" "" "PUBLIC;PRIVATE" ${ARGN})
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+  file(GLOB headers CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.h)
   add_library(${name} STATIC ${sources} ${CMAKE_SOURCE_DIR}/cmake/empty.cpp)
-  target_include_directories(${name} PUBLIC ${CMAKE_SOURCE_DIR})
-  target_link_libraries(${name} PUBLIC ${ARG_PUBLIC} PRIVATE rag6d_flags ${ARG_PRIVATE})
+  string(REGEX REPLACE "^rag6d_" "" short_name ${name})
+  add_library(rag6d::${short_name} ALIAS ${name})
+  set_target_properties(${name} PROPERTIES EXPORT_NAME ${short_name} POSITION_INDEPENDENT_CODE ON)
+  target_include_directories(${name} PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/rag6d>)
+  target_link_libraries(${name} PUBLIC ${ARG_PUBLIC} PRIVATE $<BUILD_INTERFACE:rag6d_flags> ${ARG_PRIVATE})
+  get_filename_component(folder ${CMAKE_CURRENT_SOURCE_DIR} NAME)
+  install(TARGETS ${name} EXPORT rag6dTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(FILES ${headers} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/rag6d/${folder})
 endfunction()

@@ -25,7 +25,7 @@ using json = nlohmann::json;
 // must not make us allocate gigabytes).
 constexpr uint64_t kMaxHeaderBytes = 100'000'000;
 
-enum class FileDType { F32, F64, F16, BF16 };
+enum class FileDType { F32, F64, F16, BF16, I64, I32 };
 
 struct Entry {
   std::string name;
@@ -41,8 +41,10 @@ struct Entry {
 size_t file_dtype_size(FileDType d) {
   switch (d) {
     case FileDType::F64:
+    case FileDType::I64:
       return 8;
     case FileDType::F32:
+    case FileDType::I32:
       return 4;
     default:
       return 2;
@@ -56,7 +58,9 @@ FileDType parse_dtype(const std::string& path, const std::string& name, const js
   if (s == "F64") return FileDType::F64;
   if (s == "F16") return FileDType::F16;
   if (s == "BF16") return FileDType::BF16;
-  fail(path, "tensor '" + name + "': unsupported dtype '" + s + "' (expected F32, F64, F16 or BF16)");
+  if (s == "I64") return FileDType::I64;
+  if (s == "I32") return FileDType::I32;
+  fail(path, "tensor '" + name + "': unsupported dtype '" + s + "' (expected F32, F64, F16, BF16, I64 or I32)");
 }
 
 // Shape entries must be non-negative integers whose product, in bytes of the widest dtype, fits 62 bits
@@ -184,6 +188,18 @@ void read_exact(std::ifstream& in, const std::string& path, uint64_t position, v
   if (!in || static_cast<uint64_t>(in.gcount()) != bytes) fail(path, "truncated while reading " + what);
 }
 
+// A tensor stored as `Stored` values, converted to float32 one by one.
+template <class Stored, class Convert>
+Tensor read_converted(std::ifstream& in, const std::string& path, const Entry& e, uint64_t position, Convert convert) {
+  const uint64_t bytes = e.end - e.begin;
+  std::vector<Stored> raw(bytes / sizeof(Stored));
+  if (bytes) read_exact(in, path, position, raw.data(), bytes, "tensor '" + e.name + "'");
+  Tensor t = Tensor::empty(e.shape, DType::F32);
+  float* out = t.data<float>();
+  for (size_t i = 0; i < raw.size(); ++i) out[i] = convert(raw[i]);
+  return t;
+}
+
 Tensor read_tensor(std::ifstream& in, const std::string& path, const Entry& e, uint64_t data_start) {
   const uint64_t position = data_start + e.begin, bytes = e.end - e.begin;
   const std::string what = "tensor '" + e.name + "'";
@@ -192,13 +208,11 @@ Tensor read_tensor(std::ifstream& in, const std::string& path, const Entry& e, u
     if (bytes) read_exact(in, path, position, t.storage()->data, bytes, what);
     return t;
   }
-  std::vector<uint16_t> raw(bytes / 2);
-  if (bytes) read_exact(in, path, position, raw.data(), bytes, what);
-  Tensor t = Tensor::empty(e.shape, DType::F32);
-  float* out = t.data<float>();
+  const auto to_float = [](auto v) { return static_cast<float>(v); };
+  if (e.dtype == FileDType::I64) return read_converted<int64_t>(in, path, e, position, to_float);
+  if (e.dtype == FileDType::I32) return read_converted<int32_t>(in, path, e, position, to_float);
   const auto convert = e.dtype == FileDType::F16 ? half_to_float : bfloat16_to_float;
-  for (size_t i = 0; i < raw.size(); ++i) out[i] = convert(raw[i]);
-  return t;
+  return read_converted<uint16_t>(in, path, e, position, convert);
 }
 
 }  // namespace

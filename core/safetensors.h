@@ -4,7 +4,8 @@
 //   N bytes   JSON: {"name": {"dtype": "F32", "shape": [2, 3], "data_offsets": [begin, end]}, ...,
 //             "__metadata__": {"key": "value", ...}}  (optional string map)
 //   rest      the data buffer; offsets are relative to its start, tensors tile it without gaps
-// Loading accepts F32, F64, F16 and BF16; everything but F64 becomes float32. Saving writes F32/F64.
+// Loading accepts F32, F64, F16, BF16 and the integer I64 and I32 (PyTorch's num_batches_tracked
+// is int64); everything but F64 becomes float32 (integers exactly up to 2^24). Saving writes F32/F64.
 // A malformed file fails with one std::runtime_error naming the file and what is wrong.
 #include <map>
 #include <string>

@@ -38,7 +38,11 @@ int64_t wrap_dim(int64_t dim, int64_t rank, const char* op) {
 }
 
 Storage::Storage(size_t n) : data(allocate_buffer(n)), bytes(n) {}
-Storage::~Storage() { release_buffer(data, bytes); }
+Storage::Storage(void* external, size_t n, std::shared_ptr<const void> keep_alive)
+    : data(external), bytes(n), owner(std::move(keep_alive)) {}
+Storage::~Storage() {
+  if (!owner) release_buffer(data, bytes);
+}
 
 Shape contiguous_strides(const Shape& shape) {
   Shape strides(shape.size());

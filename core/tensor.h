@@ -24,6 +24,9 @@ Shape contiguous_strides(const Shape& shape);  // row-major strides, in elements
 // autograd can tell when a tensor saved for backward was modified after being saved.
 struct Storage {
   explicit Storage(size_t bytes);
+  // Memory owned by someone else (a numpy array of the Python module), kept alive by `owner` for as
+  // long as the storage lives.
+  Storage(void* data, size_t bytes, std::shared_ptr<const void> owner);
   ~Storage();
   Storage(const Storage&) = delete;
   Storage& operator=(const Storage&) = delete;
@@ -31,6 +34,7 @@ struct Storage {
   void* data = nullptr;
   size_t bytes = 0;
   uint64_t version = 0;
+  std::shared_ptr<const void> owner;  // null when the storage allocated `data` itself
 };
 
 struct Node;

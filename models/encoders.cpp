@@ -7,6 +7,8 @@
 
 #include "core/input_file.h"
 #include "core/random.h"
+#include "core/safetensors.h"
+#include "core/strict_json.h"
 #include "nn/state_dict.h"
 
 namespace rag6d {
@@ -23,28 +25,38 @@ void warn_random(const std::string& what) {
                what.c_str());
 }
 
-void load_weights(nn::Module& module, const std::string& path, const std::vector<std::string>& ignore,
-                  const std::string& what) {
+void load_weights(nn::Module& module, const std::map<std::string, Tensor>& weights, const std::string& path,
+                  const std::vector<std::string>& ignore, const std::string& what) {
   nn::LoadOptions options;
   options.strict = true;
   options.ignore_prefixes = ignore;
-  const nn::LoadReport report = nn::load_state_dict(module, path, options);
+  const nn::LoadReport report = nn::load_state_dict(module, weights, options, path);
   if (!report.complete()) throw std::runtime_error(path + ": does not fit the " + what + ": " + report.summary());
 }
+
+// DINOv2's pretraining grid (518 / 14 = 37), for a random ViT and a checkpoint without a square pos_embed
+// (which the strict load then reports).
+constexpr int64_t kDefaultVitGrid = 37;
 }  // namespace
 
 std::shared_ptr<nn::VisionTransformer> make_vit(const VitConfig& c, const std::string& base_dir) {
   nn::VitOptions o = nn::VitOptions::dinov2(c.embed_dim, c.depth, c.heads, c.registers);
   o.patch = c.patch;
   o.mlp_ratio = c.mlp_ratio;
-  o.img_size = 37 * c.patch;  // DINOv2's pretraining grid (518 / 14 = 37): pos_embed has 1 + 37^2 rows
+  // The grid pos_embed was trained at is the checkpoint's (1 + grid^2 rows); other input grids are
+  // interpolated from it (nn/vit.h).
+  const std::string path = c.weights.empty() ? "" : resolve_path(c.weights, base_dir);
+  const std::map<std::string, Tensor> weights = path.empty() ? std::map<std::string, Tensor>{} : load_safetensors(path);
+  const auto pos_embed = weights.find("pos_embed");
+  const int64_t grid = pos_embed == weights.end() ? 0 : nn::pos_embed_grid(pos_embed->second.shape());
+  o.img_size = (grid > 0 ? grid : kDefaultVitGrid) * c.patch;
   default_generator().seed(kVitSeed);
   auto vit = std::make_shared<nn::VisionTransformer>(o);
   const std::string what = "DINOv2 ViT (" + std::to_string(c.embed_dim) + "-d, " + std::to_string(c.depth) + " blocks)";
-  if (c.weights.empty())
+  if (path.empty())
     warn_random(what);
   else
-    load_weights(*vit, resolve_path(c.weights, base_dir), {}, what);
+    load_weights(*vit, weights, path, {}, what);
   vit->eval();
   vit->freeze();
   return vit;
@@ -61,11 +73,32 @@ std::shared_ptr<nn::ResNet> make_resnet(const ResNetConfig& c, int stages, const
   const std::string what =
       "ResNet-" + std::to_string(c.depth) +
       (c.groups > 1 ? " (" + std::to_string(c.groups) + "x" + std::to_string(c.width_per_group) + "d)" : "");
-  if (c.weights.empty())
+  if (c.weights.empty()) {
     warn_random(what);
-  else
-    load_weights(*net, resolve_path(c.weights, base_dir), net->absent_checkpoint_prefixes(), what);
+  } else {
+    const std::string path = resolve_path(c.weights, base_dir);
+    load_weights(*net, load_safetensors(path), path, net->absent_checkpoint_prefixes(), what);
+  }
   return net;
+}
+
+EncoderBlock parse_encoder_block(const nlohmann::json& block, const std::string& where) {
+  if (!block.is_object() || !block.contains("arch") || !block.at("arch").is_string())
+    throw ConfigError(where + ": expected an encoder block with \"arch\": \"dinov2\" or \"resnet\"");
+  EncoderBlock b;
+  b.arch = block.at("arch").get<std::string>();
+  if (b.arch == "dinov2")
+    b.vit = parse_strict<VitConfig>(block, where);
+  else if (b.arch == "resnet")
+    b.resnet = parse_strict<ResNetConfig>(block, where);
+  else
+    throw ConfigError(where + ".arch: expected \"dinov2\" or \"resnet\", got \"" + b.arch + "\"");
+  return b;
+}
+
+std::shared_ptr<nn::FeatureExtractor> make_encoder(const EncoderBlock& b, const std::string& base_dir) {
+  if (b.arch == "dinov2") return make_vit(b.vit, base_dir);
+  return make_resnet(b.resnet, 4, base_dir);
 }
 
 std::string weights_fingerprint(const nn::Module& module) {

@@ -19,6 +19,17 @@ std::shared_ptr<nn::VisionTransformer> make_vit(const VitConfig& config, const s
 // `stages` = 2 builds stem, layer1, layer2 only (the trunk up to stride 8).
 std::shared_ptr<nn::ResNet> make_resnet(const ResNetConfig& config, int stages, const std::string& base_dir);
 
+// One encoder block ({"arch": "dinov2", ...} or {"arch": "resnet", ...}, SPEC §3) on its own, as
+// `rag6d forward` and the Python module take it: parsed strictly (ConfigError naming `where` and
+// the key), then built as the run configs build it, a ResNet with all four stages.
+struct EncoderBlock {
+  std::string arch;
+  VitConfig vit;
+  ResNetConfig resnet;
+};
+EncoderBlock parse_encoder_block(const nlohmann::json& block, const std::string& where);
+std::shared_ptr<nn::FeatureExtractor> make_encoder(const EncoderBlock& block, const std::string& base_dir);
+
 // A fingerprint of a module's weights (names, shapes and values), stored with a knowledge base so
 // that a KB built with another encoder is detected.
 std::string weights_fingerprint(const nn::Module& module);

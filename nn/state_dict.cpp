@@ -21,6 +21,14 @@ bool ignored(const std::string& key, const std::vector<std::string>& prefixes) {
     if (key.rfind(p, 0) == 0) return true;
   return false;
 }
+
+// A batch norm's step counter, which checkpoints written before PyTorch 0.4.1 do not have.
+bool is_batch_counter(const Module::Slot& slot) {
+  const std::string suffix = "num_batches_tracked";
+  const std::string& n = slot.name;
+  return !slot.is_parameter && n.size() >= suffix.size() && n.compare(n.size() - suffix.size(), suffix.size(), suffix) == 0 &&
+         (n.size() == suffix.size() || n[n.size() - suffix.size() - 1] == '.');
+}
 }  // namespace
 
 std::string LoadReport::summary() const {
@@ -38,10 +46,14 @@ LoadReport load_state_dict(Module& module, const std::map<std::string, Tensor>& 
   LoadReport report;
   std::set<std::string> known;
   std::vector<std::pair<Tensor*, const Tensor*>> copies;
+  std::vector<Tensor*> counters_to_reset;
   for (const Module::Slot& slot : module.named_slots()) {
     known.insert(slot.name);
     const auto it = tensors.find(slot.name);
-    if (it == tensors.end()) {
+    if (it == tensors.end() && is_batch_counter(slot)) {
+      counters_to_reset.push_back(slot.tensor);
+      report.reset.push_back(slot.name);
+    } else if (it == tensors.end()) {
       report.missing.push_back(slot.name);
     } else if (it->second.shape() != slot.tensor->shape()) {
       report.mismatched.push_back(slot.name + ": checkpoint " + shape_str(it->second.shape()) + " vs module " +
@@ -58,6 +70,7 @@ LoadReport load_state_dict(Module& module, const std::map<std::string, Tensor>& 
     throw std::runtime_error(source + ": does not match the module (strict load):\n" + report.summary());
   NoGradGuard no_grad;
   for (auto& [dst, src] : copies) dst->copy_(*src);
+  for (Tensor* counter : counters_to_reset) counter->fill_(0);
   return report;
 }
 

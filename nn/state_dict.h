@@ -1,7 +1,9 @@
 #pragma once
 // Loading named tensors (a converted PyTorch checkpoint) into a module by PyTorch name.
 // Strict mode fails on any missing, unexpected or shape-mismatched key, listing them all by name;
-// non-strict mode loads every key that matches and reports the rest. Values are copied into the
+// non-strict mode loads every key that matches and reports the rest. As in PyTorch, a batch norm's
+// num_batches_tracked absent from the checkpoint (older torchvision files) is no missing key: it
+// is set to 0. Values are copied into the
 // existing tensors (converting the dtype), so optimizers holding them stay valid.
 #include <map>
 #include <string>
@@ -20,6 +22,7 @@ struct LoadOptions {
 
 struct LoadReport {
   std::vector<std::string> loaded, missing, unexpected;
+  std::vector<std::string> reset;       // num_batches_tracked buffers the checkpoint lacks, set to 0
   std::vector<std::string> mismatched;  // "name: checkpoint [a, b] vs module [c, d]"
   bool complete() const { return missing.empty() && unexpected.empty() && mismatched.empty(); }
   std::string summary() const;  // one line per problem kind

@@ -1,5 +1,6 @@
 #include "nn/vit.h"
 
+#include <cmath>
 #include <stdexcept>
 
 #include "core/ops.h"
@@ -30,6 +31,12 @@ VitOptions VitOptions::dinov2(int64_t embed_dim, int64_t depth, int64_t heads, i
   o.interpolate_offset = registers > 0 ? 0.0 : 0.1;
   o.interpolate_antialias = registers > 0;
   return o;
+}
+
+int64_t pos_embed_grid(const Shape& shape) {
+  if (shape.size() != 3 || shape[0] != 1 || shape[1] < 2) return 0;
+  const auto grid = static_cast<int64_t>(std::lround(std::sqrt(static_cast<double>(shape[1] - 1))));
+  return grid * grid == shape[1] - 1 ? grid : 0;
 }
 
 PatchEmbed::PatchEmbed(int64_t patch, int64_t embed_dim) {

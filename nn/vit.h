@@ -28,6 +28,9 @@ struct VitOptions {
   static VitOptions dinov2(int64_t embed_dim, int64_t depth, int64_t heads, int64_t registers = 0);
 };
 
+// The square patch grid a pos_embed of shape (1, 1 + grid^2, D) was trained at; 0 for any other shape.
+int64_t pos_embed_grid(const Shape& pos_embed_shape);
+
 class PatchEmbed : public Module {
  public:
   PatchEmbed(int64_t patch, int64_t embed_dim);

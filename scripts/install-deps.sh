@@ -11,6 +11,7 @@ packages=(
   libosmesa6-dev         # offscreen OpenGL renderer
   nlohmann-json3-dev     # configs, BOP JSON, safetensors headers
   catch2                 # unit tests (v2)
+  pybind11-dev python3-dev python3-numpy  # the Python module (python/), for /usr/bin/python3
   libopenmpi-dev openmpi-bin  # optional: data-parallel training (mpirun -np K rag6d train)
 )
 

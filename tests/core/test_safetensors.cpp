@@ -26,9 +26,10 @@ void write_raw(const fs::path& path, const std::string& header, const std::strin
   write_raw(path, header.size(), header, data);
 }
 
-std::string bytes_of(const std::vector<uint16_t>& halves) {
-  std::string s(halves.size() * 2, '\0');
-  std::memcpy(s.data(), halves.data(), s.size());
+template <class T>
+std::string bytes_of(const std::vector<T>& values) {
+  std::string s(values.size() * sizeof(T), '\0');
+  std::memcpy(s.data(), values.data(), s.size());
   return s;
 }
 
@@ -83,8 +84,8 @@ TEST_CASE("safetensors decodes F16 and BF16 to float32") {
   const fs::path path = dir / "half.safetensors";
   // F16: 1, -2, 1/3 (rounded), the smallest subnormal 2^-24, the largest finite 65504, +inf, -0.
   // BF16: 1, -5, 3.140625.
-  const std::string f16 = bytes_of({0x3C00, 0xC000, 0x3555, 0x0001, 0x7BFF, 0x7C00, 0x8000});
-  const std::string bf16 = bytes_of({0x3F80, 0xC0A0, 0x4049});
+  const std::string f16 = bytes_of<uint16_t>({0x3C00, 0xC000, 0x3555, 0x0001, 0x7BFF, 0x7C00, 0x8000});
+  const std::string bf16 = bytes_of<uint16_t>({0x3F80, 0xC0A0, 0x4049});
   write_raw(path,
             R"({"h":{"dtype":"F16","shape":[7],"data_offsets":[0,14]},)"
             R"("b":{"dtype":"BF16","shape":[1,3],"data_offsets":[14,20]}})",
@@ -102,6 +103,21 @@ TEST_CASE("safetensors decodes F16 and BF16 to float32") {
   CHECK(std::signbit(h[6]));
   CHECK(t.at("b").shape() == Shape{1, 3});
   CHECK(t.at("b").to_floats() == std::vector<float>{1.0f, -5.0f, 3.140625f});
+  fs::remove_all(dir);
+}
+
+TEST_CASE("safetensors decodes the integer I64 and I32 (PyTorch's num_batches_tracked) to float32") {
+  const fs::path dir = test::temp_dir("safetensors_int");
+  const fs::path path = dir / "int.safetensors";
+  write_raw(path,
+            R"({"bn.num_batches_tracked":{"dtype":"I64","shape":[],"data_offsets":[0,8]},)"
+            R"("i":{"dtype":"I32","shape":[3],"data_offsets":[8,20]}})",
+            bytes_of<int64_t>({123456}) + bytes_of<int32_t>({-7, 0, 1 << 24}));
+  const auto t = load_safetensors(path.string());
+  CHECK(t.at("bn.num_batches_tracked").dtype() == DType::F32);
+  CHECK(t.at("bn.num_batches_tracked").shape() == Shape{});
+  CHECK(t.at("bn.num_batches_tracked").item() == 123456);
+  CHECK(t.at("i").to_floats() == std::vector<float>{-7.0f, 0.0f, 16777216.0f});
   fs::remove_all(dir);
 }
 

@@ -84,3 +84,20 @@ TEST_CASE("bad shapes and dimensions name the op and the shapes") {
   CHECK_THROWS_WITH(a.permute({1, 0}).view({6}), Catch::Contains("not contiguous"));
   CHECK_THROWS_WITH(cat({a, zeros({3, 3})}, 1), Catch::Contains("cat"));
 }
+
+TEST_CASE("a tensor over memory owned elsewhere reads it in place and keeps its owner alive") {
+  auto owner = std::make_shared<std::vector<float>>(std::vector<float>{1, 2, 3, 4, 5, 6});
+  std::weak_ptr<std::vector<float>> watch = owner;
+  Tensor t;
+  {
+    auto storage = std::make_shared<Storage>(owner->data(), owner->size() * sizeof(float), owner);
+    t = Tensor::from_storage(storage, {2, 3}, {3, 1}, 0, DType::F32);
+    owner.reset();
+  }
+  CHECK_FALSE(watch.expired());
+  CHECK(t.transpose(0, 1).contiguous().to_floats() == std::vector<float>{1, 4, 2, 5, 3, 6});
+  t.fill_(7);
+  CHECK(watch.lock()->at(5) == 7);
+  t = Tensor();
+  CHECK(watch.expired());
+}

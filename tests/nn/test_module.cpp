@@ -111,6 +111,24 @@ TEST_CASE("state dict: strict load lists missing, unexpected and mis-shaped keys
   CHECK(target.fc->weight.impl() == weight_before.impl());  // copied into, not replaced
 }
 
+TEST_CASE("state dict: a checkpoint without num_batches_tracked loads strictly with the counters at 0") {
+  Toy source, target;
+  auto& bn = static_cast<BatchNorm1d&>(target.body->operator[](2));
+  bn.num_batches_tracked.fill_(5);
+  std::map<std::string, Tensor> tensors;
+  for (const auto& [name, t] : source.state_dict()) tensors[name] = t.detach().clone();
+  tensors.erase("body.2.num_batches_tracked");
+  const LoadReport report = load_state_dict(target, tensors, {}, "old_torchvision.safetensors");
+  CHECK(report.complete());
+  CHECK(report.reset == std::vector<std::string>{"body.2.num_batches_tracked"});
+  CHECK(bn.num_batches_tracked.item() == 0);
+
+  // Any other buffer is still required.
+  tensors.erase("body.2.running_var");
+  CHECK_THROWS_WITH(load_state_dict(target, tensors, {}, "old_torchvision.safetensors"),
+                    Catch::Contains("missing keys: body.2.running_var"));
+}
+
 TEST_CASE("state dict: save and load round trip through safetensors") {
   const auto dir = test::temp_dir("nn_state_dict");
   const std::string path = (dir / "toy.safetensors").string();
