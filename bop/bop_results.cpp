@@ -102,7 +102,8 @@ class EstimateChecker {
     if (!check_.obj_ids.empty() && !check_.obj_ids.count(e.obj_id))
       return "obj_id " + std::to_string(e.obj_id) + " is not an object of the dataset";
     if (check_.has_image && !check_.has_image(e.scene_id, e.im_id))
-      return "scene " + std::to_string(e.scene_id) + " image " + std::to_string(e.im_id) + " is not in the dataset split";
+      return "scene " + std::to_string(e.scene_id) + " image " + std::to_string(e.im_id) +
+             " is not in the dataset split";
     const auto key = std::make_pair(e.scene_id, e.im_id);
     const auto it = image_time_.find(key);
     if (it == image_time_.end()) {

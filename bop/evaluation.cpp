@@ -309,10 +309,6 @@ Eigen::Matrix3Xd mesh_points(const Mesh& mesh) {
   return pts;
 }
 
-}  // namespace
-
-namespace {
-
 // load_evaluation_data with the estimates from `estimates`, given what they are checked against.
 using EstimatesSource = std::function<std::vector<PoseEstimate>(const ResultsCheck&)>;
 

@@ -26,7 +26,8 @@ bool ignored(const std::string& key, const std::vector<std::string>& prefixes) {
 bool is_batch_counter(const Module::Slot& slot) {
   const std::string suffix = "num_batches_tracked";
   const std::string& n = slot.name;
-  return !slot.is_parameter && n.size() >= suffix.size() && n.compare(n.size() - suffix.size(), suffix.size(), suffix) == 0 &&
+  return !slot.is_parameter && n.size() >= suffix.size() &&
+         n.compare(n.size() - suffix.size(), suffix.size(), suffix) == 0 &&
          (n.size() == suffix.size() || n[n.size() - suffix.size() - 1] == '.');
 }
 }  // namespace

@@ -3,8 +3,8 @@
 // Strict mode fails on any missing, unexpected or shape-mismatched key, listing them all by name;
 // non-strict mode loads every key that matches and reports the rest. As in PyTorch, a batch norm's
 // num_batches_tracked absent from the checkpoint (older torchvision files) is no missing key: it
-// is set to 0. Values are copied into the
-// existing tensors (converting the dtype), so optimizers holding them stay valid.
+// is set to 0. Values are copied into the existing tensors (converting the dtype), so optimizers
+// holding them stay valid.
 #include <map>
 #include <string>
 #include <vector>

@@ -2,10 +2,10 @@
 // values: results as a dict of arrays, scene files as {im_id: ...} dicts with the files' key names.
 #include <cstring>
 
-#include <opencv2/imgproc.hpp>
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
+#include <opencv2/imgproc.hpp>
 
 #include "bop/bop19_scores.h"
 #include "bop/bop_detections.h"
@@ -47,8 +47,8 @@ py::dict results_to_arrays(const std::vector<PoseEstimate>& estimates) {
       for (int b = 0; b < 3; ++b) r(k, a, b) = e.pose.R(a, b);
     }
   }
-  return py::dict(py::arg("scene_id") = scene, py::arg("im_id") = im, py::arg("obj_id") = obj,
-                  py::arg("score") = score, py::arg("R") = R, py::arg("t") = t, py::arg("time") = time);
+  return py::dict(py::arg("scene_id") = scene, py::arg("im_id") = im, py::arg("obj_id") = obj, py::arg("score") = score,
+                  py::arg("R") = R, py::arg("t") = t, py::arg("time") = time);
 }
 
 std::string tuple_text(const std::vector<std::string>& items) {
@@ -87,7 +87,8 @@ std::vector<PoseEstimate> results_from_arrays(const py::dict& results) {
   const auto R = results_column<double>(results, "R", {3, 3}, n);
   const auto t = results_column<double>(results, "t", {3}, n);
   py::ssize_t rows = n;
-  const auto time = results.contains("time") ? results_column<double>(results, "time", {}, rows) : py::array_t<double>();
+  const auto time =
+      results.contains("time") ? results_column<double>(results, "time", {}, rows) : py::array_t<double>();
   std::vector<PoseEstimate> out(static_cast<size_t>(n));
   for (py::ssize_t k = 0; k < n; ++k) {
     PoseEstimate& e = out[k];
@@ -217,8 +218,8 @@ void write_targets(const std::string& path, const py::list& targets) {
   std::vector<bop::TestTarget> out;
   for (const py::handle t : targets) {
     const py::dict d = t.cast<py::dict>();
-    out.push_back({d["scene_id"].cast<int>(), d["im_id"].cast<int>(), d["obj_id"].cast<int>(),
-                   d["inst_count"].cast<int>()});
+    out.push_back(
+        {d["scene_id"].cast<int>(), d["im_id"].cast<int>(), d["obj_id"].cast<int>(), d["inst_count"].cast<int>()});
   }
   bop::write_targets(path, out);
 }
@@ -227,16 +228,16 @@ py::list read_detections(const std::string& path) {
   py::list out;
   for (const bop::Detection& d : bop::read_detections(path))
     out.append(py::dict(py::arg("scene_id") = d.scene_id, py::arg("image_id") = d.image_id,
-                        py::arg("category_id") = d.category_id, py::arg("score") = d.score,
-                        py::arg("bbox") = d.bbox, py::arg("time") = d.time));
+                        py::arg("category_id") = d.category_id, py::arg("score") = d.score, py::arg("bbox") = d.bbox,
+                        py::arg("time") = d.time));
   return out;
 }
 
 py::dict read_models_info(const std::string& path) {
   py::dict out;
   for (const auto& [obj_id, info] : bop::read_models_info(path))
-    out[py::int_(obj_id)] = py::dict(py::arg("diameter") = info.diameter, py::arg("min") = info.min,
-                                     py::arg("size") = info.size);
+    out[py::int_(obj_id)] =
+        py::dict(py::arg("diameter") = info.diameter, py::arg("min") = info.min, py::arg("size") = info.size);
   return out;
 }
 
@@ -257,11 +258,14 @@ void bind_bop(py::module_& m) {
         "BOP19 scores of results (a results CSV path, or a dict of arrays as read_results gives) on a dataset split:\n"
         "the dict of `rag6d eval`'s JSON. targets: a targets JSON (default: DATASET/test_targets_bop19.json);\n"
         "errors: 'vsd,mssd,mspd' (the default) or a list of them; VSD is skipped, with skipped_vsd, without depth.");
-  m.def("read_results", [](const std::string& path) { return results_to_arrays(bop::read_results(path)); },
-        py::arg("path"), "A results CSV as a dict of arrays: scene_id, im_id, obj_id, score, R (N, 3, 3), t (N, 3), time.");
-  m.def("write_results",
-        [](const std::string& path, const py::dict& results) { bop::write_results(path, results_from_arrays(results)); },
-        py::arg("path"), py::arg("results"), "Writes a results CSV (atomically) from a dict of arrays.");
+  m.def(
+      "read_results", [](const std::string& path) { return results_to_arrays(bop::read_results(path)); },
+      py::arg("path"),
+      "A results CSV as a dict of arrays: scene_id, im_id, obj_id, score, R (N, 3, 3), t (N, 3), time.");
+  m.def(
+      "write_results",
+      [](const std::string& path, const py::dict& results) { bop::write_results(path, results_from_arrays(results)); },
+      py::arg("path"), py::arg("results"), "Writes a results CSV (atomically) from a dict of arrays.");
   m.def("read_scene_camera", &read_scene_camera, py::arg("path"),
         "scene_camera.json as {im_id: {'cam_K', 'depth_scale'[, 'cam_R_w2c', 'cam_t_w2c']}}.");
   m.def("write_scene_camera", &write_scene_camera, py::arg("path"), py::arg("scene"));
@@ -275,7 +279,8 @@ void bind_bop(py::module_& m) {
   m.def("read_detections", &read_detections, py::arg("path"),
         "BOP-22/23 detections as a list of {'scene_id', 'image_id', 'category_id', 'score', 'bbox', 'time'}.");
   m.def("read_rgb", &read_rgb, py::arg("path"), "An image file (rgb/*.png, *.jpg) as an (H, W, 3) uint8 RGB array.");
-  m.def("read_models_info", &read_models_info, py::arg("path"), "models_info.json as {obj_id: {'diameter', 'min', 'size'}}.");
+  m.def("read_models_info", &read_models_info, py::arg("path"),
+        "models_info.json as {obj_id: {'diameter', 'min', 'size'}}.");
 }
 
 }  // namespace rag6d::python

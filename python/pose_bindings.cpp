@@ -1,8 +1,8 @@
 // rag6d.PoseEstimator: poses in a numpy RGB image from a trained checkpoint (train/image_pose_estimator.h).
-#include <opencv2/imgproc.hpp>
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
+#include <opencv2/imgproc.hpp>
 
 #include "python/bindings.h"
 #include "train/image_pose_estimator.h"
@@ -19,7 +19,8 @@ using Image = py::array_t<uint8_t, py::array::c_style | py::array::forcecast>;
 cv::Mat bgr_of(const Image& rgb) {
   if (rgb.ndim() != 3 || rgb.shape(2) != 3)
     throw std::invalid_argument("image: expected an (H, W, 3) uint8 RGB array, got " + std::to_string(rgb.ndim()) +
-                                " dimensions" + (rgb.ndim() == 3 ? " with " + std::to_string(rgb.shape(2)) + " channels" : ""));
+                                " dimensions" +
+                                (rgb.ndim() == 3 ? " with " + std::to_string(rgb.shape(2)) + " channels" : ""));
   const cv::Mat view(static_cast<int>(rgb.shape(0)), static_cast<int>(rgb.shape(1)), CV_8UC3,
                      const_cast<uint8_t*>(rgb.data()));
   cv::Mat bgr;

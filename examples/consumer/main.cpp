@@ -35,7 +35,8 @@ int main(int argc, char** argv) {
 
     Eigen::Matrix3Xd points(3, 2);
     points << 0, 50, 0, 0, 0, 0;
-    std::printf("MSSD between them: %.1f mm\n", rag6d::mssd(read[0].pose, read[1].pose, points, {}));
+    const std::vector<rag6d::Pose> no_symmetry{rag6d::Pose{}};  // the identity only
+    std::printf("MSSD between them: %.1f mm\n", rag6d::mssd(read[0].pose, read[1].pose, points, no_symmetry));
 
     rag6d::nn::Linear layer(2, 1);
     layer.weight.fill_(1);

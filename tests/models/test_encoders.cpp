@@ -52,8 +52,9 @@ TEST_CASE("encoders: a ViT checkpoint whose pos_embed is no square grid stays a 
   for (const auto& [name, t] : trained.state_dict()) tensors[name] = t;
   tensors["pos_embed"] = zeros({1, 1 + 15, 32});
   save_safetensors(path, tensors);
-  CHECK_THROWS_WITH(make_vit(tiny_vit_config(path), ""),
-                    Catch::Contains(path) && Catch::Contains("pos_embed: checkpoint [1, 16, 32] vs module [1, 1370, 32]"));
+  CHECK_THROWS_WITH(
+      make_vit(tiny_vit_config(path), ""),
+      Catch::Contains(path) && Catch::Contains("pos_embed: checkpoint [1, 16, 32] vs module [1, 1370, 32]"));
   std::filesystem::remove_all(dir);
 }
 

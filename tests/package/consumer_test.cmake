@@ -42,7 +42,7 @@ if(NOT output MATCHES "read 2 estimates of method consumer")
   message(FATAL_ERROR "unexpected output of the consumer:\n${output}")
 endif()
 
-if(PYTHON AND EXISTS ${prefix}/${PYTHON_DIR})
+if(PYTHON AND PYTHON_DIR AND EXISTS ${prefix}/${PYTHON_DIR})
   set(ENV{PYTHONPATH} ${prefix}/${PYTHON_DIR})
   run(${PYTHON} -c "import rag6d, os; assert rag6d.__file__.startswith('${prefix}'), rag6d.__file__; print(rag6d.__version__)")
 endif()
