@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -83,6 +84,35 @@ TEST_CASE("results CSV: each bad input names the line") {
   path = write_csv(dir, "");
   CHECK_THROWS_WITH(read_results(path), Catch::Contains(":1: the file is empty"));
   std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("results made in memory are checked as a file's rows, errors naming the estimate") {
+  ResultsCheck check;
+  check.obj_ids = {1, 5};
+  check.has_image = [](int scene, int im) { return scene == 2 && im == 3; };
+  PoseEstimate a;
+  a.scene_id = 2;
+  a.im_id = 3;
+  a.obj_id = 1;
+  a.time = 0.5;
+  PoseEstimate b = a;
+  b.obj_id = 5;
+  CHECK_NOTHROW(check_estimates({a, b}, check, "arrays"));
+  b.obj_id = 7;
+  CHECK_THROWS_WITH(check_estimates({a, b}, check, "arrays"),
+                    "arrays: estimate 1: obj_id 7 is not an object of the dataset");
+  b = a;
+  b.im_id = 4;
+  CHECK_THROWS_WITH(check_estimates({a, b}, check, "arrays"),
+                    "arrays: estimate 1: scene 2 image 4 is not in the dataset split");
+  b = a;
+  b.time = 0.7;
+  CHECK_THROWS_WITH(check_estimates({a, b}, check, "arrays"),
+                    "arrays: estimate 1: time 0.7 differs from the time 0.5 on estimate 0 for the same image (scene 2, "
+                    "image 3); the time is per image");
+  b = a;
+  b.pose.t.x() = std::nan("");
+  CHECK_THROWS_WITH(check_estimates({a, b}, check, "arrays"), "arrays: estimate 1: score, R and t must be finite");
 }
 
 TEST_CASE("results file names: METHOD_DATASET-SPLIT") {

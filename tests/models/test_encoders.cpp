@@ -7,6 +7,7 @@
 #include "test_data.h"
 
 #include "core/ops.h"
+#include "core/random.h"
 #include "core/safetensors.h"
 #include "models/encoders.h"
 #include "nn/state_dict.h"
