@@ -32,6 +32,17 @@ std::string random_weights_warning(const std::vector<std::string>& names);
 std::string encoder_name(const VitConfig& config);
 std::string encoder_name(const ResNetConfig& config);
 
+// One encoder block ({"arch": "dinov2", ...} or {"arch": "resnet", ...}, SPEC §3) on its own, as
+// `rag6d forward` and the Python module take it: parsed strictly (ConfigError naming `where` and
+// the key), then built as the run configs build it, a ResNet with all four stages.
+struct EncoderBlock {
+  std::string arch;
+  VitConfig vit;
+  ResNetConfig resnet;
+};
+EncoderBlock parse_encoder_block(const nlohmann::json& block, const std::string& where);
+std::shared_ptr<nn::FeatureExtractor> make_encoder(const EncoderBlock& block, const std::string& base_dir);
+
 // A fingerprint of a module's weights (names, shapes and values), stored with a knowledge base so
 // that a KB built with another encoder is detected.
 std::string weights_fingerprint(const nn::Module& module);
