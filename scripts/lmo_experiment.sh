@@ -40,9 +40,9 @@ else
   [ -d "$textures" ] || "$root/scripts/install-textures.sh" "$textures"
   distractors="$data/distractor_objects"  # the built-in procedural objects as distractor CAD models
   [ -f "$distractors/models/models_info.json" ] || "$rag6d" objects --out "$distractors"
-  realistic="--objects-per-image 8 --textures $textures --distractor-models $distractors/models --distractors 16
-    --camera-distance 346,1500 --elevation 5,89 --roll 45 --cluster 2 --walls 1 --resting 0.8
-    --exposure 0.35,1.1 --temperature 4000,12000"
+  realistic="--objects-per-image 8 --textures $textures --distractor-models $distractors/models --distractors 20
+    --camera-distance 346,1500 --elevation 5,89 --roll 45 --cluster 1.5 --walls 1 --resting 0.8
+    --temperature 4000,12000"
   read -r -d '' -a scene_options <<< "${LMO_SYNTH:-$realistic}" || true
 fi
 "$rag6d" synth --models "$lmo/models" --out "$data" --scenes "${LMO_SCENES:-200}" --images "${LMO_IMAGES:-50}" \
