@@ -30,6 +30,13 @@ int run_infer(const Args& args) {
     std::printf("  no pose for %d instances: %s\n", count, reason.c_str());
   for (const auto& [reason, count] : r.depth_skipped)
     std::printf("  depth step skipped for %d poses: %s\n", count, reason.c_str());
+  // The stages, then the whole per object as the last line.
+  std::printf("timings per object (%s):\n", r.timings_file.c_str());
+  for (size_t i = 0; i + 1 < r.stage_timings.size(); ++i)
+    std::printf("  %-28s median %7.1f ms, p90 %7.1f ms\n", r.stage_timings[i].stage.c_str(),
+                r.stage_timings[i].median_ms, r.stage_timings[i].p90_ms);
+  const StageTiming& total = r.stage_timings.back();
+  std::printf("per object: median %.1f ms, p90 %.1f ms\n", total.median_ms, total.p90_ms);
   return 0;
 }
 

@@ -26,6 +26,9 @@ class DiscreteSampler {
   std::vector<double> cdf_;
 };
 
+// Keys summed at once while looking for the key a draw falls on.
+constexpr Eigen::Index kScanBlock = 64;
+
 struct PendingDraw {
   double uniform;
   int slot;
@@ -82,14 +85,26 @@ std::vector<Correspondence> sample_correspondences(const CorrespondenceDistribut
       const float normaliser = sharpened_normaliser[sampled_rows[tile.first_row + i]];
       weights.row(i) = (tile.logits.row(i).array() - normaliser).exp().matrix();
     }
+    const Eigen::Index cols = weights.cols();
     for (Eigen::Index i = 0; i < rows; ++i) {
       const size_t s = tile.first_row + i;
       const auto& pending = draws[sampled_rows[s]];
       double& cum = cumulative[s];
-      for (Eigen::Index j = 0; j < weights.cols() && resolved[s] < pending.size(); ++j) {
-        cum += weights(i, j);
-        while (resolved[s] < pending.size() && pending[resolved[s]].uniform < cum)
-          out[pending[resolved[s]++].slot].key = tile.first_key + int(j);
+      // Block by block: a block's sum (vectorised) steps over it unless the next draw falls inside;
+      // only then key by key. A running sum key by key is a chain of dependent adds, which had
+      // been a fifth of the whole inference.
+      for (Eigen::Index j0 = 0; j0 < cols && resolved[s] < pending.size(); j0 += kScanBlock) {
+        const Eigen::Index len = std::min<Eigen::Index>(kScanBlock, cols - j0);
+        const double block = weights.row(i).segment(j0, len).cast<double>().sum();
+        if (pending[resolved[s]].uniform >= cum + block) {
+          cum += block;
+          continue;
+        }
+        for (Eigen::Index j = j0; j < j0 + len && resolved[s] < pending.size(); ++j) {
+          cum += weights(i, j);
+          while (resolved[s] < pending.size() && pending[resolved[s]].uniform < cum)
+            out[pending[resolved[s]++].slot].key = tile.first_key + int(j);
+        }
       }
     }
   };

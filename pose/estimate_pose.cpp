@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "pose/correspondence_sampling.h"
 #include "pose/hypothesis_scoring.h"
 
 namespace rag6d {
@@ -49,9 +50,13 @@ PoseEstimate estimate_pose(const QueryImage& query, const ObjectKeys& object, co
     return result;
   }
 
-  const HypothesisSet hypotheses = generate_hypotheses(distribution, candidates, object, camera, config.hypotheses);
+  const HypothesisConfig& h = config.hypotheses;
+  const std::vector<Correspondence> drawn =
+      sample_correspondences(distribution, candidates, 4 * h.count, h.alpha, h.seed);
+  result.timings.sampling_ms = watch.lap_ms();
+  const HypothesisSet hypotheses = solve_hypotheses(drawn, distribution.width(), object, camera, h);
   result.counts = hypotheses.counts;
-  result.timings.hypotheses_ms = watch.lap_ms();
+  result.timings.p3p_ms = watch.lap_ms();
   if (hypotheses.poses.empty()) {
     result.reason = "no plausible hypothesis (" + describe(hypotheses.counts) + ")";
     return result;

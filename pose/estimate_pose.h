@@ -20,8 +20,12 @@ struct PoseEstimationConfig {
   RefinementConfig refinement;
 };
 
+// Wall time of each stage; 0 for stages that did not run.
 struct PoseEstimationTimings {
-  double distribution_ms = 0, hypotheses_ms = 0, scoring_ms = 0, refinement_ms = 0;
+  double distribution_ms = 0;  // P(k|x) normalisers over all keys, mask pixels
+  double sampling_ms = 0;      // 4 * hypotheses correspondences drawn
+  double p3p_ms = 0;           // solving and pruning the hypotheses
+  double scoring_ms = 0, refinement_ms = 0;
 };
 
 struct PoseEstimate {

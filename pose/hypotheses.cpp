@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <limits>
+#include <stdexcept>
+#include <string>
 #include <opencv2/calib3d.hpp>
 
 #include "core/parallel.h"
@@ -10,6 +12,9 @@
 
 namespace rag6d {
 namespace {
+
+// Hypotheses solved between checks for enough valid ones: 16 chunks of 64 on the pool.
+constexpr int kRoundSize = 1024;
 
 enum class Outcome { valid, too_clustered, unsolved, depth_out_of_range, facing_away };
 
@@ -66,8 +71,16 @@ bool faces_camera(const Sample& s, const Pose& pose) {
 HypothesisSet generate_hypotheses(const CorrespondenceDistribution& distribution,
                                   const std::vector<int>& candidate_pixels, const ObjectKeys& object,
                                   const Intrinsics& camera, const HypothesisConfig& config) {
-  const std::vector<Correspondence> drawn =
-      sample_correspondences(distribution, candidate_pixels, 4 * config.count, config.alpha, config.seed);
+  return solve_hypotheses(
+      sample_correspondences(distribution, candidate_pixels, 4 * config.count, config.alpha, config.seed),
+      distribution.width(), object, camera, config);
+}
+
+HypothesisSet solve_hypotheses(const std::vector<Correspondence>& drawn, int image_width, const ObjectKeys& object,
+                               const Intrinsics& camera, const HypothesisConfig& config) {
+  if (drawn.size() != 4 * size_t(config.count))
+    throw std::invalid_argument("solve_hypotheses: " + std::to_string(drawn.size()) + " correspondences for " +
+                                std::to_string(config.count) + " hypotheses (need 4 each)");
   const double crop_size = std::max(camera.width, camera.height);
   const double min_spread = config.min_spread * crop_size;
   const Eigen::Vector3d centre = object.centre();
@@ -81,7 +94,7 @@ HypothesisSet generate_hypotheses(const CorrespondenceDistribution& distribution
     Sample s;
     for (int i = 0; i < 4; ++i) {
       const Correspondence& c = drawn[4 * h + i];
-      s.pixel[i] = {double(c.pixel % distribution.width()), double(c.pixel / distribution.width())};
+      s.pixel[i] = {double(c.pixel % image_width), double(c.pixel / image_width)};
       s.point[i] = object.points.col(c.key).cast<double>();
       s.normal[i] = object.normals.col(c.key).cast<double>();
     }
@@ -98,30 +111,34 @@ HypothesisSet generate_hypotheses(const CorrespondenceDistribution& distribution
         outcome = faces_camera(s, poses[h]) ? Outcome::valid : Outcome::facing_away;
     }
   };
-  parallel_chunks(config.count, (config.count + 63) / 64, [&](int64_t, int64_t begin, int64_t end) {
-    for (int64_t h = begin; h < end; ++h) solve(h);
-  });
-
+  // In rounds of kRoundSize, stopping once max_kept are valid: only the first max_kept valid ones
+  // (in draw order) are kept, so the hypotheses after them need not be solved.
   HypothesisSet set;
-  set.counts.sampled = config.count;
-  for (int h = 0; h < config.count; ++h) {
-    switch (outcomes[h]) {
-      case Outcome::too_clustered:
-        ++set.counts.too_clustered;
-        break;
-      case Outcome::unsolved:
-        ++set.counts.unsolved;
-        break;
-      case Outcome::depth_out_of_range:
-        ++set.counts.depth_out_of_range;
-        break;
-      case Outcome::facing_away:
-        ++set.counts.facing_away;
-        break;
-      case Outcome::valid:
-        ++set.counts.valid;
-        if (int(set.poses.size()) < config.max_kept) set.poses.push_back(poses[h]);
-        break;
+  for (int first = 0; first < config.count && int(set.poses.size()) < config.max_kept; first += kRoundSize) {
+    const int last = std::min(config.count, first + kRoundSize);
+    parallel_chunks(last - first, (last - first + 63) / 64, [&](int64_t, int64_t begin, int64_t end) {
+      for (int64_t h = first + begin; h < first + end; ++h) solve(h);
+    });
+    set.counts.sampled = last;
+    for (int h = first; h < last; ++h) {
+      switch (outcomes[h]) {
+        case Outcome::too_clustered:
+          ++set.counts.too_clustered;
+          break;
+        case Outcome::unsolved:
+          ++set.counts.unsolved;
+          break;
+        case Outcome::depth_out_of_range:
+          ++set.counts.depth_out_of_range;
+          break;
+        case Outcome::facing_away:
+          ++set.counts.facing_away;
+          break;
+        case Outcome::valid:
+          ++set.counts.valid;
+          if (int(set.poses.size()) < config.max_kept) set.poses.push_back(poses[h]);
+          break;
+      }
     }
   }
   return set;

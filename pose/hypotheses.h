@@ -19,7 +19,8 @@ struct HypothesisConfig {
   uint64_t seed = 0;
 };
 
-// Why hypotheses were dropped, for diagnostics.
+// Why hypotheses were dropped, for diagnostics. `sampled` counts the hypotheses solved: solving
+// stops once max_kept are valid (rounded up to a round of 1024), as later ones would not be kept.
 struct HypothesisCounts {
   int sampled = 0, too_clustered = 0, unsolved = 0, depth_out_of_range = 0, facing_away = 0, valid = 0;
 };
@@ -30,9 +31,14 @@ struct HypothesisSet {
 };
 
 // `camera` is at the distribution's resolution; candidate_pixels are usable pixels to sample from.
-// Solving runs in parallel (OpenMP); the result is deterministic for a seed.
+// Draws 4 * config.count correspondences (correspondence_sampling.h), then solves them
+// (solve_hypotheses). Solving runs in parallel on the pool; the result is deterministic for a seed.
 HypothesisSet generate_hypotheses(const CorrespondenceDistribution& distribution,
                                   const std::vector<int>& candidate_pixels, const ObjectKeys& object,
                                   const Intrinsics& camera, const HypothesisConfig& config);
+
+// The solving half: hypothesis h is drawn[4h .. 4h + 3]; config.count hypotheses.
+HypothesisSet solve_hypotheses(const std::vector<Correspondence>& drawn, int image_width, const ObjectKeys& object,
+                               const Intrinsics& camera, const HypothesisConfig& config);
 
 }  // namespace rag6d

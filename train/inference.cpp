@@ -21,6 +21,7 @@
 #include "bop/bop_targets.h"
 #include "core/atomic_file.h"
 #include "core/autograd.h"
+#include "core/parallel.h"
 #include "core/progress_bar.h"
 #include "nn/batchnorm_folding.h"
 #include "pose/depth_refinement.h"
@@ -91,26 +92,9 @@ std::string write_overlay(const std::string& dir, int scene_id, int im_id, const
   return name;
 }
 
-struct Box {
-  CropBox box;
-  double score = 1;
-};
-
-// What one target box needs besides the image.
-struct InstanceContext {
-  Rag6dModel& model;
-  const std::map<int, ObjectKeys>& keys;
-  const PoseEstimationConfig& pose;
-  const RunConfig& config;
-  Renderer* renderer;  // for the depth step; null without it
-  const std::map<int, MeshHandle>& meshes;
-};
-
-struct InstancePose {
-  PoseEstimate estimate;
-  Pose in_image;             // estimate.pose in the image camera (after the depth step when it ran)
-  std::string depth_reason;  // why the depth step did not run, when it was asked for
-};
+double ms_since(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
 
 // The sigmoid of the mask logits at the crop's size: the depth step's pixel weights.
 cv::Mat mask_probability(const cv::Mat& logits, int size) {
@@ -121,26 +105,175 @@ cv::Mat mask_probability(const cv::Mat& logits, int size) {
   return p;
 }
 
-// The network and the pose module on one box: its crop, or with the rotation ensemble four crops
-// rotated by 0, 90, 180 and 270 degrees about the optical axis, keeping the best-scoring pose;
-// then, with a depth image, the depth step along the viewing ray and ICP.
-InstancePose estimate_in_box(const InstanceContext& ctx, const cv::Mat& bgr, const cv::Mat& depth, const Intrinsics& K,
-                             const CropBox& box, int obj_id) {
-  const InferConfig& infer = ctx.config.infer;
-  const int rotations = infer.rotation_ensemble ? 4 : 1;
+using ImageKey = std::pair<int, int>;  // scene_id, im_id
+
+// What the loop over images needs, opened once.
+struct OpenRun {
+  OpenRun(const RunConfig& c, const InferenceOptions& o, const std::string& dataset_root)
+      : config(c), options(o), dataset(dataset_root) {}
+  const RunConfig& config;
+  const InferenceOptions& options;
+  bop::BopDataset dataset;
+  std::map<ImageKey, std::vector<bop::TestTarget>> targets;  // of the run's objects, by image
+  std::map<ImageKey, std::vector<bop::Detection>> detections;
+  bool gt_boxes = true;
+  RunModel network;
+  std::map<int, ObjectModel> objects;
+  std::map<int, ObjectKeys> keys;
+  PoseEstimationConfig pose;
+  std::unique_ptr<Renderer> renderer;  // for overlays and the depth step; null without either
+  std::map<int, MeshHandle> meshes;
+  std::string overlay_dir;
+  std::optional<FolderWriter> overlays;
+  std::map<int, bop::SceneCamera> cameras;  // by scene, read as they come
+  std::map<int, std::pair<bop::SceneGt, bop::SceneGtInfo>> gt;
+};
+
+// The given files are read, and the output checked, before the network is built: bad input fails
+// at once. The overlays appear next to the CSV only when the run completes: a failed run leaves neither.
+std::unique_ptr<OpenRun> open_run(const LoadedConfig& c, const InferenceOptions& o) {
+  read_checkpoint_info(o.checkpoint);
+  check_output_file(o.out);
+  auto run = std::make_unique<OpenRun>(c.config, o, c.resolve(c.config.dataset.root));
+  const std::filesystem::path out(o.out);
+  run->overlay_dir = (out.parent_path() / (out.stem().string() + "_overlays")).string();
+  if (o.overlays > 0) run->overlays.emplace(run->overlay_dir);
+  const std::vector<int> ids = run_object_ids(c);
+  for (const auto& t : bop::read_targets(o.targets.empty() ? run->dataset.targets_path() : o.targets))
+    if (std::find(ids.begin(), ids.end(), t.obj_id) != ids.end()) run->targets[{t.scene_id, t.im_id}].push_back(t);
+  run->gt_boxes = o.detections.empty();
+  if (!run->gt_boxes)
+    for (const auto& d : bop::read_detections(o.detections)) run->detections[{d.scene_id, d.image_id}].push_back(d);
+
+  run->network = build_run_model(c);
+  Rag6dModel& model = *run->network.model;
+  load_checkpoint(o.checkpoint, model, nullptr);
+  model.eval();
+  nn::fold_batchnorm(model);
+  run->objects = load_object_models(run_models_dir(c), ids);
+  const bop::ModelsInfo info = bop::read_models_info(run_models_dir(c) + "/models_info.json");
+  for (int id : ids)
+    run->keys[id] = object_keys(model, id, run->objects.at(id), info.at(id).diameter, c.config.infer.surface_points);
+  run->pose = pose_config(c.config.infer);
+  if (run->overlays || c.config.infer.depth) {
+    run->renderer = std::make_unique<Renderer>();
+    for (const auto& [id, object] : run->objects) run->meshes[id] = run->renderer->upload(object.mesh);
+  }
+  return run;
+}
+
+struct TargetBox {
+  int obj_id = 0;
+  CropBox box;
+  double score = 1;
+};
+
+// One test image with what inference needs of it.
+struct TestImage {
+  int scene_id = 0, im_id = 0;
+  cv::Mat bgr, depth;  // depth only with infer.depth
+  Intrinsics K;
+  std::vector<bop::GtPose> gt;  // with GT boxes only
+  std::vector<TargetBox> boxes;
+  double load_ms = 0;
+};
+
+// The boxes of a target: the GT boxes of its object, or its best-scoring detections; at most inst_count.
+std::vector<TargetBox> target_boxes(const OpenRun& run, const TestImage& image, const bop::TestTarget& t) {
+  std::vector<TargetBox> boxes;
+  if (run.gt_boxes) {
+    const auto& infos = run.gt.at(image.scene_id).second.at(image.im_id);
+    for (size_t g = 0; g < image.gt.size(); ++g)
+      if (image.gt[g].obj_id == t.obj_id && infos[g].bbox_visib[2] > 0)
+        boxes.push_back({t.obj_id, box_from_bop_bbox(infos[g].bbox_visib), 1});
+  } else if (run.detections.count({image.scene_id, image.im_id})) {
+    for (const auto& d : run.detections.at({image.scene_id, image.im_id}))
+      if (d.category_id == t.obj_id) boxes.push_back({t.obj_id, box_from_detection(d.bbox), d.score});
+    std::sort(boxes.begin(), boxes.end(),
+                     [](const TargetBox& a, const TargetBox& b) { return a.score > b.score; });
+  }
+  if (static_cast<int>(boxes.size()) > t.inst_count) boxes.resize(t.inst_count);
+  return boxes;
+}
+
+// Reads the image (and its scene's files the first time), and the boxes of its targets.
+TestImage load_image(OpenRun& run, ImageKey key) {
+  const auto start = Clock::now();
+  const auto [scene_id, im_id] = key;
+  const bop::BopDataset& d = run.dataset;
+  const std::string& split = run.options.split;
+  if (!run.cameras.count(scene_id)) {
+    run.cameras[scene_id] = bop::read_scene_camera(d.scene_file(split, scene_id, "scene_camera.json"));
+    if (run.gt_boxes)
+      run.gt[scene_id] = {bop::read_scene_gt(d.scene_file(split, scene_id, "scene_gt.json")),
+                          bop::read_scene_gt_info(d.scene_file(split, scene_id, "scene_gt_info.json"))};
+  }
+  const auto& camera = run.cameras.at(scene_id).at(im_id);
+  TestImage image;
+  image.scene_id = scene_id;
+  image.im_id = im_id;
+  image.bgr = bop::read_rgb(d.rgb_path(split, scene_id, im_id));
+  if (run.config.infer.depth) image.depth = bop::read_depth_mm(d.depth_path(split, scene_id, im_id), camera.depth_scale);
+  image.K = Intrinsics::from_K(camera.K, image.bgr.cols, image.bgr.rows);
+  if (run.gt_boxes) image.gt = run.gt.at(scene_id).first.at(im_id);
+  for (const bop::TestTarget& t : run.targets.at(key))
+    for (const TargetBox& b : target_boxes(run, image, t)) image.boxes.push_back(b);
+  image.load_ms = ms_since(start);
+  return image;
+}
+
+struct InstancePose {
+  PoseEstimate estimate;
+  Pose in_image;             // estimate.pose in the image camera (after the depth step when it ran)
+  std::string depth_reason;  // why the depth step did not run, when it was asked for
+  ObjectTimings timings;
+};
+
+// With a depth image: the depth step along the viewing ray and ICP on the crop's pose; the pose
+// unchanged, with the reason, when it does not apply.
+Pose refine_in_depth(const OpenRun& run, const TestImage& image, const InferenceCrop& crop,
+                     const cv::Mat& mask_logits, int obj_id, const Pose& pose, std::string& reason) {
+  const MeshHandle mesh = run.meshes.at(obj_id);
+  const Intrinsics& camera = crop.camera.intrinsics;
+  RenderOptions options;
+  options.rgb = options.labels = false;
+  const DepthRenderer render = [&](const Pose& p) { return run.renderer->render(camera, mesh, p, options).depth; };
+  DepthRefinementConfig refinement;
+  refinement.icp = run.config.infer.icp;
+  const DepthRefinementResult d =
+      refine_with_depth(pose, warp_to_crop(image.depth, crop.camera, cv::INTER_NEAREST),
+                        mask_probability(mask_logits, camera.width), camera, render, refinement);
+  if (!d.refined) reason = d.reason;
+  return d.refined ? d.after : pose;
+}
+
+// One box: its crop, the network forward and the pose module; with the rotation ensemble the
+// crop rotated by 0, 90, 180 and 270 degrees about the optical axis, keeping the best-scoring pose;
+// then, with a depth image, the depth step.
+InstancePose estimate_in_box(const OpenRun& run, const TestImage& image, const TargetBox& target) {
+  const RunConfig& c = run.config;
   InstancePose best;
   InferenceCrop best_crop;
   cv::Mat best_mask_logits;
-  for (int r = 0; r < rotations; ++r) {
-    InferenceCrop crop =
-        inference_crop(bgr, K, box, ctx.config.dataset.crop_scale, ctx.config.model.crop, r * M_PI / 2);
+  ObjectTimings& time = best.timings;
+  for (int r = 0; r < (c.infer.rotation_ensemble ? 4 : 1); ++r) {
+    auto start = Clock::now();
+    InferenceCrop crop = inference_crop(image.bgr, image.K, target.box, c.dataset.crop_scale, c.model.crop, r * M_PI / 2);
+    time.crop_ms += ms_since(start);
+    start = Clock::now();
     NetworkOutput out;
     {
       NoGradGuard no_grad;
-      out = ctx.model.forward(crop.image, {obj_id});
+      out = run.network.model->forward(crop.image, {target.obj_id});
     }
     const QueryImage query = query_image(out);
-    PoseEstimate e = estimate_pose(query, ctx.keys.at(obj_id), crop.camera.intrinsics, ctx.pose);
+    time.forward_ms += ms_since(start);
+    PoseEstimate e = estimate_pose(query, run.keys.at(target.obj_id), crop.camera.intrinsics, run.pose);
+    time.pose.distribution_ms += e.timings.distribution_ms;
+    time.pose.sampling_ms += e.timings.sampling_ms;
+    time.pose.p3p_ms += e.timings.p3p_ms;
+    time.pose.scoring_ms += e.timings.scoring_ms;
+    time.pose.refinement_ms += e.timings.refinement_ms;
     if (r == 0 || (e.found && (!best.estimate.found || e.score > best.estimate.score))) {
       best.estimate = std::move(e);
       best_crop = std::move(crop);
@@ -149,24 +282,41 @@ InstancePose estimate_in_box(const InstanceContext& ctx, const cv::Mat& bgr, con
   }
   if (!best.estimate.found) return best;
   Pose pose = best.estimate.pose;
-  if (infer.depth) {
-    const MeshHandle mesh = ctx.meshes.at(obj_id);
-    const Intrinsics& camera = best_crop.camera.intrinsics;
-    RenderOptions options;
-    options.rgb = options.labels = false;
-    const DepthRenderer render = [&](const Pose& p) { return ctx.renderer->render(camera, mesh, p, options).depth; };
-    DepthRefinementConfig refinement;
-    refinement.icp = infer.icp;
-    const DepthRefinementResult d =
-        refine_with_depth(pose, warp_to_crop(depth, best_crop.camera, cv::INTER_NEAREST),
-                          mask_probability(best_mask_logits, camera.width), camera, render, refinement);
-    if (d.refined)
-      pose = d.after;
-    else
-      best.depth_reason = d.reason;
+  if (c.infer.depth) {
+    const auto start = Clock::now();
+    pose = refine_in_depth(run, image, best_crop, best_mask_logits, target.obj_id, pose, best.depth_reason);
+    time.depth_ms = ms_since(start);
   }
   best.in_image = best_crop.camera.to_image(pose);
   return best;
+}
+
+// Counts the instance in the report and adds its row when a pose was found.
+void record(const InstancePose& p, const TestImage& image, int obj_id, InferenceReport& report,
+            std::vector<bop::PoseEstimate>& rows) {
+  ++report.instances;
+  report.object_timings.push_back(p.timings);
+  if (!p.estimate.found) {
+    ++report.not_found[p.estimate.reason];
+    return;
+  }
+  ++report.found;
+  if (!p.depth_reason.empty()) ++report.depth_skipped[p.depth_reason];
+  rows.push_back({image.scene_id, image.im_id, obj_id, p.estimate.score, p.in_image, -1});
+}
+
+// The overlay of the image's estimates into the run's overlay folder (committed at the end).
+void write_image_overlay(OpenRun& run, const TestImage& image, const std::vector<bop::PoseEstimate>& estimates,
+                         InferenceReport& report) {
+  const std::string name = write_overlay(run.overlays->temp_path(), image.scene_id, image.im_id, image.bgr, image.K,
+                                         *run.renderer, run.meshes, estimates, image.gt);
+  report.overlay_files.push_back((std::filesystem::path(run.overlay_dir) / name).string());
+}
+
+// The path of the timings JSON beside the CSV: OUT without .csv + "_timings.json".
+std::string timings_path(const std::string& out) {
+  const std::filesystem::path p(out);
+  return (p.parent_path() / (p.stem().string() + "_timings.json")).string();
 }
 
 }  // namespace
@@ -183,115 +333,40 @@ PoseEstimationConfig pose_config(const InferConfig& c) {
 
 InferenceReport run_inference(const LoadedConfig& c, const InferenceOptions& o) {
   const auto start = Clock::now();
-  // The given files are read, and the output checked, before the network is built: bad input fails at once.
-  read_checkpoint_info(o.checkpoint);
-  check_output_file(o.out);
-  // The overlays appear next to the CSV only when the run completes: a failed run leaves neither.
-  const std::string overlay_dir =
-      (std::filesystem::path(o.out).parent_path() / (std::filesystem::path(o.out).stem().string() + "_overlays"))
-          .string();
-  std::optional<FolderWriter> overlays;
-  if (o.overlays > 0) overlays.emplace(overlay_dir);
-  const bop::BopDataset dataset(c.resolve(c.config.dataset.root));
-  const std::vector<bop::TestTarget> targets =
-      bop::read_targets(o.targets.empty() ? dataset.targets_path() : o.targets);
-  std::map<std::pair<int, int>, std::vector<bop::Detection>> detections;
-  if (!o.detections.empty())
-    for (const auto& d : bop::read_detections(o.detections)) detections[{d.scene_id, d.image_id}].push_back(d);
-
-  RunModel run = build_run_model(c);
-  Rag6dModel& model = *run.model;
-  load_checkpoint(o.checkpoint, model, nullptr);
-  model.eval();
-  nn::fold_batchnorm(model);
-
-  const std::vector<int> ids = run_object_ids(c);
-  const std::map<int, ObjectModel> objects = load_object_models(run_models_dir(c), ids);
-  const bop::ModelsInfo info = bop::read_models_info(run_models_dir(c) + "/models_info.json");
-  std::map<int, ObjectKeys> keys;
-  for (int id : ids)
-    keys[id] = object_keys(model, id, objects.at(id), info.at(id).diameter, c.config.infer.surface_points);
-
-  std::map<std::pair<int, int>, std::vector<bop::TestTarget>> by_image;
-  for (const auto& t : targets)
-    if (std::find(ids.begin(), ids.end(), t.obj_id) != ids.end()) by_image[{t.scene_id, t.im_id}].push_back(t);
-
+  const std::unique_ptr<OpenRun> run = open_run(c, o);
   InferenceReport report;
-  report.gt_boxes = o.detections.empty();
-  std::printf("inference on %s/%s with %s boxes\n", dataset.root().c_str(), o.split.c_str(),
+  report.gt_boxes = run->gt_boxes;
+  std::printf("inference on %s/%s with %s boxes\n", run->dataset.root().c_str(), o.split.c_str(),
               report.gt_boxes ? "ground-truth (bbox_visib)" : "detection");
-  const PoseEstimationConfig pose = pose_config(c.config.infer);
-  std::unique_ptr<Renderer> renderer;  // for overlays and the depth step
-  std::map<int, MeshHandle> meshes;
-  if (overlays || c.config.infer.depth) {
-    renderer = std::make_unique<Renderer>();
-    for (const auto& [id, object] : objects) meshes[id] = renderer->upload(object.mesh);
-  }
-  const InstanceContext context{model, keys, pose, c.config, renderer.get(), meshes};
   std::vector<bop::PoseEstimate> rows;
-  std::map<int, std::pair<bop::SceneCamera, std::pair<bop::SceneGt, bop::SceneGtInfo>>> scenes;
-  const long images = o.max_images > 0 ? std::min<long>(o.max_images, by_image.size()) : by_image.size();
+  const long images = o.max_images > 0 ? std::min<long>(o.max_images, run->targets.size()) : run->targets.size();
   ProgressBar bar("infer", images, "images");
-  for (const auto& [image, image_targets] : by_image) {
+  for (const auto& [key, targets] : run->targets) {
     if (report.images >= images) break;
-    const auto [scene_id, im_id] = image;
-    if (!scenes.count(scene_id))
-      scenes[scene_id] = {
-          bop::read_scene_camera(dataset.scene_file(o.split, scene_id, "scene_camera.json")),
-          {report.gt_boxes ? bop::read_scene_gt(dataset.scene_file(o.split, scene_id, "scene_gt.json"))
-                           : bop::SceneGt{},
-           report.gt_boxes ? bop::read_scene_gt_info(dataset.scene_file(o.split, scene_id, "scene_gt_info.json"))
-                           : bop::SceneGtInfo{}}};
-    const auto& [cameras, gt] = scenes[scene_id];
     const auto image_start = Clock::now();
-    const cv::Mat bgr = bop::read_rgb(dataset.rgb_path(o.split, scene_id, im_id));
-    const cv::Mat depth = c.config.infer.depth ? bop::read_depth_mm(dataset.depth_path(o.split, scene_id, im_id),
-                                                                    cameras.at(im_id).depth_scale)
-                                               : cv::Mat();
-    const Intrinsics K = Intrinsics::from_K(cameras.at(im_id).K, bgr.cols, bgr.rows);
+    const TestImage image = load_image(*run, key);
     const size_t first_row = rows.size();
-    for (const bop::TestTarget& t : image_targets) {
-      std::vector<Box> boxes;
-      if (report.gt_boxes) {
-        const auto& poses = gt.first.at(im_id);
-        const auto& infos = gt.second.at(im_id);
-        for (size_t g = 0; g < poses.size(); ++g)
-          if (poses[g].obj_id == t.obj_id && infos[g].bbox_visib[2] > 0)
-            boxes.push_back({box_from_bop_bbox(infos[g].bbox_visib), 1});
-      } else {
-        for (const auto& d : detections[image])
-          if (d.category_id == t.obj_id) boxes.push_back({box_from_detection(d.bbox), d.score});
-        std::sort(boxes.begin(), boxes.end(), [](const Box& a, const Box& b) { return a.score > b.score; });
-      }
-      if (static_cast<int>(boxes.size()) > t.inst_count) boxes.resize(t.inst_count);
-      for (const Box& b : boxes) {
-        const InstancePose p = estimate_in_box(context, bgr, depth, K, b.box, t.obj_id);
-        ++report.instances;
-        if (!p.estimate.found) {
-          ++report.not_found[p.estimate.reason];
-          continue;
-        }
-        ++report.found;
-        if (!p.depth_reason.empty()) ++report.depth_skipped[p.depth_reason];
-        rows.push_back({scene_id, im_id, t.obj_id, p.estimate.score, p.in_image, -1});
-      }
+    for (const TargetBox& box : image.boxes) {
+      const auto object_start = Clock::now();
+      InstancePose p = estimate_in_box(*run, image, box);  // crop, network forward, pose estimation
+      p.timings.load_ms = image.load_ms / double(image.boxes.size());
+      p.timings.total_ms = ms_since(object_start) + p.timings.load_ms;
+      record(p, image, box.obj_id, report, rows);
     }
-    const double seconds = std::chrono::duration<double>(Clock::now() - image_start).count();
+    const double seconds = ms_since(image_start) / 1000;
     for (size_t r = first_row; r < rows.size(); ++r) rows[r].time = seconds;
     if (report.images < o.overlays)
-      report.overlay_files.push_back(
-          (std::filesystem::path(overlay_dir) /
-           write_overlay(overlays->temp_path(), scene_id, im_id, bgr, K, *renderer, meshes,
-                         std::vector<bop::PoseEstimate>(rows.begin() + first_row, rows.end()),
-                         report.gt_boxes ? gt.first.at(im_id) : std::vector<bop::GtPose>{}))
-              .string());
+      write_image_overlay(*run, image, std::vector<bop::PoseEstimate>(rows.begin() + first_row, rows.end()), report);
     ++report.images;
     bar.advance();
   }
-  // The CSV last: when it exists, its overlays are complete.
-  if (overlays) overlays->commit();
+  // The CSV after its overlays: when it exists, they are complete.
+  if (run->overlays) run->overlays->commit();
   bop::write_results(o.out, rows);
-  report.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  report.stage_timings = summarize_timings(report.object_timings, c.config.infer.depth);
+  report.timings_file = timings_path(o.out);
+  write_text_atomically(report.timings_file, timings_json(report.stage_timings, report.instances, num_threads()));
+  report.seconds = ms_since(start) / 1000;
   return report;
 }
 

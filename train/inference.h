@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "pose/estimate_pose.h"
+#include "train/inference_timings.h"
 #include "train/run_config.h"
 
 namespace rag6d {
@@ -33,6 +34,9 @@ struct InferenceReport {
   double seconds = 0;
   bool gt_boxes = true;
   std::vector<std::string> overlay_files;
+  std::vector<ObjectTimings> object_timings;  // one per target instance, in order
+  std::vector<StageTiming> stage_timings;     // median and p90 per stage; the last is "per object"
+  std::string timings_file;                   // the same as JSON, beside the CSV: OUT_timings.json
 };
 
 InferenceReport run_inference(const LoadedConfig& config, const InferenceOptions& options);

@@ -44,8 +44,17 @@ TEST_CASE("infer --overlays: the overlay folder appears with the CSV, a failed r
   save_checkpoint(checkpoint, *build_run_model(loaded).model, nullptr, {});
   const std::string infer = "infer --config " + config + " --checkpoint " + checkpoint + " --overlays 2 --out ";
 
-  require_success(infer + (root / "good.csv").string());
+  const auto good = run_rag6d("--quiet " + infer + (root / "good.csv").string());
+  INFO(good.output);
+  REQUIRE(good.status == 0);
   CHECK(fs::exists(root / "good.csv"));
+  // The per-stage timings, printed with the whole per object last and written beside the CSV.
+  CHECK_THAT(good.output, Catch::Contains("  network forward ") && Catch::Contains("  P3P "));
+  CHECK(good.output.substr(good.output.rfind('\n', good.output.size() - 2) + 1).rfind("per object: median ", 0) == 0);
+  const nlohmann::json timings = read_json_file((root / "good_timings.json").string());
+  CHECK(timings["objects"] == 4);
+  CHECK(timings["stages"].back()["stage"] == "per object");
+  CHECK(timings["stages"].back()["p90_ms"] >= timings["stages"].back()["median_ms"]);
   const std::vector<std::string> overlays{"000000_000000.png", "000000_000001.png"};
   CHECK(test::names_in(root / "good_overlays") == overlays);
 
@@ -59,7 +68,8 @@ TEST_CASE("infer --overlays: the overlay folder appears with the CSV, a failed r
   CHECK(failed.status != 0);
   CHECK_THAT(failed.output, Catch::Contains((rgb / images[1]).string()));
   CHECK(test::names_in(root) ==
-        std::vector<std::string>{"data", "good.csv", "good_overlays", "run.json", "untrained.safetensors"});
+        std::vector<std::string>{"data", "good.csv", "good_overlays", "good_timings.json", "run.json",
+                                 "untrained.safetensors"});
   CHECK(test::names_in(root / "good_overlays") == overlays);
   fs::remove_all(root);
 }

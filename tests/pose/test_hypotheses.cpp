@@ -52,7 +52,7 @@ TEST_CASE("hypotheses from clean correspondences include poses near the truth", 
   const HypothesisSet set =
       generate_hypotheses(distribution, distribution.mask_pixels(0.5f), scene.object, scene.camera, config);
   const HypothesisCounts& c = set.counts;
-  CHECK(c.sampled == 2000);
+  CHECK(c.sampled <= 2000);  // solving stops once max_kept are valid
   CHECK(c.too_clustered + c.unsolved + c.depth_out_of_range + c.facing_away + c.valid == c.sampled);
   CHECK(set.poses.size() == size_t(std::min(c.valid, config.max_kept)));
   int near = 0;
@@ -79,4 +79,26 @@ TEST_CASE("hypotheses are pruned by depth range and spread", "[hypotheses]") {
   config.min_spread = 0.5;
   set = generate_hypotheses(distribution, distribution.mask_pixels(0.5f), scene.object, scene.camera, config);
   CHECK(set.counts.too_clustered > 250);
+}
+
+TEST_CASE("solving stops once max_kept are valid and keeps the same hypotheses", "[hypotheses]") {
+  const SyntheticScene scene = make_scene(0.5);
+  const CorrespondenceDistribution distribution(scene.query, scene.object.keys);
+  HypothesisConfig all;
+  all.count = 4000;
+  all.max_kept = all.count;  // every hypothesis solved
+  const HypothesisSet reference =
+      generate_hypotheses(distribution, distribution.mask_pixels(0.5f), scene.object, scene.camera, all);
+  REQUIRE(reference.counts.sampled == all.count);
+  HypothesisConfig few = all;
+  few.max_kept = 100;
+  REQUIRE(reference.counts.valid > few.max_kept);
+  const HypothesisSet early =
+      generate_hypotheses(distribution, distribution.mask_pixels(0.5f), scene.object, scene.camera, few);
+  CHECK(early.counts.sampled < all.count);
+  REQUIRE(early.poses.size() == size_t(few.max_kept));
+  for (int i = 0; i < few.max_kept; ++i) {
+    CHECK(early.poses[i].R == reference.poses[i].R);
+    CHECK(early.poses[i].t == reference.poses[i].t);
+  }
 }
