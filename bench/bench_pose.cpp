@@ -43,9 +43,10 @@ int main(int argc, char** argv) {
     const PoseEstimate e = estimate_pose(scene.query, scene.object, scene.camera);
     const double total = now_ms() - start, cpu = cpu_ms() - start_cpu;
     std::printf(
-        "estimate_pose: %.1f ms wall, %.1f ms CPU (distribution %.1f, hypotheses %.1f, scoring %.1f, refinement %.1f); "
-        "error %.2f deg %.2f mm, %d valid hypotheses\n",
-        total, cpu, e.timings.distribution_ms, e.timings.hypotheses_ms, e.timings.scoring_ms, e.timings.refinement_ms,
+        "estimate_pose: %.1f ms wall, %.1f ms CPU (distribution %.1f, sampling %.1f, P3P %.1f, scoring %.1f, "
+        "refinement %.1f); error %.2f deg %.2f mm, %d valid hypotheses\n",
+        total, cpu, e.timings.distribution_ms, e.timings.sampling_ms, e.timings.p3p_ms, e.timings.scoring_ms,
+        e.timings.refinement_ms,
         test::rotation_error_deg(e.pose, scene.truth), test::translation_error_mm(e.pose, scene.truth), e.counts.valid);
   }
 

@@ -1,5 +1,7 @@
 #include "bench/network_step.h"
 
+#include <algorithm>
+#include <chrono>
 #include <cstdlib>
 #include <map>
 #include <vector>
@@ -40,7 +42,7 @@ RandomBatch random_batch(const RunConfig& c, int batch, Generator& gen) {
   return b;
 }
 
-Timing time_pose(const RunConfig& c, int repeat) {
+test::SyntheticScene pose_scene(const RunConfig& c) {
   test::SceneOptions options;
   options.outlier_fraction = 0.5;
   const double S = c.model.crop;
@@ -48,9 +50,11 @@ Timing time_pose(const RunConfig& c, int repeat) {
   options.camera = {180 * S / 64, 180 * S / 64, S / 2 - 0.5, S / 2, int(S), int(S)};
   options.key_count = c.infer.surface_points;
   options.embedding_dim = c.model.emb_dim;
-  const test::SyntheticScene scene = test::make_scene(options);
-  const PoseEstimationConfig settings = pose_config(c.infer);
-  return time_runs(1, repeat, [&] { estimate_pose(scene.query, scene.object, scene.camera, settings); });
+  return test::make_scene(options);
+}
+
+double ms_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 }
 
 }  // namespace
@@ -91,7 +95,19 @@ StepResult run_network_step(const std::string& config_path, int batch, int repea
   r.forward_one_crop_unfolded = time_runs(1, repeat, forward_one);
   nn::fold_batchnorm(model);
   r.forward_one_crop = time_runs(1, repeat, forward_one);
-  r.pose = time_pose(c, repeat);
+  const test::SyntheticScene scene = pose_scene(c);
+  const PoseEstimationConfig settings = pose_config(c.infer);
+  const auto estimate = [&] { return estimate_pose(scene.query, scene.object, scene.camera, settings); };
+  r.pose = time_runs(1, repeat, [&] { estimate(); });
+  std::vector<ObjectTimings> objects(std::max(repeat, 1));
+  for (ObjectTimings& t : objects) {
+    const auto start = std::chrono::steady_clock::now();
+    forward_one();
+    t.forward_ms = ms_since(start);
+    t.pose = estimate().timings;
+    t.total_ms = ms_since(start);
+  }
+  r.stages = summarize_timings(objects, false);
   return r;
 }
 

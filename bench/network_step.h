@@ -11,12 +11,15 @@
 #include <string>
 
 #include "bench/timing.h"
+#include "train/inference_timings.h"
 
 namespace rag6d::bench {
 
 struct StepResult {
   int batch = 0;
   Timing train_step, forward_one_crop, forward_one_crop_unfolded, pose;  // pose: estimate_pose alone
+  // The stages of `rag6d infer` (train/inference_timings.h) over the repeats of forward + pose.
+  std::vector<StageTiming> stages;
 };
 
 // batch <= 0: the config's train.batch.

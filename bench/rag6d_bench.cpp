@@ -6,9 +6,10 @@
 //       "backward": true, else forward. A table with the forward alone and CPU times goes to stderr.
 //   rag6d-bench --step CONFIG [--threads N] [--repeat R] [--batch B]
 //       Prints {"train_step_ms", "batch", "infer_ms_per_object", "forward_one_crop_ms",
-//       "forward_one_crop_unfolded_ms", "pose_ms"}: one training step (forward, backward, Adam) at
-//       the config's batch size (or B), and the inference of one object (network forward of one
-//       crop with the batch norms folded, as inference runs it, + pose estimation).
+//       "forward_one_crop_unfolded_ms", "pose_ms", "stages"}: one training step (forward, backward,
+//       Adam) at the config's batch size (or B), and the inference of one object (network forward of
+//       one crop with the batch norms folded, as inference runs it, + pose estimation); "stages" are
+//       the per-stage median and p90 over R objects, as `rag6d infer` reports them.
 //   rag6d-bench --peak [--threads N]
 //       Prints {"threads", "vector_floats", "fp32_peak_gflops_per_thread", "fp32_peak_gflops"}: the
 //       float32 FMA peak measured with register-resident FMA chains on every thread at once, the
@@ -131,6 +132,9 @@ void run_cases(const Flags& f) {
 
 void run_step(const Flags& f) {
   const bench::StepResult r = bench::run_network_step(f.step, f.batch, f.repeat);
+  json stages = json::array();
+  for (const StageTiming& s : r.stages)
+    stages.push_back({{"stage", s.stage}, {"median_ms", s.median_ms}, {"p90_ms", s.p90_ms}});
   const json out = {{"config", f.step},
                     {"threads", num_threads()},
                     {"batch", r.batch},
@@ -139,7 +143,8 @@ void run_step(const Flags& f) {
                     {"infer_ms_per_object", r.forward_one_crop.wall_ms + r.pose.wall_ms},
                     {"forward_one_crop_ms", r.forward_one_crop.wall_ms},
                     {"forward_one_crop_unfolded_ms", r.forward_one_crop_unfolded.wall_ms},
-                    {"pose_ms", r.pose.wall_ms}};
+                    {"pose_ms", r.pose.wall_ms},
+                    {"stages", stages}};
   std::printf("%s\n", out.dump(1).c_str());
 }
 
