@@ -4,11 +4,10 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
-#include <opencv2/calib3d.hpp>
 
 #include "core/parallel.h"
 #include "pose/correspondence_sampling.h"
-#include "pose/so3.h"
+#include "pose/p3p.h"
 
 namespace rag6d {
 namespace {
@@ -28,34 +27,20 @@ double min_pairwise_distance(const Sample& s) {
       {(s.pixel[0] - s.pixel[1]).norm(), (s.pixel[0] - s.pixel[2]).norm(), (s.pixel[1] - s.pixel[2]).norm()});
 }
 
-// solveP3P's axis-angle rvec and tvec (3 doubles each). The exponential map directly: cv::Rodrigues
-// allocates and computes a Jacobian, which cost more than the P3P solve.
-Pose to_pose(const cv::Mat& rvec, const cv::Mat& tvec) {
-  CV_Assert(rvec.type() == CV_64F && rvec.total() == 3 && tvec.type() == CV_64F && tvec.total() == 3);
-  const cv::Mat_<double> r = rvec.reshape(1, 3), t = tvec.reshape(1, 3);
-  Pose pose;
-  pose.R = so3_exp(Eigen::Vector3d(r(0), r(1), r(2)));
-  pose.t = Eigen::Vector3d(t(0), t(1), t(2));
-  return pose;
-}
-
-// The P3P solution that reprojects the 4th pair best, or false when P3P finds none.
-bool solve_p3p(const Sample& s, const cv::Matx33d& K, const Intrinsics& camera, Pose& best) {
-  std::vector<cv::Point3d> points;
-  std::vector<cv::Point2d> pixels;
-  for (int i = 0; i < 3; ++i) {
-    points.emplace_back(s.point[i].x(), s.point[i].y(), s.point[i].z());
-    pixels.emplace_back(s.pixel[i].x(), s.pixel[i].y());
-  }
-  std::vector<cv::Mat> rvecs, tvecs;
-  const int solutions = cv::solveP3P(points, pixels, K, cv::noArray(), rvecs, tvecs, cv::SOLVEPNP_AP3P);
+// The P3P solution (pose/p3p.h) that reprojects the 4th pair best, or false when P3P finds none.
+bool best_p3p_pose(const Sample& s, const Intrinsics& camera, Pose& best) {
+  Eigen::Vector3d rays[3];
+  for (int i = 0; i < 3; ++i)
+    rays[i] = Eigen::Vector3d((s.pixel[i].x() - camera.cx) / camera.fx, (s.pixel[i].y() - camera.cy) / camera.fy, 1)
+                  .normalized();
+  Pose solutions[4];
+  const int count = solve_p3p(s.point, rays, solutions);
   double best_error = std::numeric_limits<double>::infinity();
-  for (int i = 0; i < solutions; ++i) {
-    const Pose pose = to_pose(rvecs[i], tvecs[i]);
-    const Eigen::Vector3d x = pose.apply(s.point[3]);
+  for (int i = 0; i < count; ++i) {
+    const Eigen::Vector3d x = solutions[i].apply(s.point[3]);
     if (!(x.z() > 0)) continue;
     const double error = (camera.project(x) - s.pixel[3]).squaredNorm();
-    if (error < best_error) best_error = error, best = pose;
+    if (error < best_error) best_error = error, best = solutions[i];
   }
   return std::isfinite(best_error);
 }
@@ -85,7 +70,6 @@ HypothesisSet solve_hypotheses(const std::vector<Correspondence>& drawn, int ima
   const double min_spread = config.min_spread * crop_size;
   const Eigen::Vector3d centre = object.centre();
   const double projected_diameter = camera.fx * object.diameter;  // divided by depth below
-  const cv::Matx33d K(camera.fx, 0, camera.cx, 0, camera.fy, camera.cy, 0, 0, 1);
 
   std::vector<Pose> poses(config.count);
   std::vector<Outcome> outcomes(config.count);
@@ -101,7 +85,7 @@ HypothesisSet solve_hypotheses(const std::vector<Correspondence>& drawn, int ima
     Outcome& outcome = outcomes[h];
     if (min_pairwise_distance(s) < min_spread) {
       outcome = Outcome::too_clustered;
-    } else if (!solve_p3p(s, K, camera, poses[h])) {
+    } else if (!best_p3p_pose(s, camera, poses[h])) {
       outcome = Outcome::unsolved;
     } else {
       const double relative = projected_diameter / poses[h].apply(centre).z() / crop_size;

@@ -1,6 +1,6 @@
 #pragma once
 // Pose hypotheses from sampled correspondences (SurfEmb): each hypothesis is 4 (pixel, point)
-// pairs drawn from the joint distribution; the first three are solved with OpenCV's P3P (AP3P),
+// pairs drawn from the joint distribution; the first three are solved in closed form (pose/p3p.h),
 // the fourth picks among its up to four solutions. Implausible hypotheses are pruned.
 #include <cstdint>
 #include <vector>
