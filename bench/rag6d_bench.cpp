@@ -6,9 +6,10 @@
 //       "backward": true, else forward. A table with the forward alone and CPU times goes to stderr.
 //   rag6d-bench --step CONFIG [--threads N] [--repeat R] [--batch B] [--forward-only]
 //       Prints {"train_step_ms", "batch", "infer_ms_per_object", "forward_one_crop_ms",
-//       "forward_one_crop_unfolded_ms", "pose_ms"}: one training step (forward, backward, Adam) at
-//       the config's batch size (or B), and the inference of one object (network forward of one
-//       crop with the batch norms folded, as inference runs it, + pose estimation). With
+//       "forward_one_crop_unfolded_ms", "pose_ms", "stages"}: one training step (forward, backward,
+//       Adam) at the config's batch size (or B), and the inference of one object (network forward of
+//       one crop with the batch norms folded, as inference runs it, + pose estimation); "stages" are
+//       the per-stage median and p90 over R objects, as `rag6d infer` reports them. With
 //       --forward-only: the forward of one crop alone (forward_one_crop_ms and _unfolded_ms).
 //   rag6d-bench --peak [--threads N]
 //       Prints {"threads", "vector_floats", "fp32_peak_gflops_per_thread", "fp32_peak_gflops"}: the
@@ -141,6 +142,9 @@ void run_step(const Flags& f) {
     std::printf("%s\n", out.dump(1).c_str());
     return;
   }
+  json stages = json::array();
+  for (const StageTiming& s : r.stages)
+    stages.push_back({{"stage", s.stage}, {"median_ms", s.median_ms}, {"p90_ms", s.p90_ms}});
   const json out = {{"config", f.step},
                     {"threads", num_threads()},
                     {"batch", r.batch},
@@ -149,7 +153,8 @@ void run_step(const Flags& f) {
                     {"infer_ms_per_object", r.forward_one_crop.wall_ms + r.pose.wall_ms},
                     {"forward_one_crop_ms", r.forward_one_crop.wall_ms},
                     {"forward_one_crop_unfolded_ms", r.forward_one_crop_unfolded.wall_ms},
-                    {"pose_ms", r.pose.wall_ms}};
+                    {"pose_ms", r.pose.wall_ms},
+                    {"stages", stages}};
   std::printf("%s\n", out.dump(1).c_str());
 }
 
