@@ -3,6 +3,7 @@
 // By default the training starts from the demo checkpoint in configs/demo/ (made by `rag6d train`
 // with configs/demo/run.json, configs/demo/README.md) and fine-tunes it for --minutes; with
 // --from-scratch it starts from the random initialisation (docs/design-decisions.md).
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -72,7 +73,11 @@ int run_demo(const Args& args) {
                                                  {"height", "240"},
                                                  {"seed", "7"}});
   // The demo config, paths relative to the demo folder (docs/design-decisions.md says why these values).
-  write_text_atomically(config, read_json_file((kDemoFolder / "run.json").string()).dump(2) + "\n");
+  nlohmann::json demo_config = read_json_file((kDemoFolder / "run.json").string());
+  // A short demo (--images) keeps most of its images for training: at most a quarter are held out.
+  nlohmann::json& held_out = demo_config["train"]["validation_images"];
+  held_out = std::min(held_out.get<int>(), scenes * std::min(images, kImagesPerScene) / 4);
+  write_text_atomically(config, demo_config.dump(2) + "\n");
   timings["kb"] = run_step(cmd_kb, {{"config", config}});
 
   const fs::path run = out / "run", checkpoint = run / "checkpoint.safetensors";
@@ -93,18 +98,13 @@ int run_demo(const Args& args) {
   const int64_t last_step = read_checkpoint_info(checkpoint.string()).step;
 
   const std::string csv = (out / "rag6ddemo_builtin-test.csv").string(), scores = (out / "scores.json").string();
-  timings["infer"] = run_step(cmd_infer, {{"config", config},
-                                          {"checkpoint", checkpoint.string()},
-                                          {"out", csv},
-                                          {"overlays", "4"}});
+  timings["infer"] =
+      run_step(cmd_infer, {{"config", config}, {"checkpoint", checkpoint.string()}, {"out", csv}, {"overlays", "4"}});
   timings["eval"] = run_step(cmd_eval, {{"dataset", data}, {"split", "test"}, {"results", csv}, {"out", scores}});
   const std::string timings_path = (out / "timings.json").string(), report = (out / "report.html").string();
   write_text_atomically(timings_path, timings.dump(2) + "\n");
-  run_step(cmd_report, {{"config", config},
-                        {"results", csv},
-                        {"scores", scores},
-                        {"timings", timings_path},
-                        {"out", report}});
+  run_step(cmd_report,
+           {{"config", config}, {"results", csv}, {"scores", scores}, {"timings", timings_path}, {"out", report}});
 
   const nlohmann::json s = read_json_file(scores);
   const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
@@ -118,20 +118,23 @@ int run_demo(const Args& args) {
     std::printf("trained configs/demo/run.json from its random initialisation for %s minutes (%lld steps);\n",
                 args.get("minutes").c_str(), static_cast<long long>(last_step));
   else
-    std::printf("started from the demo checkpoint (%lld steps of rag6d train, configs/demo/README.md) and\n"
-                "fine-tuned it for %s minutes (steps %lld..%lld);\n",
-                static_cast<long long>(first_step), args.get("minutes").c_str(), static_cast<long long>(first_step),
-                static_cast<long long>(last_step));
-  std::printf("estimated the poses of the %d test instances from their ground-truth boxes (RGB, then depth\n"
-              "refinement and ICP) and scored them as the BOP toolkit does:\n",
-              s.value("instances", 0));
+    std::printf(
+        "started from the demo checkpoint (%lld steps of rag6d train, configs/demo/README.md) and\n"
+        "fine-tuned it for %s minutes (steps %lld..%lld);\n",
+        static_cast<long long>(first_step), args.get("minutes").c_str(), static_cast<long long>(first_step),
+        static_cast<long long>(last_step));
+  std::printf(
+      "estimated the poses of the %d test instances from their ground-truth boxes (RGB, then depth\n"
+      "refinement and ICP) and scored them as the BOP toolkit does:\n",
+      s.value("instances", 0));
   for (const char* key :
        {"bop19_average_recall", "bop19_average_recall_vsd", "bop19_average_recall_mssd", "bop19_average_recall_mspd"})
     if (s.contains(key)) std::printf("  %-28s %.4f\n", key, s[key].get<double>());
-  std::printf("  report:     %s   <- open this in a browser\n  loss curve: %s\n  results:    %s\n"
-              "  scores:     %s\n  overlays:   %s\n",
-              report.c_str(), (run / "loss_curve.png").string().c_str(), csv.c_str(), scores.c_str(),
-              (out / "rag6ddemo_builtin-test_overlays").string().c_str());
+  std::printf(
+      "  report:     %s   <- open this in a browser\n  loss curve: %s\n  results:    %s\n"
+      "  scores:     %s\n  overlays:   %s\n",
+      report.c_str(), (run / "loss_curve.png").string().c_str(), csv.c_str(), scores.c_str(),
+      (out / "rag6ddemo_builtin-test_overlays").string().c_str());
   return 0;
 }
 

@@ -22,7 +22,7 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  apply_program_settings(read_program_environment());  // RAG6D_THREADS, RAG6D_QUIET
+  rag6d::apply_program_settings(rag6d::read_program_environment());  // RAG6D_THREADS, RAG6D_QUIET
   if (argc < 3) {
     std::fprintf(stderr, "usage: bench_eval DATASET_DIR RESULTS.csv [THREADS]\n");
     return 2;

@@ -40,8 +40,8 @@ PoseEstimate ImagePoseEstimator::estimate(const cv::Mat& bgr, const Intrinsics& 
   PoseEstimate best;
   CropCamera best_camera;
   for (int r = 0; r < (config_.infer.rotation_ensemble ? 4 : 1); ++r) {
-    const InferenceCrop crop =
-        inference_crop(bgr, K, box, config_.dataset.crop_scale, config_.model.crop, r * M_PI / 2);
+    const InferenceCrop crop = inference_crop(bgr, K, box, config_.dataset.crop_scale, config_.model.crop,
+                                              config_.model.input_normalization, r * M_PI / 2);
     NetworkOutput out;
     {
       NoGradGuard no_grad;

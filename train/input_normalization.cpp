@@ -42,9 +42,11 @@ Tensor normalize_input(const Tensor& rgb01, const std::string& input_normalizati
 
 void check_input_normalization(const std::string& checkpoint_config_json, const ModelConfig& model,
                                const std::string& where) {
-  std::string trained = "imagenet";
   const nlohmann::json config = nlohmann::json::parse(checkpoint_config_json, nullptr, false);
-  if (config.is_object() && config.contains("model") && config["model"].contains("input_normalization"))
+  // A checkpoint that records no run config (written by hand or by a test) has nothing to compare.
+  if (!config.is_object() || !config.contains("model") || !config["model"].is_object()) return;
+  std::string trained = "imagenet";  // a run from before the option existed
+  if (config["model"].contains("input_normalization"))
     trained = config["model"]["input_normalization"].get<std::string>();
   if (trained != model.input_normalization)
     throw std::runtime_error(where + ": the checkpoint was trained with model.input_normalization \"" + trained +

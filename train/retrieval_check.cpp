@@ -68,7 +68,8 @@ RetrievalScores retrieval_scores(nn::VisionTransformer& vit, const std::vector<K
     std::vector<cv::Point> pixels;
     cv::findNonZero(view.mask, pixels);
     if (pixels.empty()) continue;
-    for (size_t i = pixels.size(); i > 1; --i) std::swap(pixels[i - 1], pixels[rng.randint(0, static_cast<int64_t>(i))]);
+    for (size_t i = pixels.size(); i > 1; --i)
+      std::swap(pixels[i - 1], pixels[rng.randint(0, static_cast<int64_t>(i))]);
     pixels.resize(std::min<size_t>(pixels.size(), o.pixels_per_view));
     std::vector<float> features = pixel_features(vit, view.rgb, pixels);
     normalize_rows(features, D);
@@ -129,7 +130,9 @@ std::vector<ObjectView> scene_views(const std::string& scene_dir, const std::vec
       const int object = index_of(gt[g].obj_id);
       const bop::GtInfo& info = infos.at(im_id).at(g);
       if (object < 0 || info.bbox_visib[2] <= 0) continue;
-      const InferenceCrop crop = inference_crop(bgr, camera, box_from_bop_bbox(info.bbox_visib), crop_scale, size);
+      // Only crop.rgb is read (pixel_features normalises it itself).
+      const InferenceCrop crop =
+          inference_crop(bgr, camera, box_from_bop_bbox(info.bbox_visib), crop_scale, size, "imagenet");
       std::vector<RenderInstance> instances;
       int self = -1;
       for (size_t h = 0; h < gt.size(); ++h) {

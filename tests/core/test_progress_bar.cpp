@@ -75,7 +75,8 @@ TEST_CASE("ProgressBar of a time-boxed run takes its ETA from the time limit, no
   std::FILE* f = std::tmpfile();
   REQUIRE(f);
   {
-    ProgressBar bar("train", 100000, "steps", 0, Verbosity::lines, f);
+    // A step count the run could never reach within the limit, however fast the steps here are.
+    ProgressBar bar("train", 1000000000000000L, "steps", 0, Verbosity::lines, f);
     bar.set_time_limit(120);
     bar.advance(10);
   }
@@ -83,5 +84,5 @@ TEST_CASE("ProgressBar of a time-boxed run takes its ETA from the time limit, no
   std::fclose(f);
   INFO(line);
   CHECK(line.find("10 steps (time limit 2m00s)") != std::string::npos);
-  CHECK(line.find("/100000") == std::string::npos);
+  CHECK(line.find("/1000000000000000") == std::string::npos);
 }

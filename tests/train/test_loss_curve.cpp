@@ -26,7 +26,7 @@ TEST_CASE("moving_average is the trailing mean, shorter at the start") {
   CHECK(m[3].first == 3);
 }
 
-TEST_CASE("loss_panels: InfoNCE, mask and total with validation apart; a torn last line is skipped") {
+TEST_CASE("loss_panels: InfoNCE, mask and total with validation apart, and a torn last line is skipped") {
   const fs::path log = fs::temp_directory_path() / "rag6d_test_loss_panels.jsonl";
   std::ofstream(log) << R"({"data":{"images":4},"step":0})" "\n"
                      << R"({"step":0,"loss":6.2,"infonce":5.5,"mask":0.7})" "\n"

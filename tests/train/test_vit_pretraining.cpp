@@ -47,7 +47,7 @@ std::map<std::string, std::vector<float>> weights_of(const nn::Module& m) {
 
 }  // namespace
 
-TEST_CASE("view backgrounds: a missing or imageless photo folder is an error naming it; photos give the view size") {
+TEST_CASE("view backgrounds: a missing or imageless photo folder is an error naming it, and photos give the view size") {
   const fs::path root = test::temp_dir("backgrounds");
   CHECK_THROWS_WITH(ViewBackgrounds((root / "missing").string()), Catch::Contains((root / "missing").string()));
   fs::create_directories(root / "empty");
