@@ -4,6 +4,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "core/parallel.h"
 #include "pose/logit_tiles.h"
 
 namespace rag6d {
@@ -26,8 +27,10 @@ class DiscreteSampler {
   std::vector<double> cdf_;
 };
 
-// Keys summed at once while looking for the key a draw falls on.
-constexpr Eigen::Index kScanBlock = 64;
+// Keys per block of the two-level draw: a draw first picks its block from the block sums of the
+// first pass, then its key among the block's keys, so only the blocks that draws land in are
+// recomputed (a second pass over every sampled pixel's keys had been half the sampling time).
+constexpr int kBlockKeys = 64;
 
 struct PendingDraw {
   double uniform;
@@ -44,20 +47,48 @@ std::vector<Correspondence> sample_correspondences(const CorrespondenceDistribut
   if (!(alpha > 0)) throw std::invalid_argument("sample_correspondences: alpha must be positive");
   const auto a = static_cast<float>(alpha);
   const int n = static_cast<int>(candidate_pixels.size());
+  const RowMatrixXf& keys = distribution.keys();
+  const int key_count = distribution.key_count(), key_chunk = distribution.key_chunk();
+
+  // Blocks never straddle a logit tile: every chunk of keys but the last is full, so a tile's first
+  // block is its chunk index times the blocks per chunk.
+  const int blocks_per_chunk = (key_chunk + kBlockKeys - 1) / kBlockKeys;
+  const int full_chunks = key_count / key_chunk, rest = key_count % key_chunk;
+  const int block_count = full_chunks * blocks_per_chunk + (rest + kBlockKeys - 1) / kBlockKeys;
+  const auto block_start = [&](int b) { return b / blocks_per_chunk * key_chunk + b % blocks_per_chunk * kBlockKeys; };
+  const auto block_end = [&](int b) {
+    return std::min({block_start(b) + kBlockKeys, (b / blocks_per_chunk + 1) * key_chunk, key_count});
+  };
+
+  // First pass: log sum_k exp(a l) of every block of every candidate pixel.
+  RowMatrixXf block_log_sum(n, block_count);
+  for_each_logit_tile(distribution.query().embeddings, candidate_pixels, keys, a, key_chunk, [&](const LogitTile& tile) {
+    const int first_block = tile.first_key / key_chunk * blocks_per_chunk;
+    const auto cols = tile.logits.cols();
+    for (Eigen::Index i = 0; i < tile.logits.rows(); ++i) {
+      const auto row = tile.logits.row(i);
+      const float max = row.maxCoeff();
+      for (Eigen::Index j0 = 0, b = first_block; j0 < cols; j0 += kBlockKeys, ++b) {
+        const auto block = row.segment(j0, std::min<Eigen::Index>(kBlockKeys, cols - j0)).array();
+        block_log_sum(tile.first_row + i, b) = max + std::log((block - max).exp().sum());
+      }
+    }
+  });
 
   // Pixel marginal: p_mask^a * sum_k P(k|x)^a = exp(a log p_mask + lse(a l) - a lse(l)).
-  const Eigen::VectorXf sharpened_normaliser =
-      log_sum_exp_over_keys(distribution.query(), candidate_pixels, distribution.keys(), a, distribution.key_chunk());
-  Eigen::VectorXf log_marginal(n);
+  Eigen::VectorXf sharpened_normaliser(n), log_marginal(n);
   for (int i = 0; i < n; ++i) {
+    const auto row = block_log_sum.row(i).array();
+    const float max = row.maxCoeff();
+    sharpened_normaliser[i] = max + static_cast<float>(std::log((row - max).cast<double>().exp().sum()));
     const int p = candidate_pixels[i];
     log_marginal[i] =
         a * distribution.mask_log_prob(p, true) + sharpened_normaliser[i] - a * distribution.log_normaliser(p);
   }
   const DiscreteSampler pick_pixel(log_marginal);
 
-  // Pixels first (one sequential stream, so the result does not depend on threads), then for each
-  // pixel its sorted uniforms are resolved against the running CDF over the key chunks.
+  // Pixels first (one sequential stream, so the result does not depend on threads), then each
+  // pixel's sorted uniforms are resolved against its CDF, block by block.
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
   std::vector<std::vector<PendingDraw>> draws(n);
@@ -67,53 +98,45 @@ std::vector<Correspondence> sample_correspondences(const CorrespondenceDistribut
     out[slot].pixel = candidate_pixels[row];
     draws[row].push_back({uniform(rng), slot});
   }
-  std::vector<int> sampled_rows, sampled_pixels;
+  std::vector<int> sampled_rows;
   for (int row = 0; row < n; ++row)
-    if (!draws[row].empty()) {
-      std::sort(draws[row].begin(), draws[row].end());
-      sampled_rows.push_back(row);
-      sampled_pixels.push_back(candidate_pixels[row]);
-    }
+    if (!draws[row].empty()) sampled_rows.push_back(row);
 
-  std::vector<double> cumulative(sampled_rows.size(), 0.0);
-  std::vector<size_t> resolved(sampled_rows.size(), 0);
-  const auto resolve_draws = [&](const LogitTile& tile) {
-    const auto rows = tile.logits.rows();
-    // exp row by row (contiguous, so it vectorises); only the running sum is scalar.
-    RowMatrixXf weights(rows, tile.logits.cols());
-    for (Eigen::Index i = 0; i < rows; ++i) {
-      const float normaliser = sharpened_normaliser[sampled_rows[tile.first_row + i]];
-      weights.row(i) = (tile.logits.row(i).array() - normaliser).exp().matrix();
-    }
-    const Eigen::Index cols = weights.cols();
-    for (Eigen::Index i = 0; i < rows; ++i) {
-      const size_t s = tile.first_row + i;
-      const auto& pending = draws[sampled_rows[s]];
-      double& cum = cumulative[s];
-      // Block by block: a block's sum (vectorised) steps over it unless the next draw falls inside;
-      // only then key by key. A running sum key by key is a chain of dependent adds, which had
-      // been a fifth of the whole inference.
-      for (Eigen::Index j0 = 0; j0 < cols && resolved[s] < pending.size(); j0 += kScanBlock) {
-        const Eigen::Index len = std::min<Eigen::Index>(kScanBlock, cols - j0);
-        const double block = weights.row(i).segment(j0, len).cast<double>().sum();
-        if (pending[resolved[s]].uniform >= cum + block) {
+  const auto dim = keys.cols();
+  parallel_for(static_cast<int64_t>(sampled_rows.size()), 16 * kBlockKeys * dim, [&](int64_t begin, int64_t end) {
+    Eigen::VectorXf logits(kBlockKeys);
+    Eigen::ArrayXf block_weights(block_count), key_weights(kBlockKeys);
+    for (int64_t s = begin; s < end; ++s) {
+      const int row = sampled_rows[s];
+      std::vector<PendingDraw>& pending = draws[row];
+      std::sort(pending.begin(), pending.end());
+      const Eigen::VectorXf query = a * distribution.query().embeddings.row(candidate_pixels[row]).transpose();
+      const float normaliser = sharpened_normaliser[row];
+      block_weights = (block_log_sum.row(row).array() - normaliser).exp();  // vectorised; sums in double
+      size_t next = 0;
+      double cum = 0;
+      for (int b = 0; b < block_count && next < pending.size(); ++b) {
+        const double block = block_weights[b];
+        if (pending[next].uniform >= cum + block) {
           cum += block;
           continue;
         }
-        for (Eigen::Index j = j0; j < j0 + len && resolved[s] < pending.size(); ++j) {
-          cum += weights(i, j);
-          while (resolved[s] < pending.size() && pending[resolved[s]].uniform < cum)
-            out[pending[resolved[s]++].slot].key = tile.first_key + int(j);
+        const int k0 = block_start(b), len = block_end(b) - k0;
+        logits.head(len).noalias() = keys.middleRows(k0, len) * query;
+        key_weights.head(len) = (logits.head(len).array() - normaliser).exp();
+        double inner = cum;
+        for (int j = 0; j < len && next < pending.size(); ++j) {
+          inner += key_weights[j];
+          while (next < pending.size() && pending[next].uniform < inner) out[pending[next++].slot].key = k0 + j;
         }
+        // The keys' sum can fall a hair short of the block's: such draws take its last key.
+        cum += block;
+        while (next < pending.size() && pending[next].uniform < cum) out[pending[next++].slot].key = k0 + len - 1;
       }
+      // Rounding can leave the CDF a hair below 1: such draws take the last key.
+      while (next < pending.size()) out[pending[next++].slot].key = key_count - 1;
     }
-  };
-  for_each_logit_tile(distribution.query().embeddings, sampled_pixels, distribution.keys(), a, distribution.key_chunk(),
-                      resolve_draws);
-  // Rounding can leave the CDF a hair below 1: such draws take the last key.
-  for (size_t s = 0; s < sampled_rows.size(); ++s)
-    for (auto& pending = draws[sampled_rows[s]]; resolved[s] < pending.size(); ++resolved[s])
-      out[pending[resolved[s]].slot].key = distribution.key_count() - 1;
+  });
   return out;
 }
 

@@ -1,7 +1,8 @@
 #pragma once
 // Drawing 2D-3D correspondences from the joint distribution of SurfEmb:
 //   p(x, k) proportional to (P(k | x) p_mask(x))^alpha,
-// sampled as a pixel from its marginal, then a key from the pixel's sharpened conditional.
+// sampled as a pixel from its marginal, then a key from the pixel's sharpened conditional: one pass
+// over the pixels' logits keeps sums of blocks of keys, and a draw recomputes only the block it lands in.
 #include <cstdint>
 #include <vector>
 

@@ -124,6 +124,31 @@ TEST_CASE("sampled correspondences follow (P(k|x) p_mask(x))^alpha", "[distribut
   }));
 }
 
+TEST_CASE("sampled keys follow P(k|x)^alpha across key chunks and partial blocks of keys", "[distribution]") {
+  // 300 keys in chunks of 100: each chunk is one full block of 64 keys and one partial block of 36.
+  const QueryImage q = random_query(1, 2, 3, 0.7f, 5);
+  const RowMatrixXf keys = random_keys(300, 3, 6);
+  const CorrespondenceDistribution distribution(q, keys, 100);
+  const double alpha = 1.5;
+  const int pixel = 1, n = 400000;
+  Eigen::VectorXd expected(keys.rows());
+  for (int k = 0; k < keys.rows(); ++k) expected[k] = std::exp(alpha * distribution.log_prob(pixel, k));
+  expected /= expected.sum();
+  const std::vector<Correspondence> drawn = sample_correspondences(distribution, {pixel}, n, alpha, 3);
+  Eigen::VectorXd frequency = Eigen::VectorXd::Zero(keys.rows());
+  int other_pixels = 0;
+  for (const Correspondence& c : drawn) {
+    other_pixels += c.pixel != pixel;
+    frequency[c.key] += 1.0 / n;
+  }
+  CHECK(other_pixels == 0);
+  // Per key within 5 standard errors; no key without probability is drawn.
+  for (int k = 0; k < keys.rows(); ++k) {
+    INFO("key " << k << " expected " << expected[k] << " sampled " << frequency[k]);
+    CHECK(std::abs(frequency[k] - expected[k]) <= 5 * std::sqrt(expected[k] / n) + 1e-9);
+  }
+}
+
 TEST_CASE("down-sampling keeps every n-th pixel and divides the intrinsics to match", "[distribution]") {
   QueryImage q = random_query(7, 8, 4, 1.0f, 9);
   q.mask_logits.at<float>(6, 3) = -5.0f;

@@ -53,6 +53,32 @@ TEST_CASE("the correspondence objective's gradient matches central differences",
     }
 }
 
+TEST_CASE("the correspondence objective's cached pixel values give the values of a fresh objective", "[refinement]") {
+  const SyntheticScene scene = make_scene(0.5);
+  const CorrespondenceDistribution distribution(scene.query, scene.object.keys);
+  PointZBuffer buffer;
+  project_surface_points(scene.object, scene.truth, scene.camera, buffer);
+  std::vector<int> points;
+  for (int j : buffer.point)
+    if (j >= 0 && points.size() < 300) points.push_back(j);
+  const auto camera_points = [&](const Pose& pose) {
+    Eigen::Matrix3Xd x(3, points.size());
+    for (size_t j = 0; j < points.size(); ++j) x.col(j) = pose.apply(scene.object.points.col(points[j]).cast<double>());
+    return x;
+  };
+  // One objective follows a path that moves its windows (shifts of up to 8 mm, several pixels) and
+  // comes back; at every step it must agree exactly with an objective that has cached nothing.
+  const CorrespondenceObjective used(distribution, scene.object, scene.camera, points);
+  for (const auto& [angle, shift] : {std::pair{0.0, 0.0}, {2.0, 3.0}, {6.0, 8.0}, {0.0, 0.0}, {1.0, 1.0}}) {
+    const Eigen::Matrix3Xd x = camera_points(perturb(scene.truth, angle, shift));
+    const CorrespondenceObjective fresh(distribution, scene.object, scene.camera, points);
+    Eigen::Matrix3Xd used_gradient, fresh_gradient;
+    INFO(angle << " deg, " << shift << " mm");
+    CHECK(used.evaluate(x, &used_gradient) == fresh.evaluate(x, &fresh_gradient));
+    CHECK(used_gradient == fresh_gradient);
+  }
+}
+
 TEST_CASE("the correspondence objective floors points outside the image at -ln M", "[refinement]") {
   const SyntheticScene scene = make_scene(0.0);
   const CorrespondenceDistribution distribution(scene.query, scene.object.keys);
