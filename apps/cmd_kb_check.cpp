@@ -48,8 +48,8 @@ int run_kb_check(const Args& args) {
   Renderer renderer;
   std::vector<KnowledgeBase> kbs;
   for (size_t i = 0; i < objects.meshes.size(); ++i)
-    kbs.push_back(
-        build_knowledge_base(objects.meshes[i], objects.obj_ids[i], *vit, encoder, config.config.kb, renderer));
+    kbs.push_back(build_knowledge_base(objects.meshes[i], objects.obj_ids[i], *vit, encoder,
+                                       config.config.model.input_normalization, config.config.kb, renderer));
 
   RetrievalCheckOptions options;
   options.seed = static_cast<uint64_t>(args.get_int("seed"));
@@ -65,6 +65,7 @@ int run_kb_check(const Args& args) {
     for (int k = 0; k < per_object; ++k) rendered.push_back(views.render(object, rng));
   nlohmann::json out = {{"config", config.path},
                         {"weights", vit_config.weights.empty() ? "random" : vit_config.weights},
+                        {"input_normalization", config.config.model.input_normalization},
                         {"near", options.near}};
   const RetrievalScores r = retrieval_scores(*vit, kbs, rendered, options);
   out["rendered"] = scores_json(r);

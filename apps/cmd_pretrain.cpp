@@ -36,6 +36,7 @@ int run_pretrain(const Args& args) {
   options.steps = args.get_int("steps");
   options.seed = static_cast<uint64_t>(args.get_int("seed"));
   options.lr = args.get_double("lr");
+  options.input_normalization = config.config.model.input_normalization;
   const double minutes = args.get_double("minutes");
   if (options.steps <= 0) throw UsageError("--steps must be positive");
   if (minutes < 0) throw UsageError("--minutes must not be negative");
@@ -62,9 +63,12 @@ int run_pretrain(const Args& args) {
   ObjectViewOptions view_options;
   view_options.size = config.config.model.crop;
   ObjectViewRenderer views(objects.meshes, renderer, std::move(backgrounds), view_options);
-  std::printf("pretraining the %d-d, %d-block ViT on %zu objects of %s (%s backgrounds), %dx%d views\n",
-              start.embed_dim, start.depth, objects.meshes.size(), objects.models_dir.c_str(),
-              args.has("textures") ? "photograph" : "procedural", view_options.size, view_options.size);
+  std::printf(
+      "pretraining the %d-d, %d-block ViT on %zu objects of %s (%s backgrounds), %dx%d views, "
+      "input normalisation %s\n",
+      start.embed_dim, start.depth, objects.meshes.size(), objects.models_dir.c_str(),
+      args.has("textures") ? "photograph" : "procedural", view_options.size, view_options.size,
+      options.input_normalization.c_str());
   std::fflush(stdout);
 
   const auto t0 = std::chrono::steady_clock::now();

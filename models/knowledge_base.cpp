@@ -51,6 +51,7 @@ void save_knowledge_base(const std::string& path, const KnowledgeBase& kb) {
   std::snprintf(sphere, sizeof(sphere), "%.17g %.17g %.17g %.17g", kb.center[0], kb.center[1], kb.center[2], kb.radius);
   meta["bounding_sphere_mm"] = sphere;
   meta["encoder"] = kb.encoder;
+  meta["input_normalization"] = kb.input_normalization;
   meta["views_seen_min"] = std::to_string(kb.views_seen_min);
   save_safetensors(
       path, {{"points", kb.points}, {"normals", kb.normals}, {"colors", kb.colors}, {"features", kb.features}}, meta);
@@ -85,6 +86,8 @@ KnowledgeBase load_knowledge_base(const std::string& path) {
       !(kb.radius > 0))
     throw fail("bad bounding_sphere_mm metadata");
   kb.encoder = meta["encoder"];
+  const auto normalization = meta.find("input_normalization");
+  if (normalization != meta.end()) kb.input_normalization = normalization->second;
   return kb;
 }
 

@@ -1,8 +1,9 @@
 #pragma once
 // The multi-modal CAD knowledge base of one object (SPEC §1.1): N_p surface points with their
 // normals, colours and the frozen ViT's visual features averaged over rendered views. Rows of F_b
-// are [posenc(xyz), rgb, feature]. Saved per object as safetensors with the encoder's fingerprint,
-// so that a KB built with another encoder is detected rather than silently used.
+// are [posenc(xyz), rgb, feature]. Saved per object as safetensors with the encoder's fingerprint and
+// the input normalisation of its renders, so that a KB built with another encoder or normalisation is
+// detected rather than silently used.
 #include <map>
 #include <string>
 
@@ -18,8 +19,11 @@ struct KnowledgeBase {
   Tensor colors;    // (N, 3) rgb in [0, 1]
   Tensor features;  // (N, D) visual features
   double center[3] = {0, 0, 0};
-  double radius = 1;       // the bounding sphere (mm) of the normalisation
-  std::string encoder;     // weights_fingerprint of the ViT that made `features`
+  double radius = 1;    // the bounding sphere (mm) of the normalisation
+  std::string encoder;  // weights_fingerprint of the ViT that made `features`
+  // model.input_normalization of the renders the ViT saw; KB files from before it was recorded were
+  // rendered with "imagenet" and load as such.
+  std::string input_normalization = "imagenet";
   int views_seen_min = 0;  // fewest views any point was seen in (0: some points took a neighbour's feature)
 
   int64_t size() const { return points.defined() ? points.size(0) : 0; }

@@ -4,9 +4,8 @@
 #include <cmath>
 #include <limits>
 
-#include "core/autograd.h"
-#include "core/ops.h"
-#include "models/rag6d_model.h"
+#include <opencv2/imgproc.hpp>
+
 #include "render/mesh_geometry.h"
 #include "render/view_sampling.h"
 #include "train/pixel_features.h"
@@ -15,23 +14,18 @@ namespace rag6d {
 
 namespace {
 
-// The view as the ViT's input: (1, 3, S, S), RGB in [0, 1], ImageNet-normalised.
-Tensor view_tensor(const cv::Mat& bgr) {
-  const int S = bgr.rows;
-  Tensor t = Tensor::empty({1, 3, S, S});
-  float* p = t.data<float>();
-  for (int y = 0; y < S; ++y)
-    for (int x = 0; x < S; ++x) {
-      const cv::Vec3b c = bgr.at<cv::Vec3b>(y, x);
-      for (int ch = 0; ch < 3; ++ch) p[(ch * S + y) * S + x] = c[2 - ch] / 255.0f;
-    }
-  return normalize_imagenet(t);
+// An 8-bit BGR render as the CV_32FC3 RGB in [0, 1] that pixel_features reads.
+cv::Mat rgb01(const cv::Mat& bgr) {
+  cv::Mat rgb, out;
+  cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+  rgb.convertTo(out, CV_32FC3, 1.0 / 255);
+  return out;
 }
 
 }  // namespace
 
 KnowledgeBase build_knowledge_base(const Mesh& mesh, int obj_id, nn::VisionTransformer& vit, const std::string& encoder,
-                                   const KbConfig& config, Renderer& renderer,
+                                   const std::string& input_normalization, const KbConfig& config, Renderer& renderer,
                                    const KnowledgeBaseBuildOptions& options) {
   const BoundingSphere sphere = bounding_sphere(mesh.vertices);
   const double object_diameter = diameter(mesh.vertices);
@@ -43,7 +37,7 @@ KnowledgeBase build_knowledge_base(const Mesh& mesh, int obj_id, nn::VisionTrans
   const int n = static_cast<int>(chosen.size());
 
   const int S = config.render_size;
-  const int P = S / static_cast<int>(vit.options.patch), D = static_cast<int>(vit.options.embed_dim);
+  const int D = static_cast<int>(vit.options.embed_dim);
   const Intrinsics camera{static_cast<double>(S), static_cast<double>(S), (S - 1) / 2.0, (S - 1) / 2.0, S, S};
   const double distance = distance_to_fit(object_diameter, camera, options.view_fill);
   const double tolerance = options.depth_tolerance * object_diameter;
@@ -57,12 +51,8 @@ KnowledgeBase build_knowledge_base(const Mesh& mesh, int obj_id, nn::VisionTrans
   std::vector<int> seen(n, 0);
   for (const Pose& pose : sample_view_poses(sphere.center, distance, config.view_level)) {
     const RenderOutput view = renderer.render(camera, handle, pose, render_options);
-    Tensor tokens;
-    {
-      NoGradGuard no_grad;
-      tokens = vit.forward(view_tensor(view.rgb)).patch_tokens.contiguous();  // (1, P*P, D)
-    }
-    const float* grid = tokens.data<float>();
+    std::vector<int> visible;  // the points this view sees, at `pixels`
+    std::vector<cv::Point> pixels;
     for (int i = 0; i < n; ++i) {
       const Eigen::Vector3d p = pose.apply(dense.points[chosen[i]].cast<double>());
       if (p.z() <= 0) continue;
@@ -71,8 +61,15 @@ KnowledgeBase build_knowledge_base(const Mesh& mesh, int obj_id, nn::VisionTrans
       if (u < 0 || v < 0 || u >= S || v >= S) continue;
       const float depth = view.depth.at<float>(v, u);
       if (depth <= 0 || std::abs(depth - p.z()) > tolerance) continue;  // hidden in this view
-      add_upsampled_feature(grid, P, D, S, u, v, &feature_sum[static_cast<size_t>(i) * D]);
-      ++seen[i];
+      visible.push_back(i);
+      pixels.emplace_back(u, v);
+    }
+    if (visible.empty()) continue;
+    const std::vector<float> features = pixel_features(vit, rgb01(view.rgb), pixels, input_normalization);
+    for (size_t k = 0; k < visible.size(); ++k) {
+      float* sum = &feature_sum[static_cast<size_t>(visible[k]) * D];
+      for (int d = 0; d < D; ++d) sum[d] += features[k * D + d];
+      ++seen[visible[k]];
     }
   }
 
@@ -83,6 +80,7 @@ KnowledgeBase build_knowledge_base(const Mesh& mesh, int obj_id, nn::VisionTrans
   kb.center[2] = sphere.center.z();
   kb.radius = sphere.radius;
   kb.encoder = encoder;
+  kb.input_normalization = input_normalization;
   kb.views_seen_min = *std::min_element(seen.begin(), seen.end());
   std::vector<float> points(3 * n), normals(3 * n), colors(3 * n), features(static_cast<size_t>(n) * D);
   for (int i = 0; i < n; ++i) {

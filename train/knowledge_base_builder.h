@@ -4,7 +4,9 @@
 // of the pixel it projects to in each view where it is visible (depth test), averaged over views.
 // The patch features are upsampled bilinearly (align_corners = false) to the render size and read
 // at the point's nearest pixel, evaluated only at those pixels instead of materialising D x S x S
-// maps. Points no view sees take the feature of the nearest point that was seen.
+// maps. Points no view sees take the feature of the nearest point that was seen. The views reach the
+// ViT normalised as the run's image crops are (model.input_normalization, train/input_normalization.h),
+// and the KB records which normalisation that was.
 #include <string>
 
 #include "models/knowledge_base.h"
@@ -22,9 +24,10 @@ struct KnowledgeBaseBuildOptions {
   bool shaded = true;             // Phong-lit views (false: unlit surface colours)
 };
 
-// `encoder` is the ViT's weights_fingerprint, recorded in the KB.
+// `encoder` is the ViT's weights_fingerprint and `input_normalization` the run's model.input_normalization,
+// both recorded in the KB.
 KnowledgeBase build_knowledge_base(const Mesh& mesh, int obj_id, nn::VisionTransformer& vit, const std::string& encoder,
-                                   const KbConfig& config, Renderer& renderer,
+                                   const std::string& input_normalization, const KbConfig& config, Renderer& renderer,
                                    const KnowledgeBaseBuildOptions& options = {});
 
 }  // namespace rag6d

@@ -35,9 +35,14 @@ std::vector<int> run_object_ids(const LoadedConfig& c) {
 }
 
 namespace {
-std::string stale_reason(const KnowledgeBase& kb, const std::string& encoder, int64_t points, int64_t width) {
+std::string stale_reason(const KnowledgeBase& kb, const LoadedConfig& c, const std::string& encoder, int64_t width) {
   if (kb.encoder != encoder)
     return "it was built with another encoder (fingerprint " + kb.encoder + ", the config's ViT has " + encoder + ")";
+  const std::string& normalization = c.config.model.input_normalization;
+  if (kb.input_normalization != normalization)
+    return "its renders reached the ViT with model.input_normalization \"" + kb.input_normalization +
+           "\", the config asks for \"" + normalization + "\"";
+  const int64_t points = c.config.kb.points;
   if (kb.size() != points)
     return "it has " + std::to_string(kb.size()) + " points, the config asks for " + std::to_string(points);
   if (kb.features.size(1) != width)
@@ -62,7 +67,7 @@ KnowledgeBaseBuildReport build_run_knowledge_bases(
     const std::string path = knowledge_base_path(dir, ids[i]);
     if (!force && fs::exists(path)) {
       try {
-        if (stale_reason(load_knowledge_base(path), encoder, c.config.kb.points, vit.options.embed_dim).empty()) {
+        if (stale_reason(load_knowledge_base(path), c, encoder, vit.options.embed_dim).empty()) {
           ++report.up_to_date;
           if (progress) progress(static_cast<int>(i + 1), static_cast<int>(ids.size()), ids[i], "up to date");
           continue;
@@ -71,8 +76,8 @@ KnowledgeBaseBuildReport build_run_knowledge_bases(
         // unreadable: rebuild it
       }
     }
-    const KnowledgeBase kb =
-        build_knowledge_base(load_mesh(model_file(models, ids[i])), ids[i], vit, encoder, c.config.kb, renderer);
+    const KnowledgeBase kb = build_knowledge_base(load_mesh(model_file(models, ids[i])), ids[i], vit, encoder,
+                                                  c.config.model.input_normalization, c.config.kb, renderer);
     save_knowledge_base(path, kb);
     ++report.built;
     if (progress) progress(static_cast<int>(i + 1), static_cast<int>(ids.size()), ids[i], "built");
@@ -90,7 +95,7 @@ std::map<int, KnowledgeBase> load_run_knowledge_bases(const LoadedConfig& c, con
       throw std::runtime_error(path + ": no knowledge base for object " + std::to_string(id) +
                                "; build them with `rag6d kb --config " + c.path + "`");
     KnowledgeBase kb = load_knowledge_base(path);
-    const std::string reason = stale_reason(kb, encoder, c.config.kb.points, feature_width);
+    const std::string reason = stale_reason(kb, c, encoder, feature_width);
     if (!reason.empty())
       throw std::runtime_error(path + ": stale knowledge base: " + reason + "; rebuild with `rag6d kb --config " +
                                c.path + "`");

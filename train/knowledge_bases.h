@@ -1,7 +1,8 @@
 #pragma once
 // The knowledge bases of a run: built by `rag6d kb` from the dataset's CAD models with the run's
 // frozen ViT, stored one safetensors file per object in the config's kb.out folder, and loaded by
-// training and inference, which refuse a KB made by another encoder or with another point count.
+// training and inference, which refuse a KB made by another encoder, from renders under another
+// model.input_normalization, or with another point count.
 #include <functional>
 #include <map>
 #include <string>
@@ -29,7 +30,7 @@ KnowledgeBaseBuildReport build_run_knowledge_bases(
     const std::function<void(int, int, int, const std::string&)>& progress = {});
 
 // Loads every run object's KB; throws naming the file when one is missing or stale (another
-// encoder fingerprint, another point count or feature width).
+// encoder fingerprint, another input normalisation, another point count or feature width).
 std::map<int, KnowledgeBase> load_run_knowledge_bases(const LoadedConfig& config, const std::string& encoder,
                                                       int64_t feature_width);
 

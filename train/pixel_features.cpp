@@ -27,14 +27,12 @@ void add_upsampled_feature(const float* grid, int P, int D, int S, int u, int v,
   }
 }
 
-std::vector<float> pixel_features(nn::VisionTransformer& vit, const cv::Mat& rgb,
-                                  const std::vector<cv::Point>& pixels) {
+std::vector<float> pixel_features(nn::VisionTransformer& vit, const cv::Mat& rgb, const std::vector<cv::Point>& pixels,
+                                  const std::string& input_normalization) {
   Tensor tokens;
   {
     NoGradGuard no_grad;
-    // DINOv2's ImageNet normalisation, as before model.input_normalization existed; the query crops the
-    // ViT sees in training follow that option instead (an open mismatch for "per_crop", docs/weights.md).
-    tokens = vit.forward(image_tensor({rgb}, "imagenet")).patch_tokens.contiguous();  // (1, P*P, D)
+    tokens = vit.forward(image_tensor({rgb}, input_normalization)).patch_tokens.contiguous();  // (1, P*P, D)
   }
   const int S = rgb.rows, P = S / static_cast<int>(vit.options.patch), D = static_cast<int>(vit.options.embed_dim);
   std::vector<float> out(pixels.size() * D, 0.0f);

@@ -9,7 +9,8 @@
 
 #include "bop/bop_dataset.h"
 #include "bop/bop_scene.h"
-#include "train/inference_crop.h"
+#include "train/crop.h"
+#include "train/crop_window.h"
 #include "train/pixel_features.h"
 
 namespace rag6d {
@@ -39,6 +40,8 @@ std::string rgb_file(const std::string& scene_dir, int im_id) {
 RetrievalScores retrieval_scores(nn::VisionTransformer& vit, const std::vector<KnowledgeBase>& kbs,
                                  const std::vector<ObjectView>& queries, const RetrievalCheckOptions& o) {
   const int64_t D = vit.options.embed_dim;
+  if (kbs.empty()) throw std::invalid_argument("retrieval_scores: no knowledge bases");
+  const std::string& normalization = kbs.front().input_normalization;
   // Every KB point of every object, unit-length, with its object and coordinates.
   std::vector<float> bank;
   std::vector<int> bank_object;
@@ -49,6 +52,11 @@ RetrievalScores retrieval_scores(nn::VisionTransformer& vit, const std::vector<K
       throw std::invalid_argument("retrieval_scores: the KB of object " + std::to_string(kb.obj_id) + " has " +
                                   std::to_string(kb.features.size(1)) + "-wide features, the ViT gives " +
                                   std::to_string(D));
+    if (kb.input_normalization != normalization)
+      throw std::invalid_argument("retrieval_scores: the KB of object " + std::to_string(kb.obj_id) +
+                                  " was rendered under input normalisation \"" + kb.input_normalization +
+                                  "\", that of object " + std::to_string(kbs.front().obj_id) + " under \"" +
+                                  normalization + "\"");
     const Tensor f = kb.features.contiguous(), p = kb.points.contiguous();
     bank.insert(bank.end(), f.data<float>(), f.data<float>() + f.numel());
     for (int64_t i = 0; i < kb.size(); ++i) {
@@ -71,7 +79,7 @@ RetrievalScores retrieval_scores(nn::VisionTransformer& vit, const std::vector<K
     for (size_t i = pixels.size(); i > 1; --i)
       std::swap(pixels[i - 1], pixels[rng.randint(0, static_cast<int64_t>(i))]);
     pixels.resize(std::min<size_t>(pixels.size(), o.pixels_per_view));
-    std::vector<float> features = pixel_features(vit, view.rgb, pixels);
+    std::vector<float> features = pixel_features(vit, view.rgb, pixels, normalization);
     normalize_rows(features, D);
     ++s.views;
     for (size_t q = 0; q < pixels.size(); ++q) {
@@ -130,24 +138,24 @@ std::vector<ObjectView> scene_views(const std::string& scene_dir, const std::vec
       const int object = index_of(gt[g].obj_id);
       const bop::GtInfo& info = infos.at(im_id).at(g);
       if (object < 0 || info.bbox_visib[2] <= 0) continue;
-      // Only crop.rgb is read (pixel_features normalises it itself).
-      const InferenceCrop crop =
-          inference_crop(bgr, camera, box_from_bop_bbox(info.bbox_visib), crop_scale, size, "imagenet");
+      // The window inference crops (train/inference_crop.h); retrieval_scores normalises the RGB.
+      const CropCamera crop =
+          crop_camera(camera, box_crop_window(box_from_bop_bbox(info.bbox_visib), crop_scale), size);
       std::vector<RenderInstance> instances;
       int self = -1;
       for (size_t h = 0; h < gt.size(); ++h) {
         const int other = index_of(gt[h].obj_id);
         if (other < 0) continue;
         if (h == g) self = static_cast<int>(instances.size());
-        instances.push_back({handles[other], crop.camera.to_crop(gt[h].pose), gt[h].obj_id});
+        instances.push_back({handles[other], crop.to_crop(gt[h].pose), gt[h].obj_id});
       }
       RenderOptions options;
       options.rgb = options.depth = false;
       options.coords = options.labels = true;
-      const RenderOutput out = renderer.render(crop.camera.intrinsics, instances, options);
+      const RenderOutput out = renderer.render(crop.intrinsics, instances, options);
       ObjectView view;
       view.object = object;
-      view.rgb = crop.rgb;
+      view.rgb = crop_rgb(bgr, crop);
       view.coords = out.coords;
       view.mask = out.mask(self);
       if (cv::countNonZero(view.mask) >= min_pixels) views.push_back(view);

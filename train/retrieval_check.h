@@ -23,14 +23,15 @@ struct RetrievalCheckOptions {
 
 struct RetrievalScores {
   int64_t views = 0, pixels = 0;
-  double object_accuracy = 0;      // retrieved point on the object the pixel shows
-  double point_accuracy = 0;       // ... and within `near` of its surface point
-  double median_point_error = 0;   // normalised distance, over the pixels of the right object
-  double chance_object = 0;        // object accuracy of a uniformly random KB point
+  double object_accuracy = 0;     // retrieved point on the object the pixel shows
+  double point_accuracy = 0;      // ... and within `near` of its surface point
+  double median_point_error = 0;  // normalised distance, over the pixels of the right object
+  double chance_object = 0;       // object accuracy of a uniformly random KB point
 };
 
 // `kbs[v.object]` is the KB of the object query v shows; coordinates of queries and KB points are
-// both normalised by the object's bounding sphere.
+// both normalised by the object's bounding sphere. The query views reach the ViT under the
+// input_normalization the KBs record (all must record the same; throws naming the first that differs).
 RetrievalScores retrieval_scores(nn::VisionTransformer& vit, const std::vector<KnowledgeBase>& kbs,
                                  const std::vector<ObjectView>& queries, const RetrievalCheckOptions& options = {});
 

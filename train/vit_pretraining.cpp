@@ -80,7 +80,7 @@ Tensor dense_contrastive_loss(nn::VisionTransformer& vit, const std::vector<View
   const int64_t S = images.front().rows, P = S / vit.options.patch, D = vit.options.embed_dim;
   const int64_t n_images = static_cast<int64_t>(images.size());
   // (2B, P*P, D) tokens -> (2B, D, P, P) -> upsampled (2B, D, S, S) -> one row per pixel.
-  const Tensor tokens = vit.forward(image_tensor(images, "imagenet")).patch_tokens;  // as pixel_features reads them
+  const Tensor tokens = vit.forward(image_tensor(images, o.input_normalization)).patch_tokens;  // as pixel_features
   const Tensor grid = tokens.permute({0, 2, 1}).reshape({n_images, D, P, P});
   const Tensor rows = interpolate_bilinear(grid, static_cast<int>(S), static_cast<int>(S), false)
                           .permute({0, 2, 3, 1})

@@ -33,10 +33,11 @@ struct VitPretrainingOptions {
   double max_grad_norm = 1.0;
   int checkpoint_every = 100;
   uint64_t seed = 1;
+  std::string input_normalization = "per_crop";  // the run's model.input_normalization, as the KB's renders
 };
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(VitPretrainingOptions, steps, pairs, pixels_per_pair, temperature,
                                                 match_distance, negative_exclusion, lr, warmup_steps, max_grad_norm,
-                                                checkpoint_every, seed)
+                                                checkpoint_every, seed, input_normalization)
 
 // A pixel of view a, the pixel of view b showing the nearest surface point, and that point.
 struct PixelMatch {

@@ -8,11 +8,14 @@
 #include "models/rag6d_model.h"
 #include "test_data.h"
 #include "train/colour_fixtures.h"
+#include "train/input_normalization.h"
 #include "train/knowledge_base_builder.h"
+#include "train/pixel_features.h"
+#include "train/training_batch.h"
 
 using namespace rag6d;
-using test::coloured_cube;
 using test::colour_vit;
+using test::coloured_cube;
 
 TEST_CASE("a knowledge base gives each cube point the feature of its own face") {
   const Mesh cube = coloured_cube();
@@ -24,10 +27,11 @@ TEST_CASE("a knowledge base gives each cube point the feature of its own face") 
   KnowledgeBaseBuildOptions options;
   options.shaded = false;
   Renderer renderer;
-  const KnowledgeBase kb = build_knowledge_base(cube, 5, *vit, "test-encoder", config, renderer, options);
+  const KnowledgeBase kb = build_knowledge_base(cube, 5, *vit, "test-encoder", "imagenet", config, renderer, options);
   REQUIRE(kb.size() == 300);
   CHECK(kb.views_seen_min >= 1);  // a convex object: every point is seen
   CHECK(kb.encoder == "test-encoder");
+  CHECK(kb.input_normalization == "imagenet");
   CHECK(kb.radius == Approx(30 * std::sqrt(3.0)).epsilon(1e-3));
 
   const auto points = kb.points.to_floats(), colors = kb.colors.to_floats(), features = kb.features.to_floats();
@@ -47,4 +51,59 @@ TEST_CASE("a knowledge base gives each cube point the feature of its own face") 
     ++checked;
   }
   CHECK(checked > 60);
+}
+
+namespace {
+double max_difference(const std::vector<float>& a, const std::vector<float>& b) {
+  REQUIRE(a.size() == b.size());
+  double m = 0;
+  for (size_t i = 0; i < a.size(); ++i) m = std::max(m, std::abs(double(a[i]) - b[i]));
+  return m;
+}
+}  // namespace
+
+TEST_CASE("the knowledge base's renders reach the ViT under the run's input normalisation") {
+  auto vit = colour_vit(4);
+  KbConfig config;
+  config.points = 200;
+  config.view_level = 1;
+  config.render_size = 64;
+  KnowledgeBaseBuildOptions options;
+  options.shaded = false;
+  Renderer renderer;
+  // The same cube seen by a dimmer, tinted camera: a gain per channel (the background stays black).
+  const Eigen::Vector3f gain(0.5f, 0.7f, 0.9f);
+  std::array<Eigen::Vector3f, 6> dim_colours = {
+      Eigen::Vector3f(1, 0, 0), {0, 1, 0}, {0, 0, 1}, {1, 1, 0}, {0, 1, 1}, {1, 0, 1}};
+  for (Eigen::Vector3f& c : dim_colours) c = c.cwiseProduct(gain);
+  auto build = [&](const Mesh& mesh, const std::string& normalization) {
+    return build_knowledge_base(mesh, 1, *vit, "colour", normalization, config, renderer, options);
+  };
+  const KnowledgeBase crop = build(coloured_cube(), "per_crop"), imagenet = build(coloured_cube(), "imagenet");
+  const KnowledgeBase dim_crop = build(coloured_cube(dim_colours), "per_crop"),
+                      dim_imagenet = build(coloured_cube(dim_colours), "imagenet");
+  CHECK(crop.input_normalization == "per_crop");
+  CHECK(crop.points.to_floats() == imagenet.points.to_floats());  // the same points, other features
+  CHECK(max_difference(crop.features.to_floats(), imagenet.features.to_floats()) > 0.5);
+  // per_crop undoes the gain (up to the renders' 8-bit rounding); ImageNet's fixed statistics do not.
+  CHECK(max_difference(crop.features.to_floats(), dim_crop.features.to_floats()) < 0.05);
+  CHECK(max_difference(imagenet.features.to_floats(), dim_imagenet.features.to_floats()) > 0.5);
+}
+
+TEST_CASE("pixel features are the upsampled patch tokens of the view normalised by hand") {
+  auto vit = colour_vit(4);
+  cv::Mat rgb(32, 32, CV_32FC3);
+  cv::RNG(3).fill(rgb, cv::RNG::UNIFORM, 0.1, 0.9);
+  const std::vector<cv::Point> pixels = {{0, 0}, {5, 17}, {31, 31}, {12, 3}};
+  for (const std::string mode : {"imagenet", "per_crop"}) {
+    Tensor planes = Tensor::empty({1, 3, 32, 32});
+    for (int c = 0; c < 3; ++c)
+      for (int y = 0; y < 32; ++y)
+        for (int x = 0; x < 32; ++x) planes.data<float>()[(c * 32 + y) * 32 + x] = rgb.at<cv::Vec3f>(y, x)[c];
+    const Tensor tokens = vit->forward(normalize_input(planes, mode)).patch_tokens.contiguous();
+    std::vector<float> expected(pixels.size() * 3, 0.0f);
+    for (size_t i = 0; i < pixels.size(); ++i)
+      add_upsampled_feature(tokens.data<float>(), 8, 3, 32, pixels[i].x, pixels[i].y, &expected[i * 3]);
+    CHECK(max_difference(pixel_features(*vit, rgb, pixels, mode), expected) < 1e-6);
+  }
 }

@@ -17,7 +17,8 @@ TEST_CASE("retrieval check: colour features find the right one of a red and a bl
   config.render_size = 64;
   Renderer renderer;
   std::vector<KnowledgeBase> kbs;
-  for (int i = 0; i < 2; ++i) kbs.push_back(build_knowledge_base(cubes[i], i + 1, *vit, "colour", config, renderer));
+  for (int i = 0; i < 2; ++i)
+    kbs.push_back(build_knowledge_base(cubes[i], i + 1, *vit, "colour", "per_crop", config, renderer));
   ObjectViewOptions o;
   o.augment = false;
   o.black_background_probability = 1;
@@ -36,6 +37,10 @@ TEST_CASE("retrieval check: colour features find the right one of a red and a bl
   CHECK(s.point_accuracy <= s.object_accuracy);
   check.near = 10;  // every point of the right object is near enough
   CHECK(retrieval_scores(*vit, kbs, queries, check).point_accuracy == Approx(s.object_accuracy));
+  // The queries are normalised as the KBs' renders were, so the KBs must agree on it.
+  kbs[1].input_normalization = "imagenet";
+  CHECK_THROWS_WITH(retrieval_scores(*vit, kbs, queries, check),
+                    Catch::Contains("object 2") && Catch::Contains("\"imagenet\"") && Catch::Contains("\"per_crop\""));
 }
 
 TEST_CASE("retrieval check: scene views crop each annotated instance with its object coordinates") {

@@ -114,6 +114,27 @@ TEST_CASE("the dense contrastive loss trains the ViT: it falls over steps on one
   CHECK(last < first - 0.3);
 }
 
+TEST_CASE("the dense contrastive loss sees the views under the run's input normalisation") {
+  auto vit = make_vit(small_vit(), ".");
+  Renderer renderer;
+  ObjectViewRenderer views(builtin_meshes(), renderer, ViewBackgrounds(), ObjectViewOptions{});
+  Generator rng(4);
+  std::vector<ViewPair> pairs(2);
+  for (size_t i = 0; i < pairs.size(); ++i) {
+    pairs[i].a = views.render(static_cast<int>(i), rng);
+    pairs[i].b = views.render(static_cast<int>(i), rng);
+    pairs[i].matches = match_pixels(pairs[i].a, pairs[i].b, 8, 0.05, rng);
+  }
+  VitPretrainingOptions per_crop, imagenet;
+  imagenet.input_normalization = "imagenet";
+  CHECK(per_crop.input_normalization == "per_crop");  // ModelConfig's default
+  const double a = dense_contrastive_loss(*vit, pairs, per_crop).item(),
+               b = dense_contrastive_loss(*vit, pairs, imagenet).item();
+  CHECK(std::abs(a - b) > 1e-4);
+  imagenet.input_normalization = "none";
+  CHECK_THROWS_WITH(dense_contrastive_loss(*vit, pairs, imagenet), Catch::Contains("'none'"));
+}
+
 TEST_CASE("pretrain_vit is deterministic per seed, resumes exactly, and refuses other options on resume") {
   const fs::path root = test::temp_dir("pretrain_vit");
   Renderer renderer;
@@ -149,5 +170,10 @@ TEST_CASE("pretrain_vit is deterministic per seed, resumes exactly, and refuses 
   auto again = make_vit(small_vit(), ".");
   CHECK_THROWS_WITH(pretrain_vit(*again, views, other, files("straight"), true, 0),
                     Catch::Contains(files("straight").checkpoint) && Catch::Contains("other pretraining options"));
+  other = o;
+  other.input_normalization = "imagenet";  // the views would reach the ViT differently
+  CHECK_THROWS_WITH(
+      pretrain_vit(*again, views, other, files("straight"), true, 0),
+      Catch::Contains("other pretraining options") && Catch::Contains("\"input_normalization\":\"per_crop\""));
   fs::remove_all(root);
 }
