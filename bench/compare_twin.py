@@ -120,6 +120,10 @@ def main():
                         with paused:
                             runs[f].append(run_measured(pin + [a.python, TWIN_STEP, "--config", resolved,
                                                                "--attention", f] + common, twin_env))
+                    blas = runs[FORMULATIONS[0]][-1][0]["blas"]
+                    if blas != "OpenBLAS":
+                        sys.exit(f"the twin's matmuls ran on {blas}, not OpenBLAS: its times would not show "
+                                 "PyTorch at its best (apt-get install libopenblas0-pthread)")
                     # Every round's numbers at once, so that an interrupted comparison keeps them.
                     got = {k: (v[-1][0].get(key_ours if k == "ours" else key_twin), round(v[-1][1])) for k, v in runs.items()}
                     print(f"{name}, {threads} thread(s): round {r + 1} of {a.rounds} (load {load:.2f}): "

@@ -78,6 +78,12 @@ def main():
             model(one, [1])
 
     out["forward_one_crop_unfolded_ms"] = median_ms(forward_one, args.repeat)
+    # Debian's torch calls libblas.so.3, whichever library the alternatives system points it at; the
+    # reference BLAS is single-threaded and many times slower than OpenBLAS.
+    with open("/proc/self/maps") as maps:
+        mapped = maps.read()
+    out["blas"] = "OpenBLAS" if "libopenblas" in mapped else "the reference BLAS" if "/blas/libblas" in mapped \
+        else "another BLAS"
     print(json.dumps(out, indent=1))
 
 
