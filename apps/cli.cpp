@@ -54,7 +54,11 @@ Args parse(const Command& command, const std::vector<std::string>& argv) {
   Args args;
   for (size_t i = 0; i < argv.size(); ++i) {
     const std::string& a = argv[i];
-    if (a.rfind("--", 0) != 0) throw UsageError("unexpected argument '" + a + "'");
+    if (a.rfind("--", 0) != 0) {
+      if (command.positional.empty() || !args.positional().empty()) throw UsageError("unexpected argument '" + a + "'");
+      args.set_positional(a);
+      continue;
+    }
     std::string name = a.substr(2), value;
     const size_t eq = name.find('=');
     const bool inline_value = eq != std::string::npos;
@@ -84,6 +88,7 @@ Args parse(const Command& command, const std::vector<std::string>& argv) {
 std::string usage(const Command& command) {
   std::ostringstream out;
   out << "usage: rag6d " << command.name;
+  if (!command.positional.empty()) out << " [" << command.positional << "]";
   for (const auto& o : command.options)
     if (o.required) out << " --" << o.name << " " << o.value_name;
   out << " [options]\n\n" << command.summary << "\n\noptions:\n";

@@ -30,9 +30,13 @@ class Args {
   double get_double(const std::string& name) const;
   void set(const std::string& name, const std::string& value) { values_[name] = value; }
   void set_defaults(const std::vector<Option>& options);
+  // The command's one positional argument (Command::positional); empty when not given.
+  const std::string& positional() const { return positional_; }
+  void set_positional(const std::string& value) { positional_ = value; }
 
  private:
   std::map<std::string, std::string> values_;
+  std::string positional_;
 };
 
 struct Command {
@@ -40,6 +44,7 @@ struct Command {
   std::string summary;
   std::vector<Option> options;
   int (*run)(const Args& args);
+  std::string positional = "";  // the name of its one optional positional argument, if it takes one
 };
 
 // Parses argv (after the command name) against the command's options; throws UsageError.

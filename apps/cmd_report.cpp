@@ -1,5 +1,7 @@
 // rag6d report: one self-contained HTML page about a run and its scores (train/run_report.h).
 #include <cstdio>
+#include <filesystem>
+#include <utility>
 
 #include "apps/commands.h"
 #include "core/atomic_file.h"
@@ -10,14 +12,21 @@ namespace rag6d::cli {
 namespace {
 
 int run_report(const Args& args) {
-  ReportInputs in;
-  in.config = args.get("config");
-  in.results = args.get("results");
-  in.scores = args.get("scores");
-  in.timings = args.get("timings");
+  const std::string target = args.positional();
+  if (target.empty() && !args.has("config"))
+    throw UsageError("give the run folder or the results CSV (rag6d report RUN_OR_RESULTS), or --config CFG");
+  ReportInputs in = target.empty() ? ReportInputs{} : report_inputs(target);
+  for (auto [name, field] : {std::pair{"config", &in.config}, {"results", &in.results}, {"scores", &in.scores},
+                             {"timings", &in.timings}})
+    if (args.has(name)) *field = args.get(name);
   in.gallery = args.get_int("gallery");
   if (in.gallery < 1 || in.gallery > 50) throw UsageError("--gallery must be in 1..50");
-  const std::string out = args.get("out");
+  // Default: inside the run folder, or beside the results.
+  const std::filesystem::path t(target);
+  if (!args.has("out") && target.empty()) throw UsageError("give --out FILE.html");
+  const std::string out = args.has("out")               ? args.get("out")
+                          : std::filesystem::is_directory(t) ? (t / "report.html").string()
+                                                             : (t.parent_path() / (t.stem().string() + "_report.html")).string();
   check_output_file(out);
   const std::string html = report_html(in);
   write_text_atomically(out, html);
@@ -30,15 +39,17 @@ int run_report(const Args& args) {
 const Command cmd_report{
     "report",
     "Write one self-contained HTML page about a run: config, loss curves, scores, overlays, timings.\n"
-    "The run is the config's train.out folder (rag6d train); with --results and --scores (rag6d infer,\n"
-    "rag6d eval) the page adds the scores per object, recall against the VSD, MSSD and MSPD thresholds\n"
-    "and the instances with the lowest and highest error. Images are inline: the file stands alone.",
-    {{"config", "CFG", "run config (JSON) of the run", "", true},
+    "RUN_OR_RESULTS is a run folder (train.out of rag6d train) or a results CSV of rag6d infer, whose\n"
+    "run it finds; with results and --scores (rag6d eval --out) the page adds the scores per object,\n"
+    "recall against the VSD, MSSD and MSPD thresholds and the instances with the lowest and highest\n"
+    "error. Images are inline: the file stands alone.",
+    {{"config", "CFG", "run config (JSON) of the run, instead of (or overriding) the one RUN_OR_RESULTS names", ""},
      {"results", "FILE.csv", "BOP results CSV of the run's network (rag6d infer)", ""},
      {"scores", "FILE.json", "scores of those results (rag6d eval --out)", ""},
      {"timings", "FILE.json", "optional JSON object of stage -> seconds to list (rag6d demo writes one)", ""},
      {"gallery", "N", "instances shown with the lowest and with the highest error", "4"},
-     {"out", "FILE.html", "the page to write", "", true}},
-    run_report};
+     {"out", "FILE.html", "the page to write (default: RUN/report.html, or CSV's name + _report.html)", ""}},
+    run_report,
+    "RUN_OR_RESULTS"};
 
 }  // namespace rag6d::cli

@@ -282,12 +282,6 @@ void write_image_overlay(OpenRun& run, const TestImage& image, const std::vector
   report.overlay_files.push_back((std::filesystem::path(run.overlay_dir) / name).string());
 }
 
-// The path of the timings JSON beside the CSV: OUT without .csv + "_timings.json".
-std::string timings_path(const std::string& out) {
-  const std::filesystem::path p(out);
-  return (p.parent_path() / (p.stem().string() + "_timings.json")).string();
-}
-
 }  // namespace
 
 PoseEstimationConfig pose_config(const InferConfig& c) {
@@ -334,7 +328,9 @@ InferenceReport run_inference(const LoadedConfig& c, const InferenceOptions& o) 
   bop::write_results(o.out, rows);
   report.stage_timings = summarize_timings(report.object_timings, c.config.infer.depth);
   report.timings_file = timings_path(o.out);
-  write_text_atomically(report.timings_file, timings_json(report.stage_timings, report.instances, num_threads()));
+  const auto absolute = [](const std::string& p) { return std::filesystem::absolute(p).lexically_normal().string(); };
+  write_text_atomically(report.timings_file, timings_json(report.stage_timings, {absolute(c.path), absolute(o.checkpoint),
+                                                                                  report.instances, num_threads()}));
   report.seconds = ms_since(start) / 1000;
   return report;
 }

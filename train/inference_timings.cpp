@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <functional>
 #include <nlohmann/json.hpp>
 
@@ -38,10 +39,17 @@ std::vector<StageTiming> summarize_timings(const std::vector<ObjectTimings>& obj
   return summary;
 }
 
-std::string timings_json(const std::vector<StageTiming>& stages, int objects, int threads) {
+std::string timings_path(const std::string& results_csv) {
+  const std::filesystem::path p(results_csv);
+  return (p.parent_path() / (p.stem().string() + "_timings.json")).string();
+}
+
+std::string timings_json(const std::vector<StageTiming>& stages, const TimedRun& run) {
   nlohmann::ordered_json j;
-  j["threads"] = threads;
-  j["objects"] = objects;
+  j["config"] = run.config;
+  j["checkpoint"] = run.checkpoint;
+  j["threads"] = run.threads;
+  j["objects"] = run.objects;
   j["stages"] = nlohmann::ordered_json::array();
   for (const StageTiming& s : stages)
     j["stages"].push_back({{"stage", s.stage}, {"median_ms", s.median_ms}, {"p90_ms", s.p90_ms}});

@@ -30,8 +30,15 @@ double quantile(std::vector<double> values, double q);
 // "per object", of total_ms.
 std::vector<StageTiming> summarize_timings(const std::vector<ObjectTimings>& objects, bool depth);
 
-// {"threads", "objects", "stages": [{"stage", "median_ms", "p90_ms"}, ...]}; the last stage is
-// "per object".
-std::string timings_json(const std::vector<StageTiming>& stages, int objects, int threads);
+// {"config", "checkpoint", "threads", "objects", "stages": [{"stage", "median_ms", "p90_ms"}, ...]}:
+// the run config and checkpoint that produced the results (absolute paths: `rag6d report CSV` finds
+// the run from them), then the timings; the last stage is "per object".
+struct TimedRun {
+  std::string config, checkpoint;
+  int objects = 0, threads = 0;
+};
+std::string timings_json(const std::vector<StageTiming>& stages, const TimedRun& run);
+// Where `rag6d infer --out CSV` writes it: CSV without .csv + "_timings.json".
+std::string timings_path(const std::string& results_csv);
 
 }  // namespace rag6d

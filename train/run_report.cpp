@@ -25,6 +25,7 @@
 #include "render/mesh.h"
 #include "render/pose_overlay.h"
 #include "render/renderer.h"
+#include "train/inference_timings.h"
 #include "train/loss_curve.h"
 #include "train/trainer.h"
 
@@ -371,6 +372,34 @@ window.addEventListener('load', function () {
 )";
 
 }  // namespace
+
+ReportInputs report_inputs(const std::string& run_or_results) {
+  ReportInputs in;
+  if (fs::is_directory(run_or_results)) {
+    in.config = (fs::path(run_or_results) / "config.json").string();  // written by rag6d train
+    if (!fs::exists(in.config))
+      throw std::runtime_error(run_or_results + " is not a run folder: it has no config.json (rag6d train writes it)");
+    const LoadedConfig c = load_run_config(in.config);
+    if (!fs::exists(c.resolve(c.config.train.out)) ||
+        !fs::equivalent(c.resolve(c.config.train.out), run_or_results))
+      throw std::runtime_error(in.config + " does not name this folder as its train.out (written by an older rag6d, "
+                               "with relative paths, or moved): give the run config, rag6d report --config CFG");
+  } else if (fs::path(run_or_results).extension() == ".csv") {
+    const std::string timings = timings_path(run_or_results);
+    if (!fs::exists(run_or_results)) throw std::runtime_error("no results file " + run_or_results);
+    if (!fs::exists(timings))
+      throw std::runtime_error("no " + timings + " beside " + run_or_results +
+                               " (rag6d infer writes it, naming the run config): give --config CFG");
+    const json t = read_json_file(timings);
+    if (!t.contains("config") || !t["config"].is_string())
+      throw std::runtime_error(timings + " names no run config (written by an older rag6d infer): give --config CFG");
+    in.config = t["config"].get<std::string>();
+    in.results = run_or_results;
+  } else {
+    throw std::runtime_error(run_or_results + " is neither a run folder nor a results CSV");
+  }
+  return in;
+}
 
 std::string report_html(const ReportInputs& in) {
   const LoadedConfig c = load_run_config(in.config);

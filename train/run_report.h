@@ -16,6 +16,11 @@ struct ReportInputs {
   int gallery = 4;      // instances shown at each end of the error ranking
 };
 
+// What `rag6d report RUN_OR_RESULTS` reports on: a run folder (its config.json, which rag6d train
+// writes with absolute paths) or a results CSV of rag6d infer (the run config its _timings.json
+// names); the scores are still to be given. Throws one error naming the path when it is neither.
+ReportInputs report_inputs(const std::string& run_or_results);
+
 // The page. A missing or incomplete input (no training logged, no checkpoint, results without
 // scores, scores of other results) throws one std::runtime_error naming every problem.
 std::string report_html(const ReportInputs& inputs);

@@ -28,6 +28,21 @@ namespace {
 
 constexpr uint64_t kKeyNoiseStream = 21;  // derive_seed stream of the InfoNCE key noise
 
+// The run config with its paths made absolute: RUN/config.json then means the same from anywhere
+// (`rag6d report RUN` reads it).
+nlohmann::json self_contained_config(const LoadedConfig& c) {
+  nlohmann::json j = c.config;
+  for (const char* key : {"/dataset/root", "/kb/out", "/train/out"}) {
+    const nlohmann::json::json_pointer at(key);
+    j[at] = fs::absolute(c.resolve(j[at].get<std::string>())).lexically_normal().string();
+  }
+  for (auto& [name, encoder] : j["model"].items())
+    if (encoder.is_object() && encoder.contains("weights") && encoder["weights"].is_string() &&
+        !encoder["weights"].get<std::string>().empty())
+      encoder["weights"] = fs::absolute(c.resolve(encoder["weights"].get<std::string>())).lexically_normal().string();
+  return j;
+}
+
 std::vector<Tensor> trainable_parameters(nn::Module& model) {
   std::vector<Tensor> trainable;
   for (const Tensor& p : model.parameters())
@@ -136,7 +151,7 @@ TrainingRun::TrainingRun(const LoadedConfig& c, const TrainOptions& options)
       for (const auto& line : earlier) s += line + "\n";
       return s;
     }());
-    write_text_atomically(out_dir_ + "/config.json", nlohmann::json(c.config).dump(2) + "\n");
+    write_text_atomically(out_dir_ + "/config.json", self_contained_config(c).dump(2) + "\n");
   }
   parallel.require_same(
       nlohmann::json(c.config).dump() + describe(data_.index) + std::to_string(data_.instances.train.size()),

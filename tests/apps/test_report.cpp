@@ -8,6 +8,7 @@
 #include <fstream>
 #include <regex>
 #include <string>
+#include <utility>
 
 #include "apps/run_command.h"
 #include "core/strict_json.h"
@@ -117,6 +118,37 @@ TEST_CASE("rag6d report writes a page that headless Chromium renders with its im
   CHECK(dom.output.find("AR_MSSD") != std::string::npos);
 }
 
+TEST_CASE("rag6d report RUN_OR_RESULTS finds the run from its folder or from its results CSV") {
+  const ToyRun toy;
+  // The run folder: its config.json (absolute paths) names the data; the page goes inside it.
+  const auto from_run = run_rag6d("report " + (toy.root / "run").string());
+  INFO(from_run.output);
+  REQUIRE(from_run.status == 0);
+  const fs::path run_page = toy.root / "run" / "report.html";
+  REQUIRE(fs::exists(run_page));
+  std::ifstream run_in(run_page);
+  const std::string run_html((std::istreambuf_iterator<char>(run_in)), std::istreambuf_iterator<char>());
+  CHECK(run_html.find("id=\"training-table\"") != std::string::npos);
+  CHECK(run_html.find("id=\"scores-table\"") == std::string::npos);  // no results given
+
+  // The results CSV: the run config comes from the _timings.json beside it; scores are given.
+  const auto from_results = run_rag6d("report " + toy.csv + " --scores " + toy.scores + " --gallery 1");
+  INFO(from_results.output);
+  REQUIRE(from_results.status == 0);
+  const fs::path results_page = toy.root / "toy_builtin-test_report.html";
+  REQUIRE(fs::exists(results_page));
+  std::ifstream results_in(results_page);
+  const std::string results_html((std::istreambuf_iterator<char>(results_in)), std::istreambuf_iterator<char>());
+  for (const char* id : {"scores-table", "training-table", "recall-table"})
+    CHECK(results_html.find(std::string("id=\"") + id + "\"") != std::string::npos);
+
+  // Results without their scores: one clear error, no page.
+  const auto no_scores = run_rag6d("report " + toy.csv + " --out " + (toy.root / "x.html").string());
+  CHECK(no_scores.status == 1);
+  CHECK(no_scores.output.find("results without scores") != std::string::npos);
+  CHECK(!fs::exists(toy.root / "x.html"));
+}
+
 TEST_CASE("rag6d report on a missing or partial run is one clear error") {
   const fs::path root = rag6d::test::temp_dir("report_missing");
   nlohmann::json c = rag6d::read_json_file(rag6d::test::source_dir() + "/configs/tiny.json");
@@ -138,5 +170,16 @@ TEST_CASE("rag6d report on a missing or partial run is one clear error") {
   const std::string partial = report();
   CHECK(partial.find("has no logged training step") != std::string::npos);
   CHECK(partial.find("has no checkpoint") != std::string::npos);
+
+  // RUN_OR_RESULTS that is neither, or a folder that is not a run.
+  for (const auto& [arg, message] : {std::pair<std::string, std::string>{(root / "nothing").string(), "is neither a run folder nor a results CSV"},
+                                     {root.string(), "is not a run folder: it has no config.json"},
+                                     {(root / "missing.csv").string(), "no results file"}}) {
+    const auto r = run_rag6d("report " + arg);
+    INFO(r.output);
+    CHECK(r.status == 1);
+    CHECK(count(r.output, "\n") == 1);
+    CHECK(r.output.find(message) != std::string::npos);
+  }
   fs::remove_all(root);
 }

@@ -35,7 +35,9 @@ TEST_CASE("the timing summary lists the stages in order, the depth step only whe
   REQUIRE(rgbd.size() == rgb.size() + 1);
   CHECK(rgbd[rgbd.size() - 2].stage == "depth step / ICP");
 
-  const nlohmann::json j = nlohmann::json::parse(timings_json(rgb, 3, 2));
+  const nlohmann::json j = nlohmann::json::parse(timings_json(rgb, {"/runs/run.json", "/runs/run/checkpoint.safetensors", 3, 2}));
+  CHECK(j["config"] == "/runs/run.json");
+  CHECK(j["checkpoint"] == "/runs/run/checkpoint.safetensors");
   CHECK(j["threads"] == 2);
   CHECK(j["objects"] == 3);
   CHECK(j["stages"].size() == rgb.size());
