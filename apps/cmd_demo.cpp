@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <set>
 
 #include "apps/commands.h"
 #include "core/atomic_file.h"
@@ -20,9 +21,29 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-constexpr int kImagesPerScene = 50;  // the demo checkpoint's data: the first scenes of the same seed
+// The demo checkpoint's data is 24 scenes of 50 images; the demo renders them again (or the first
+// scenes of them) so that fine-tuning continues on the data the checkpoint learned from: on fewer
+// images it overfits within minutes (200 images: validation InfoNCE 5.07 -> 5.28 in 391 steps).
+constexpr int kImagesPerScene = 50;
 
 const fs::path kDemoFolder = fs::path(RAG6D_SOURCE_DIR) / "configs" / "demo";
+
+// The checkpoint learned from data rendered with the `rag6d synth` options recorded beside it. After
+// a change to synth the demo's renders are no longer that data, and fine-tuning starts on unfamiliar
+// images (a change of the exposure and noise defaults cost the demo 0.03 AR). Returns the options
+// that differ, "" when none (the images per scene may: the demo renders the first ones again).
+std::string synth_options_changed_since_checkpoint(const fs::path& split_dir) {
+  const nlohmann::json made = read_json_file((kDemoFolder / "synth_options.json").string());
+  const nlohmann::json now = read_json_file((split_dir / "synth_options.json").string());
+  std::set<std::string> keys;
+  for (const nlohmann::json* options : {&made, &now})
+    for (const auto& item : options->items()) keys.insert(item.key());
+  std::string changed;
+  for (const std::string& key : keys)
+    if (key != "images_per_scene" && made.value(key, nlohmann::json()) != now.value(key, nlohmann::json()))
+      changed += (changed.empty() ? "" : ", ") + key;
+  return changed;
+}
 
 // Runs `command` with the given option values (the rest take their defaults); returns its seconds.
 double run_step(const Command& command, const std::vector<std::pair<std::string, std::string>>& values) {
@@ -72,6 +93,7 @@ int run_demo(const Args& args) {
                                                  {"width", "320"},
                                                  {"height", "240"},
                                                  {"seed", "7"}});
+  const std::string stale = from_scratch ? "" : synth_options_changed_since_checkpoint(fs::path(data) / "train");
   // The demo config, paths relative to the demo folder (docs/design-decisions.md says why these values).
   nlohmann::json demo_config = read_json_file((kDemoFolder / "run.json").string());
   // A short demo (--images) keeps most of its images for training: at most a quarter are held out.
@@ -123,6 +145,11 @@ int run_demo(const Args& args) {
         "fine-tuned it for %s minutes (steps %lld..%lld);\n",
         static_cast<long long>(first_step), args.get("minutes").c_str(), static_cast<long long>(first_step),
         static_cast<long long>(last_step));
+  if (!stale.empty())
+    std::printf(
+        "note: the demo checkpoint was made from renders with other synth options (%s) than today's\n"
+        "  `rag6d synth`, so it starts on unfamiliar images; remake it with scripts/make-demo-checkpoint.sh;\n",
+        stale.c_str());
   std::printf(
       "estimated the poses of the %d test instances from their ground-truth boxes (RGB, then depth\n"
       "refinement and ICP) and scored them as the BOP toolkit does:\n",
@@ -148,7 +175,7 @@ const Command cmd_demo{"demo",
                        "objects). Rerunning resumes the training in OUT.",
                        {{"out", "DIR", "demo folder", "demo"},
                         {"minutes", "M", "training time", "2"},
-                        {"images", "N", "synthetic training images (50 per scene)", "200"},
+                        {"images", "N", "synthetic training images (50 per scene; the checkpoint's own 1200 by default)", "1200"},
                         {"from-scratch", "", "train from the random initialisation, not the demo checkpoint", ""}},
                        run_demo};
 

@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
-# Remakes configs/demo/checkpoint.safetensors and configs/demo/log.jsonl, the starting point of
-# `rag6d demo` (docs/design-decisions.md): the demo's data at full size (24 scenes x 50 training
-# images, the first 4 scenes of which the demo renders again) and `rag6d train` with
-# configs/demo/run.json for STEPS steps (default: the shipped checkpoint's) on one thread.
-# Usage: scripts/make-demo-checkpoint.sh WORK_DIR [STEPS]      (about 1 h of one idle core)
+# Remakes configs/demo/checkpoint.safetensors, log.jsonl and synth_options.json (what its data was
+# rendered with; the demo says when today's synth differs), the starting point of
+# `rag6d demo` (docs/design-decisions.md): the demo's data (24 scenes x 50 training images, which
+# the demo renders again) and `rag6d train` with configs/demo/run.json for STEPS steps (default: the
+# shipped checkpoint's) on one thread.
+# Usage: scripts/make-demo-checkpoint.sh WORK_DIR [STEPS]
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 rag6d="${RAG6D_BUILD_DIR:-$root/build}/apps/rag6d"
@@ -16,4 +17,5 @@ cd "$work"
 sed "s/\"steps\": 100000/\"steps\": $steps/" "$root/configs/demo/run.json" > run.json
 "$rag6d" --threads 1 train --config run.json
 cp run/checkpoint.safetensors run/log.jsonl "$root/configs/demo/"
-echo "wrote $root/configs/demo/checkpoint.safetensors ($steps steps) and log.jsonl"
+cp data/train/synth_options.json "$root/configs/demo/"
+echo "wrote $root/configs/demo/checkpoint.safetensors ($steps steps) , log.jsonl and synth_options.json"

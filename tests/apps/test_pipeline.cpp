@@ -111,6 +111,9 @@ TEST_CASE("rag6d demo fine-tunes the demo checkpoint, prints what it did and the
   INFO(r.output);
   REQUIRE(r.status == 0);
   CHECK(r.output.find("started from the demo checkpoint") != std::string::npos);
+  // configs/demo/synth_options.json is what the checkpoint's data was rendered with: a change to the
+  // synth defaults since means the checkpoint must be remade (scripts/make-demo-checkpoint.sh)
+  CHECK(r.output.find("other synth options") == std::string::npos);
   CHECK(r.output.find("bop19_average_recall_mspd") != std::string::npos);
   CHECK(fs::exists(out / "run" / "loss_curve.png"));
   CHECK(fs::exists(out / "report.html"));
