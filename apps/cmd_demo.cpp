@@ -25,6 +25,9 @@ using Clock = std::chrono::steady_clock;
 // scenes of them) so that fine-tuning continues on the data the checkpoint learned from: on fewer
 // images it overfits within minutes (200 images: validation InfoNCE 5.07 -> 5.28 in 391 steps).
 constexpr int kImagesPerScene = 50;
+// 40 test images (about 200 instances): 16 are too few to measure AR by (the same network scored
+// 0.30 on the 16 of seed 7 and 0.415 on 40 of seed 8).
+constexpr int kTestScenes = 4, kTestImagesPerScene = 10;
 
 const fs::path kDemoFolder = fs::path(RAG6D_SOURCE_DIR) / "configs" / "demo";
 
@@ -88,8 +91,8 @@ int run_demo(const Args& args) {
   timings["synth (test)"] = run_step(cmd_synth, {{"models", data + "/models"},
                                                  {"out", data},
                                                  {"split", "test"},
-                                                 {"scenes", "2"},
-                                                 {"images", "8"},
+                                                 {"scenes", std::to_string(kTestScenes)},
+                                                 {"images", std::to_string(kTestImagesPerScene)},
                                                  {"width", "320"},
                                                  {"height", "240"},
                                                  {"seed", "7"}});
@@ -131,8 +134,8 @@ int run_demo(const Args& args) {
   const nlohmann::json s = read_json_file(scores);
   const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
   std::printf("\n== demo finished in %.0f s\n", seconds);
-  std::printf("What it did: rendered %d training and 16 test images (320x240) of the 6 built-in objects;\n",
-              scenes * std::min(images, kImagesPerScene));
+  std::printf("What it did: rendered %d training and %d test images (320x240) of the 6 built-in objects;\n",
+              scenes * std::min(images, kImagesPerScene), kTestScenes * kTestImagesPerScene);
   if (resume)
     std::printf("resumed the training in %s (steps %lld..%lld) for %s minutes;\n", run.string().c_str(),
                 static_cast<long long>(first_step), static_cast<long long>(last_step), args.get("minutes").c_str());
@@ -174,7 +177,7 @@ const Command cmd_demo{"demo",
                        "--from-scratch it starts from random weights (which needs far longer to find the\n"
                        "objects). Rerunning resumes the training in OUT.",
                        {{"out", "DIR", "demo folder", "demo"},
-                        {"minutes", "M", "training time", "2"},
+                        {"minutes", "M", "training time", "3"},
                         {"images", "N", "synthetic training images (50 per scene; the checkpoint's own 1200 by default)", "1200"},
                         {"from-scratch", "", "train from the random initialisation, not the demo checkpoint", ""}},
                        run_demo};
