@@ -85,15 +85,17 @@ std::vector<double> logged_losses(const fs::path& run) {
 // the same Adam moments (the running averages of the gradients and of their squares). Parameters
 // are not compared element by element: Adam turns the rounding noise of (near-)zero gradients into
 // steps of size lr, so even one process with 1 and with 2 threads differs there by up to ~lr.
-// Measured on the tiny config and split: moments differ by 5e-4 (relative) between 1 and 2 processes, by
-// 2e-4 between 1 and 2 threads, and by 0.1 when the 2 processes do not synchronise BatchNorm.
+// Measured on the tiny config and split (2026-12-24, the KB rendered under per-crop normalisation): after
+// the first step the moments of 1 and 2 processes differ by 2e-6 relative (rounding: the gradients are
+// the same); after 3 steps by 5.8e-3, as Adam's lr-sized steps on near-zero gradients feed that rounding
+// back (1 and 2 threads of one process give identical moments); without synchronised BatchNorm, by 0.1.
 void require_same_training(const fs::path& a, const fs::path& b) {
   const std::vector<double> la = logged_losses(a), lb = logged_losses(b);
   REQUIRE(la.size() == lb.size());
   for (size_t i = 0; i < la.size(); ++i) CHECK(lb[i] == Approx(la[i]).epsilon(1e-4));
   const fs::path ca = a / "checkpoint.safetensors", cb = b / "checkpoint.safetensors";
-  CHECK(relative_difference(ca, cb, ".exp_avg") < 5e-3);
-  CHECK(relative_difference(ca, cb, ".exp_avg_sq") < 5e-3);
+  CHECK(relative_difference(ca, cb, ".exp_avg") < 1e-2);
+  CHECK(relative_difference(ca, cb, ".exp_avg_sq") < 1e-2);
 }
 
 }  // namespace
