@@ -18,4 +18,4 @@ sed "s/\"steps\": 100000/\"steps\": $steps/" "$root/configs/demo/run.json" > run
 "$rag6d" --threads 1 train --config run.json
 cp run/checkpoint.safetensors run/log.jsonl "$root/configs/demo/"
 cp data/train/synth_options.json "$root/configs/demo/"
-echo "wrote $root/configs/demo/checkpoint.safetensors ($steps steps) , log.jsonl and synth_options.json"
+echo "wrote $root/configs/demo/checkpoint.safetensors ($steps steps), log.jsonl and synth_options.json"

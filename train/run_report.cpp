@@ -380,8 +380,8 @@ ReportInputs report_inputs(const std::string& run_or_results) {
     if (!fs::exists(in.config))
       throw std::runtime_error(run_or_results + " is not a run folder: it has no config.json (rag6d train writes it)");
     const LoadedConfig c = load_run_config(in.config);
-    if (!fs::exists(c.resolve(c.config.train.out)) ||
-        !fs::equivalent(c.resolve(c.config.train.out), run_or_results))
+    const std::string named_run = c.resolve(c.config.train.out);
+    if (!fs::exists(named_run) || !fs::equivalent(named_run, run_or_results))
       throw std::runtime_error(in.config + " does not name this folder as its train.out (written by an older rag6d, "
                                "with relative paths, or moved): give the run config, rag6d report --config CFG");
   } else if (fs::path(run_or_results).extension() == ".csv") {
