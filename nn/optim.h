@@ -84,11 +84,19 @@ class AdamW : public Adam {
       : Adam(std::move(groups), beta1, beta2, eps, true) {}
 };
 
-// Linear warm-up then constant: lr = base_lr * min(1, (step + 1) / warmup_steps) for step >= 0
-// (step 0 already uses 1 / warmup_steps; warmup_steps <= 0 means constant).
-double warmup_constant_factor(int64_t step, int64_t warmup_steps);
-// Sets every group's lr to base_lr * warmup_constant_factor(step, warmup_steps).
-void apply_warmup_constant(Optimizer& optimizer, int64_t step, int64_t warmup_steps);
+// Warm-up, constant, then an optional linear decay (warmup-stable-decay): the factor on base_lr is
+// min(1, (step + 1) / warmup_steps) (step 0 already uses 1 / warmup_steps; warmup_steps <= 0: no
+// warm-up), times (total_steps - step) / decay_steps over the last decay_steps steps before
+// total_steps (decay_steps <= 0: constant to the end). The decay ends at 1 / decay_steps on the last
+// step, never 0, so every step trains.
+struct LrSchedule {
+  int64_t warmup_steps = 0;
+  int64_t total_steps = 0;
+  int64_t decay_steps = 0;
+};
+double lr_factor(int64_t step, const LrSchedule& schedule);
+// Sets every group's lr to base_lr * lr_factor(step, schedule).
+void apply_lr_schedule(Optimizer& optimizer, int64_t step, const LrSchedule& schedule);
 
 // Scales all gradients so that their global L2 norm is at most max_norm (as
 // torch.nn.utils.clip_grad_norm_, coefficient max_norm / (norm + 1e-6)); returns the norm before.

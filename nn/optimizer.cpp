@@ -100,13 +100,18 @@ void Optimizer::load_state_dict(const std::map<std::string, Tensor>& state) {
   }
 }
 
-double warmup_constant_factor(int64_t step, int64_t warmup_steps) {
-  if (warmup_steps <= 0) return 1.0;
-  return std::min(1.0, static_cast<double>(step + 1) / static_cast<double>(warmup_steps));
+double lr_factor(int64_t step, const LrSchedule& schedule) {
+  double f = 1.0;
+  if (schedule.warmup_steps > 0)
+    f = std::min(1.0, static_cast<double>(step + 1) / static_cast<double>(schedule.warmup_steps));
+  const int64_t remaining = schedule.total_steps - step;
+  if (schedule.decay_steps > 0 && remaining < schedule.decay_steps)
+    f *= static_cast<double>(std::max<int64_t>(remaining, 1)) / static_cast<double>(schedule.decay_steps);
+  return f;
 }
 
-void apply_warmup_constant(Optimizer& optimizer, int64_t step, int64_t warmup_steps) {
-  const double f = warmup_constant_factor(step, warmup_steps);
+void apply_lr_schedule(Optimizer& optimizer, int64_t step, const LrSchedule& schedule) {
+  const double f = lr_factor(step, schedule);
   for (auto& g : optimizer.groups()) g.lr = g.base_lr * f;
 }
 

@@ -31,6 +31,7 @@ struct TrainConfig {
   int steps = 100000;
   double lr = 3e-5;
   int warmup_steps = 100;  // linear warm-up, then constant
+  int decay_steps = 0;     // the last decay_steps before `steps`: lr falls linearly towards 0
   int n_pos = 2048, n_neg = 2048;
   double key_noise = 1e-3;
   double mask_weight = 1.0;      // alpha
@@ -47,7 +48,7 @@ struct TrainConfig {
   // process's shard (train/data_parallel.h).
   bool sync_batchnorm = false;
 };
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TrainConfig, out, batch, steps, lr, warmup_steps, n_pos, n_neg,
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TrainConfig, out, batch, steps, lr, warmup_steps, decay_steps, n_pos, n_neg,
                                                 key_noise, mask_weight, mask_loss, grad_clip, augment, augmentation,
                                                 checkpoint_every, log_every, validation_images, workers, seed,
                                                 sync_batchnorm)

@@ -18,7 +18,7 @@ namespace {
 // the optimizer's update. Returns the whole batch's losses.
 StepLosses training_step(TrainingRun& run, const TrainingBatch& batch, int64_t step) {
   const TrainConfig& t = run.settings();
-  nn::apply_warmup_constant(run.adam, step, t.warmup_steps);
+  nn::apply_lr_schedule(run.adam, step, {t.warmup_steps, t.steps, t.decay_steps});
   run.adam.zero_grad();
   const Losses l = compute_losses(run.model, batch, t);
   const std::vector<double> means = run.parallel.batch_means({l.total.item(), l.infonce.item(), l.mask.item()});

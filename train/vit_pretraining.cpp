@@ -146,7 +146,7 @@ VitPretrainingReport pretrain_vit(nn::VisionTransformer& vit, ObjectViewRenderer
     loss_count = 0;
   };
   while (step < o.steps && !(max_seconds > 0 && elapsed() >= max_seconds)) {
-    nn::apply_warmup_constant(adam, step, o.warmup_steps);
+    nn::apply_lr_schedule(adam, step, {o.warmup_steps, o.steps, 0});
     const Tensor loss = dense_contrastive_loss(vit, step_pairs(views, o, step), o);
     adam.zero_grad();
     loss.backward();

@@ -59,15 +59,24 @@ TEST_CASE("optim: per-group learning rates, frozen parameters skipped, zero_grad
   CHECK_FALSE(a.grad().defined());
 }
 
-TEST_CASE("optim: linear warm-up then constant, per group, gradient clipping by global norm") {
-  CHECK(warmup_constant_factor(0, 100) == Approx(0.01));
-  CHECK(warmup_constant_factor(49, 100) == Approx(0.5));
-  CHECK(warmup_constant_factor(99, 100) == 1.0);
-  CHECK(warmup_constant_factor(500, 100) == 1.0);
-  CHECK(warmup_constant_factor(0, 0) == 1.0);
+TEST_CASE("optim: warm-up, constant, linear decay, per group, gradient clipping by global norm") {
+  const LrSchedule warmup{100, 100000, 0};
+  CHECK(lr_factor(0, warmup) == Approx(0.01));
+  CHECK(lr_factor(49, warmup) == Approx(0.5));
+  CHECK(lr_factor(99, warmup) == 1.0);
+  CHECK(lr_factor(99999, warmup) == 1.0);  // no decay: constant to the end
+  CHECK(lr_factor(0, LrSchedule{}) == 1.0);
+  const LrSchedule decay{100, 1000, 400};  // constant to step 600, then down to 1/400 at step 999
+  CHECK(lr_factor(599, decay) == 1.0);
+  CHECK(lr_factor(600, decay) == 1.0);
+  CHECK(lr_factor(601, decay) == Approx(399.0 / 400));
+  CHECK(lr_factor(800, decay) == Approx(0.5));
+  CHECK(lr_factor(999, decay) == Approx(1.0 / 400));
+  CHECK(lr_factor(5000, decay) == Approx(1.0 / 400));  // past the end (a resumed run): the floor
+  CHECK(lr_factor(9, LrSchedule{100, 50, 50}) == Approx(0.1 * 41.0 / 50));  // warm-up and decay overlap
   Tensor a = param(0), b = param(0);
   Adam adam({{{a}, 3e-5}, {{b}, 1e-3}});
-  apply_warmup_constant(adam, 9, 100);
+  apply_lr_schedule(adam, 9, warmup);
   CHECK(adam.groups()[0].lr == Approx(3e-6));
   CHECK(adam.groups()[1].lr == Approx(1e-4));
 

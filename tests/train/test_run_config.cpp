@@ -35,6 +35,8 @@ TEST_CASE("config errors name the file and the key") {
   CHECK_THROWS_WITH(load_run_config(path), Catch::Contains("model.keys.geometry.out"));
   write(R"({"train": {"grad_clip": -1}})");
   CHECK_THROWS_WITH(load_run_config(path), Catch::Contains(path + ": train.grad_clip: must not be negative"));
+  write(R"({"train": {"steps": 100, "decay_steps": 101}})");
+  CHECK_THROWS_WITH(load_run_config(path), Catch::Contains(path + ": train.decay_steps: must be between 0 (no decay) and train.steps (100)"));
   write(R"({"eval": {"errors": ["add"]}})");
   CHECK_THROWS_WITH(load_run_config(path), Catch::Contains("unknown error 'add'"));
   write(R"({"train": {"mask_loss": "l2"}})");

@@ -9,7 +9,8 @@
 // The batch is random (crops, masks, objects alternating 1 and 2, positive pixels and coordinates);
 // the key noise is 0, as the twin cannot draw rag6d's random numbers. Usage:
 //   write_twin_step CONFIG OUT [--variant rag6d|surfemb] [--batch B] [--samples N] [--steps S]
-//                   [--lr LR] [--warmup W] [--dtype f32|f64]
+//                   [--lr LR] [--warmup W] [--decay D] [--dtype f32|f64]
+// The lr schedule runs over the S steps: W warm-up steps, and the last D decay linearly.
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -35,7 +36,7 @@ using namespace rag6d;
 struct Options {
   std::string config, out, variant;
   DType dtype = DType::F32;
-  int batch = 4, samples = 256, steps = 5, warmup = 3;
+  int batch = 4, samples = 256, steps = 5, warmup = 3, decay = 2;
   double lr = 1e-3;
 };
 
@@ -58,6 +59,8 @@ Options parse(int argc, char** argv) {
       o.lr = std::stod(value);
     else if (key == "--warmup")
       o.warmup = std::stoi(value);
+    else if (key == "--decay")
+      o.decay = std::stoi(value);
     else if (key == "--dtype" && (value == "f32" || value == "f64"))
       o.dtype = value == "f64" ? DType::F64 : DType::F32;
     else
@@ -106,6 +109,8 @@ int run(const Options& o) {
   if (!o.variant.empty()) c.model.variant = o.variant;
   c.train.lr = o.lr;
   c.train.warmup_steps = o.warmup;
+  c.train.steps = o.steps;
+  c.train.decay_steps = o.decay;
   c.train.key_noise = 0;
   const std::string kb_dir = o.out + "/kb";
   std::filesystem::create_directories(kb_dir);
@@ -150,7 +155,7 @@ int run(const Options& o) {
   Generator unused(0);
   const std::vector<Generator*> noise(b.ids.size(), &unused);
   for (int step = 0; step < o.steps; ++step) {
-    nn::apply_warmup_constant(adam, step, c.train.warmup_steps);
+    nn::apply_lr_schedule(adam, step, {c.train.warmup_steps, c.train.steps, c.train.decay_steps});
     adam.zero_grad();
     const NetworkOutput out = model.forward(b.images, b.ids);
     const Tensor infonce = infonce_loss(out.queries, *model.keys, b.ids, b.samples, 0, noise);

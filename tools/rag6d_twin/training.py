@@ -14,9 +14,16 @@ def make_adam(model, lr):
     return torch.optim.Adam([p for _, p in trainable_parameters(model)], lr=lr, betas=(0.9, 0.999), eps=1e-8)
 
 
-def warmup_constant_factor(step, warmup_steps):
-    """lr = base_lr * min(1, (step + 1) / warmup_steps); constant when warmup_steps <= 0."""
-    return 1.0 if warmup_steps <= 0 else min(1.0, (step + 1) / warmup_steps)
+def lr_factor(step, train):
+    """Warm-up, constant, then linear decay (train.warmup_steps, steps, decay_steps): the factor
+    min(1, (step + 1) / warmup_steps), times max(steps - step, 1) / decay_steps over the last
+    decay_steps steps before steps."""
+    warmup, decay = train.get("warmup_steps", 0), train.get("decay_steps", 0)
+    f = 1.0 if warmup <= 0 else min(1.0, (step + 1) / warmup)
+    remaining = train.get("steps", 0) - step
+    if decay > 0 and remaining < decay:
+        f *= max(remaining, 1) / decay
+    return f
 
 
 def compute_losses(model, batch, train):
@@ -29,9 +36,9 @@ def compute_losses(model, batch, train):
 
 
 def train_step(model, adam, batch, train, step, base_lr):
-    """One optimizer step at `step` (0-based, for the warm-up); returns the losses."""
+    """One optimizer step at `step` (0-based, for the lr schedule); returns the losses."""
     for group in adam.param_groups:
-        group["lr"] = base_lr * warmup_constant_factor(step, train.get("warmup_steps", 0))
+        group["lr"] = base_lr * lr_factor(step, train)
     adam.zero_grad(set_to_none=True)
     losses = compute_losses(model, batch, train)
     losses[0].backward()
