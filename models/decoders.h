@@ -1,7 +1,8 @@
 #pragma once
 // The two decoders on concat(F_r, F_i) at crop/8 (SPEC §1.3, §2): a U-Net query decoder with
 // skips to the trunk's layer1 (crop/4) and stem (crop/2) giving per-pixel query embeddings at crop
-// resolution, and a mask decoder (no skips) giving one visible-mask logit per pixel.
+// resolution, and a mask decoder giving one visible-mask logit per pixel (no skips as in the paper,
+// or the query decoder's skips: model.mask_skips).
 #include <memory>
 #include <vector>
 
@@ -24,12 +25,18 @@ class QueryDecoder : public nn::Module {
 
 class MaskDecoder : public nn::Module {
  public:
-  MaskDecoder(int64_t in_channels, const std::vector<int>& widths, int64_t out_channels = 1);
-  // (B, in, H/8, W/8) -> (B, out_channels, H, W) logits
-  Tensor forward(const Tensor& x);
+  // layer1_channels = stem_channels = 0: no skips.
+  MaskDecoder(int64_t in_channels, const std::vector<int>& widths, int64_t out_channels = 1,
+              int64_t layer1_channels = 0, int64_t stem_channels = 0);
+  // (B, in, H/8, W/8) -> (B, out_channels, H, W) logits; layer1 and stem as QueryDecoder's, used
+  // only when built with skips.
+  Tensor forward(const Tensor& x, const Tensor& layer1 = {}, const Tensor& stem = {});
 
   std::shared_ptr<nn::ModuleList<nn::DoubleConv>> stages;
   std::shared_ptr<nn::Conv2d> head;
+
+ private:
+  bool skips_ = false;
 };
 
 }  // namespace rag6d

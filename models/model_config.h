@@ -74,13 +74,16 @@ struct ModelConfig {
   std::vector<DoubleConvWidths> query_decoder = {{1536, 768}, {512, 512}, {512, 512}, {384, 384}};
   // Mask decoder: one double conv per resolution from crop/8 to crop (no skips).
   std::vector<int> mask_decoder = {512, 256, 128, 64};
+  // true: the mask decoder also joins layer1 and the stem like the query decoder. Without skips its
+  // masks are crop/8 blobs upsampled, which at small crops (64: 8 x 8) lose the outline.
+  bool mask_skips = false;
   KeyModelConfig keys;
   // The crop's RGB as network input (train/input_normalization.h): "per_crop" standardises each channel
   // by the crop's own mean and std, "imagenet" by ImageNet's. Training and inference use the same.
   std::string input_normalization = "per_crop";
 };
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ModelConfig, variant, crop, emb_dim, vit, trunk, global, respc,
-                                                query_decoder, mask_decoder, keys, input_normalization)
+                                                query_decoder, mask_decoder, mask_skips, keys, input_normalization)
 
 struct KbConfig {
   int points = 3000;           // N_p surface points per object (farthest-point subsampled)

@@ -73,7 +73,9 @@ Rag6dModel::Rag6dModel(const ModelConfig& c, const KbConfig& kb, const std::map<
   const int64_t slices = use_kb ? 1 : n_objects;
   query_decoder = register_module("query_decoder", std::make_shared<QueryDecoder>(decoder_in, layer1_ch, stem_ch,
                                                                                   c.query_decoder, c.emb_dim * slices));
-  mask_decoder = register_module("mask_decoder", std::make_shared<MaskDecoder>(decoder_in, c.mask_decoder, slices));
+  mask_decoder = register_module(
+      "mask_decoder", std::make_shared<MaskDecoder>(decoder_in, c.mask_decoder, slices, c.mask_skips ? layer1_ch : 0,
+                                                    c.mask_skips ? stem_ch : 0));
   keys = register_module(
       "keys", std::make_shared<KeyModel>(c.keys, use_kb, use_kb ? c.vit.embed_dim : 0, key_inputs(knowledge)));
 }
@@ -130,7 +132,7 @@ NetworkOutput Rag6dModel::forward(const Tensor& images, const std::vector<int>& 
   }
   {
     FlopScope scope("mask_decoder");
-    out.mask_logits = mask_decoder->forward(decoder_input);
+    out.mask_logits = mask_decoder->forward(decoder_input, layer1, stem);
   }
   if (!uses_knowledge_base()) {  // pick each image's object slice
     std::vector<Tensor> q, m;

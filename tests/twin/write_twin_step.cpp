@@ -9,7 +9,8 @@
 // The batch is random (crops, masks, objects alternating 1 and 2, positive pixels and coordinates);
 // the key noise is 0, as the twin cannot draw rag6d's random numbers. Usage:
 //   write_twin_step CONFIG OUT [--variant rag6d|surfemb] [--batch B] [--samples N] [--steps S]
-//                   [--lr LR] [--warmup W] [--decay D] [--dtype f32|f64]
+//                   [--lr LR] [--warmup W] [--decay D] [--dtype f32|f64] [--set JSON]
+// --set merges a JSON object into the config (e.g. '{"model": {"mask_skips": true}}').
 // The lr schedule runs over the S steps: W warm-up steps, and the last D decay linearly.
 #include <cstdio>
 #include <cstdlib>
@@ -34,7 +35,7 @@ namespace {
 using namespace rag6d;
 
 struct Options {
-  std::string config, out, variant;
+  std::string config, out, variant, set;
   DType dtype = DType::F32;
   int batch = 4, samples = 256, steps = 5, warmup = 3, decay = 2;
   double lr = 1e-3;
@@ -61,6 +62,8 @@ Options parse(int argc, char** argv) {
       o.warmup = std::stoi(value);
     else if (key == "--decay")
       o.decay = std::stoi(value);
+    else if (key == "--set")
+      o.set = value;
     else if (key == "--dtype" && (value == "f32" || value == "f64"))
       o.dtype = value == "f64" ? DType::F64 : DType::F32;
     else
@@ -106,6 +109,11 @@ Tensor as_tensor(const std::vector<int64_t>& v) {
 int run(const Options& o) {
   LoadedConfig loaded = load_run_config(o.config);
   RunConfig& c = loaded.config;
+  if (!o.set.empty()) {
+    nlohmann::json merged = c;
+    merged.merge_patch(nlohmann::json::parse(o.set));
+    c = merged.get<RunConfig>();
+  }
   if (!o.variant.empty()) c.model.variant = o.variant;
   c.train.lr = o.lr;
   c.train.warmup_steps = o.warmup;

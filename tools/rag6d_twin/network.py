@@ -95,19 +95,25 @@ class QueryDecoder(nn.Module):
 
 
 class MaskDecoder(nn.Module):
-    def __init__(self, in_channels, widths, out_channels=1):
+    """No skips (the paper), or with the query decoder's (model.mask_skips: layer1_channels > 0)."""
+
+    def __init__(self, in_channels, widths, out_channels=1, layer1_channels=0, stem_channels=0):
         super().__init__()
+        self.skips = layer1_channels > 0
         stages, channels = [], in_channels
-        for w in widths:
-            stages.append(DoubleConv(channels, w, w))
+        for w, skip in zip(widths, [0, layer1_channels, stem_channels, 0]):
+            stages.append(DoubleConv(channels + skip, w, w))
             channels = w
         self.stages = nn.ModuleList(stages)
         self.head = nn.Conv2d(channels, out_channels, 1)
 
-    def forward(self, x):
-        y = x
-        for i, stage in enumerate(self.stages):
-            y = stage(y if i == 0 else upsample2x(y))
+    def forward(self, x, layer1=None, stem=None):
+        y = self.stages[0](x)
+        for i, stage in enumerate(self.stages[1:], 1):
+            y = upsample2x(y)
+            if self.skips and i in (1, 2):
+                y = torch.cat([y, layer1 if i == 1 else stem], 1)
+            y = stage(y)
         return self.head(y)
 
 
@@ -193,7 +199,9 @@ class Rag6dTwin(nn.Module):
             self.__dict__["vit"] = make_vit(v)
         slices = 1 if self.use_kb else len(knowledge)
         self.query_decoder = QueryDecoder(decoder_in, layer1_ch, 64, m["query_decoder"], m["emb_dim"] * slices)
-        self.mask_decoder = MaskDecoder(decoder_in, m["mask_decoder"], slices)
+        skips = m.get("mask_skips", False)
+        self.mask_decoder = MaskDecoder(decoder_in, m["mask_decoder"], slices, layer1_ch if skips else 0,
+                                        64 if skips else 0)
         self.keys = KeyModel(m["keys"], self.use_kb, visual_dim, knowledge)
 
     @property
@@ -218,7 +226,7 @@ class Rag6dTwin(nn.Module):
             f_r = self.respc.retrieve(torch.cat([f_sa_of[i] for i in obj_ids], 0), f_g, f_i)
             decoder_input = torch.cat([f_r, f_i], 1)
         queries = self.query_decoder(decoder_input, layer1, stem)
-        mask_logits = self.mask_decoder(decoder_input)
+        mask_logits = self.mask_decoder(decoder_input, layer1, stem)
         if not self.use_kb:
             E, idx = self.emb_dim, [self.keys.object_index(i) for i in obj_ids]
             queries = torch.cat([queries[b:b + 1, k * E:(k + 1) * E] for b, k in enumerate(idx)], 0)

@@ -143,10 +143,11 @@ def compare(work, report, check_gradients):
 def run(args, dtype, steps, check_gradients):
     work = os.path.join(args.work, dtype)
     subprocess.run([args.writer, args.config, work, "--variant", args.variant, "--batch", str(args.batch),
-                    "--samples", str(args.samples), "--steps", str(steps), "--dtype", dtype], check=True)
+                    "--samples", str(args.samples), "--steps", str(steps), "--dtype", dtype]
+                   + (["--set", args.set] if args.set else []), check=True)
     report = Report()
     gradients = compare(work, report, check_gradients)
-    report.print(f"{args.config} ({args.variant}, batch {args.batch}, {dtype}, {steps} Adam steps):")
+    report.print(f"{args.config}{' + ' + args.set if args.set else ''} ({args.variant}, batch {args.batch}, {dtype}, {steps} Adam steps):")
     return report.failures, gradients
 
 
@@ -174,6 +175,7 @@ def main():
     ap.add_argument("--steps", type=int, default=5)
     ap.add_argument("--threads", type=int, default=0, help="torch threads (0: torch's default)")
     ap.add_argument("--work", required=True, help="folder for rag6d's files")
+    ap.add_argument("--set", help="a JSON object merged into the config (write_twin_step --set)")
     args = ap.parse_args()
     if args.threads:
         torch.set_num_threads(args.threads)
