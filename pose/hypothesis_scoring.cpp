@@ -23,6 +23,7 @@ PoseScorer::PoseScorer(const CorrespondenceDistribution& distribution, const Obj
 
 double PoseScorer::score(const Pose& pose, PointZBuffer& scratch) const {
   project_surface_points(object_, pose, camera_, scratch);
+  fill_single_pixel_holes(scratch);
   double mask_sum = outside_sum_, correspondence_sum = 0;
   int covered = 0;
   for (size_t p = 0; p < scratch.point.size(); ++p) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <vector>
 
 namespace rag6d {
 
@@ -72,6 +73,32 @@ void project_surface_points(const ObjectKeys& object, const Pose& pose, const In
   buffer.point.pop_back();
   buffer.depth.pop_back();
   buffer.covered = int(std::count_if(buffer.point.begin(), buffer.point.end(), [](int j) { return j >= 0; }));
+}
+
+void fill_single_pixel_holes(PointZBuffer& buffer) {
+  const int w = buffer.width, h = buffer.height;
+  std::vector<int>& point = buffer.point;
+  std::vector<float>& depth = buffer.depth;
+  // Decided on the splat as it was, then written: a filled pixel does not fill its neighbours.
+  std::vector<int> filled;
+  for (int v = 1; v + 1 < h; ++v)
+    for (int u = 1; u + 1 < w; ++u) {
+      const int p = v * w + u;
+      if (point[p] >= 0) continue;
+      const int around[4] = {p - 1, p + 1, p - w, p + w};
+      int nearest = -1;
+      bool closed = true;
+      for (int q : around) {
+        closed = closed && point[q] >= 0;
+        if (nearest < 0 || depth[q] < depth[nearest]) nearest = q;
+      }
+      if (closed) filled.push_back(p), filled.push_back(nearest);
+    }
+  for (size_t i = 0; i < filled.size(); i += 2) {
+    point[filled[i]] = point[filled[i + 1]];
+    depth[filled[i]] = depth[filled[i + 1]];
+  }
+  buffer.covered += int(filled.size() / 2);
 }
 
 }  // namespace rag6d

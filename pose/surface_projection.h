@@ -19,4 +19,9 @@ struct PointZBuffer {
 // Fills `buffer` (reusing its memory) with the visible points of `object` under `pose`.
 void project_surface_points(const ObjectKeys& object, const Pose& pose, const Intrinsics& camera, PointZBuffer& buffer);
 
+// Closes one-pixel holes of the splat: an empty pixel whose 4 neighbours are all covered takes the
+// nearest of them. A sampled surface leaves such holes wherever it is sparser than the pixels (a
+// near or large object), and a hole inside the silhouette would count as "not rendered".
+void fill_single_pixel_holes(PointZBuffer& buffer);
+
 }  // namespace rag6d

@@ -1,5 +1,5 @@
 // The z-buffer splat of pose scoring at its edges: pixel borders, points behind the camera or at
-// infinity, depth ties and a non-finite pose.
+// infinity, depth ties, a non-finite pose, and closing one-pixel holes.
 #include <catch2/catch.hpp>
 #include <limits>
 #include <vector>
@@ -73,4 +73,35 @@ TEST_CASE("surface projection: a non-finite pose draws nothing") {
   project_surface_points(facing_points({{0, 0, 0}, {1, 1, 0}}), pose, kCamera, buffer);
   CHECK(buffer.covered == 0);
   for (int j : buffer.point) CHECK(j == -1);
+}
+
+TEST_CASE("surface projection: a one-pixel hole takes its nearest neighbour, larger or open gaps stay") {
+  // 5 x 5 camera: a ring of 8 points around the centre pixel (2, 2), the one below it nearer.
+  std::vector<Eigen::Vector3f> ring;
+  for (int dv = -1; dv <= 1; ++dv)
+    for (int du = -1; du <= 1; ++du)
+      if (du || dv) ring.push_back(Eigen::Vector3f(du, dv, dv == 1 && du == 0 ? -10.0f : 0.0f));
+  PointZBuffer buffer;
+  project_surface_points(facing_points(ring), at_depth(100), kCamera, buffer);
+  REQUIRE(buffer.point[2 * 5 + 2] == -1);
+  REQUIRE(buffer.covered == 8);
+  fill_single_pixel_holes(buffer);
+  const int below = buffer.point[3 * 5 + 2];
+  CHECK(buffer.point[2 * 5 + 2] == below);
+  CHECK(buffer.depth[2 * 5 + 2] == buffer.depth[3 * 5 + 2]);
+  CHECK(buffer.covered == 9);
+  // The corners of the ring's box have two covered neighbours only, the image border none outside:
+  // nothing else is filled.
+  CHECK(buffer.point[0] == -1);
+  CHECK(buffer.point[1 * 5 + 0] == -1);
+
+  // A row with two adjacent empty pixels: neither has four covered neighbours.
+  std::vector<Eigen::Vector3f> gap;
+  for (int v = -1; v <= 1; ++v)
+    for (int u = -2; u <= 2; ++u)
+      if (v || (u != 0 && u != 1)) gap.push_back(Eigen::Vector3f(u, v, 0));
+  project_surface_points(facing_points(gap), at_depth(100), kCamera, buffer);
+  fill_single_pixel_holes(buffer);
+  CHECK(buffer.point[2 * 5 + 2] == -1);
+  CHECK(buffer.point[2 * 5 + 3] == -1);
 }
