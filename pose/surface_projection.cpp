@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <limits>
-#include <vector>
 
 namespace rag6d {
 
@@ -79,8 +78,8 @@ void fill_single_pixel_holes(PointZBuffer& buffer) {
   const int w = buffer.width, h = buffer.height;
   std::vector<int>& point = buffer.point;
   std::vector<float>& depth = buffer.depth;
-  // Decided on the splat as it was, then written: a filled pixel does not fill its neighbours.
-  std::vector<int> filled;
+  // Filled in place: a filled pixel's neighbours are all covered, so it never takes part in
+  // another pixel's decision, and the result is that of the splat as it was.
   for (int v = 1; v + 1 < h; ++v)
     for (int u = 1; u + 1 < w; ++u) {
       const int p = v * w + u;
@@ -92,13 +91,11 @@ void fill_single_pixel_holes(PointZBuffer& buffer) {
         closed = closed && point[q] >= 0;
         if (nearest < 0 || depth[q] < depth[nearest]) nearest = q;
       }
-      if (closed) filled.push_back(p), filled.push_back(nearest);
+      if (!closed) continue;
+      point[p] = point[nearest];
+      depth[p] = depth[nearest];
+      ++buffer.covered;
     }
-  for (size_t i = 0; i < filled.size(); i += 2) {
-    point[filled[i]] = point[filled[i + 1]];
-    depth[filled[i]] = depth[filled[i + 1]];
-  }
-  buffer.covered += int(filled.size() / 2);
 }
 
 }  // namespace rag6d
