@@ -1,5 +1,8 @@
 #include "models/decoders.h"
 
+#include <stdexcept>
+#include <string>
+
 namespace rag6d {
 
 namespace {
@@ -31,6 +34,23 @@ Tensor decode(nn::ModuleList<nn::DoubleConv>& stages, const Tensor& x, const Ten
   return stages[3].forward(nn::upsample2x(y));
 }
 
+// The 1x1 head on x: all its outputs, or (slots given) for each image b only the `width` outputs
+// from slots[b] * width on, with the head's weight rows gathered per image and applied as one
+// batched product (the SurfEmb ablation computes only each image's own object).
+Tensor apply_head(nn::Conv2d& head, const Tensor& x, const HeadSlots& slots) {
+  if (slots.slot.empty()) return head.forward(x);
+  const int64_t B = x.size(0), C = x.size(1), H = x.size(2), W = x.size(3), w = slots.width;
+  const int64_t K = head.options.out_channels / w;
+  if (static_cast<int64_t>(slots.slot.size()) != B || K * w != head.options.out_channels)
+    throw std::invalid_argument("decoder head: " + std::to_string(slots.slot.size()) + " slots of " +
+                                std::to_string(w) + " outputs for a batch of " + std::to_string(B) + " and " +
+                                std::to_string(head.options.out_channels) + " outputs");
+  const Tensor weight = index_select(head.weight.reshape({K, w * C}), 0, slots.slot).reshape({B, w, C});
+  Tensor y = bmm(weight, x.reshape({B, C, H * W}));  // (B, w, H W)
+  if (head.bias.defined()) y = add(y, index_select(head.bias.reshape({K, w}), 0, slots.slot).reshape({B, w, 1}));
+  return y.reshape({B, w, H, W});
+}
+
 }  // namespace
 
 QueryDecoder::QueryDecoder(int64_t in, int64_t layer1_channels, int64_t stem_channels,
@@ -39,8 +59,8 @@ QueryDecoder::QueryDecoder(int64_t in, int64_t layer1_channels, int64_t stem_cha
   head = register_module("head", conv1x1(widths.back().out, emb_dim));
 }
 
-Tensor QueryDecoder::forward(const Tensor& x, const Tensor& layer1, const Tensor& stem) {
-  return head->forward(decode(*stages, x, layer1, stem, true));
+Tensor QueryDecoder::forward(const Tensor& x, const Tensor& layer1, const Tensor& stem, const HeadSlots& slots) {
+  return apply_head(*head, decode(*stages, x, layer1, stem, true), slots);
 }
 
 MaskDecoder::MaskDecoder(int64_t in, const std::vector<int>& widths, int64_t out_channels, int64_t layer1_channels,
@@ -52,8 +72,8 @@ MaskDecoder::MaskDecoder(int64_t in, const std::vector<int>& widths, int64_t out
   head = register_module("head", conv1x1(widths.back(), out_channels));
 }
 
-Tensor MaskDecoder::forward(const Tensor& x, const Tensor& layer1, const Tensor& stem) {
-  return head->forward(decode(*stages, x, layer1, stem, skips_));
+Tensor MaskDecoder::forward(const Tensor& x, const Tensor& layer1, const Tensor& stem, const HeadSlots& slots) {
+  return apply_head(*head, decode(*stages, x, layer1, stem, skips_), slots);
 }
 
 }  // namespace rag6d

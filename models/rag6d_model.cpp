@@ -125,25 +125,21 @@ NetworkOutput Rag6dModel::forward(const Tensor& images, const std::vector<int>& 
     }
     decoder_input = cat({f_r, f_i}, 1);
   }
+  // The SurfEmb ablation's heads hold K objects' outputs: each image computes only its own object's.
+  HeadSlots query_slots, mask_slots;
+  if (!uses_knowledge_base()) {
+    for (int id : obj_ids) query_slots.slot.push_back(keys->object_index(id));
+    query_slots.width = config.emb_dim;
+    mask_slots.slot = query_slots.slot;
+  }
   NetworkOutput out;
   {
     FlopScope scope("query_decoder");
-    out.queries = query_decoder->forward(decoder_input, layer1, stem);
+    out.queries = query_decoder->forward(decoder_input, layer1, stem, query_slots);
   }
   {
     FlopScope scope("mask_decoder");
-    out.mask_logits = mask_decoder->forward(decoder_input, layer1, stem);
-  }
-  if (!uses_knowledge_base()) {  // pick each image's object slice
-    std::vector<Tensor> q, m;
-    const int64_t E = config.emb_dim;
-    for (int64_t b = 0; b < B; ++b) {
-      const int64_t k = keys->object_index(obj_ids[b]);
-      q.push_back(out.queries.slice(0, b, b + 1).slice(1, k * E, (k + 1) * E));
-      m.push_back(out.mask_logits.slice(0, b, b + 1).slice(1, k, k + 1));
-    }
-    out.queries = cat(q, 0);
-    out.mask_logits = cat(m, 0);
+    out.mask_logits = mask_decoder->forward(decoder_input, layer1, stem, mask_slots);
   }
   return out;
 }
