@@ -8,6 +8,8 @@
 #include <string>
 
 #include "apps/program_environment.h"
+#include "render/mesh_geometry.h"
+#include "render/mesh_simplification.h"
 #include "render/renderer.h"
 
 using namespace rag6d;
@@ -63,6 +65,28 @@ int run(int argc, char** argv) {
   measure("obj 5, depth only", renderer, camera, one, depth_only, iterations);
   measure("obj 5, all images", renderer, camera, one, everything, iterations);
   measure("8 objects, rgb + depth", renderer, camera, all, rgb_depth, iterations);
+
+  // A training sample's ground truth: the object's coordinates and depth in its 64 x 64 crop (the
+  // window of the object at 700 mm, 160 px wide, scaled down 2.5x), from the full mesh and from the
+  // mesh simplified to a twentieth of a crop pixel as train/training_sample.cpp renders it.
+  Intrinsics crop = camera;
+  const double scale = 64.0 / 160.0;
+  crop.fx *= scale, crop.fy *= scale;
+  crop.cx = crop.cy = 32;
+  crop.width = crop.height = 64;
+  RenderOptions coords_depth;
+  coords_depth.rgb = coords_depth.labels = false;
+  coords_depth.coords = true;
+  std::printf("64x64 crop, %d iterations each:\n", iterations);
+  measure("obj 5, coords + depth", renderer, crop, one, coords_depth, iterations);
+  const Mesh mesh5 = load_mesh(models + "/obj_000005.ply");
+  const double pixel_mm = 1.2 * diameter(mesh5.vertices) / 64;
+  const SimplifiedMesh simplified = simplify_mesh(mesh5, pixel_mm / 20);
+  std::vector<RenderInstance> one_simplified = one;
+  one_simplified[0].mesh = renderer.upload(simplified.mesh);
+  std::printf("  (simplified to %.2f mm: %zu of %zu triangles, error %.3f mm)\n", pixel_mm / 20,
+              simplified.mesh.faces.size(), mesh5.faces.size(), simplified.error);
+  measure("obj 5 simplified", renderer, crop, one_simplified, coords_depth, iterations);
   return 0;
 }
 

@@ -24,6 +24,9 @@ rag6d_require(assimp_FOUND libassimp-dev)
 find_package(TinyGLTF QUIET)
 rag6d_require(TinyGLTF_FOUND libtinygltf-dev)
 
+find_package(meshoptimizer QUIET)
+rag6d_require(meshoptimizer_FOUND libmeshoptimizer-dev)
+
 find_package(PkgConfig QUIET)
 rag6d_require(PKG_CONFIG_FOUND pkg-config)
 pkg_check_modules(OSMESA QUIET IMPORTED_TARGET osmesa)

@@ -10,6 +10,7 @@ packages=(
   libopencv-dev          # PnP, image I/O, drawing, augmentation
   libassimp-dev          # mesh formats (PLY, OBJ, ...)
   libtinygltf-dev        # glTF / GLB meshes
+  libmeshoptimizer-dev   # mesh simplification (the training crops' ground-truth renders)
   libosmesa6-dev         # offscreen OpenGL renderer
   nlohmann-json3-dev     # configs, BOP JSON, safetensors headers
   catch2                 # unit tests (v2)

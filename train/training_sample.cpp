@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "bop/bop_images.h"
+#include "render/mesh_simplification.h"
 #include "train/crop_window.h"
 
 namespace rag6d {
@@ -63,7 +64,14 @@ TrainingSampleBuilder::TrainingSampleBuilder(bop::BopDataset dataset, std::strin
       models_(models),
       options_(std::move(options)),
       renderer_(std::make_unique<Renderer>()) {
-  for (const auto& [obj_id, model] : models_) handles_[obj_id] = renderer_->upload(model.mesh);
+  // The ground truth of a crop comes from the mesh simplified to a twentieth of a crop pixel by the
+  // simplifier's estimate (the crop spans about crop_scale object diameters; the surface moves up
+  // to twice the estimate): nearly the same surface at a fraction of the triangles, which dominate
+  // the render's cost at this size (LM-O: 12k-46k triangles, about 0.2 ms per 1,000).
+  for (const auto& [obj_id, model] : models_) {
+    const double pixel_mm = options_.crop_scale * 2 * model.sphere.radius / options_.crop_size;
+    handles_[obj_id] = renderer_->upload(simplify_mesh(model.mesh, pixel_mm / 20).mesh);
+  }
 }
 
 std::optional<TrainingSample> TrainingSampleBuilder::build(const TrainingInstance& instance, uint64_t seed) {

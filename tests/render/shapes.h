@@ -1,6 +1,7 @@
 #pragma once
 // Small analytic meshes for the renderer tests.
 #include <Eigen/Geometry>
+#include <cmath>
 
 #include "render/mesh.h"
 
@@ -25,6 +26,33 @@ inline Mesh box_mesh(const Eigen::Vector3f& size, const Eigen::Vector3f& color =
       mesh.faces.emplace_back(first, first + 1, first + 2);
       mesh.faces.emplace_back(first, first + 2, first + 3);
     }
+  return mesh;
+}
+
+// A closed sphere of `rings` latitude bands x `segments` longitudes, every vertex shared (no seam),
+// faces counter-clockwise seen from outside.
+inline Mesh sphere_mesh(float radius, int rings, int segments) {
+  Mesh mesh;
+  const float pi = 3.14159265358979f;
+  mesh.vertices.push_back({0, 0, radius});
+  for (int r = 1; r < rings; ++r)
+    for (int s = 0; s < segments; ++s) {
+      const float theta = pi * r / rings, phi = 2 * pi * s / segments;
+      mesh.vertices.push_back(radius * Eigen::Vector3f(std::sin(theta) * std::cos(phi),
+                                                       std::sin(theta) * std::sin(phi), std::cos(theta)));
+    }
+  mesh.vertices.push_back({0, 0, -radius});
+  const int south = static_cast<int>(mesh.vertices.size()) - 1;
+  auto at = [&](int r, int s) { return 1 + (r - 1) * segments + (s % segments); };
+  for (int s = 0; s < segments; ++s) {
+    mesh.faces.emplace_back(0, at(1, s), at(1, s + 1));
+    for (int r = 1; r + 1 < rings; ++r) {
+      mesh.faces.emplace_back(at(r, s), at(r + 1, s), at(r + 1, s + 1));
+      mesh.faces.emplace_back(at(r, s), at(r + 1, s + 1), at(r, s + 1));
+    }
+    mesh.faces.emplace_back(at(rings - 1, s), south, at(rings - 1, s + 1));
+  }
+  for (const Eigen::Vector3f& v : mesh.vertices) mesh.normals.push_back(v.normalized());
   return mesh;
 }
 
