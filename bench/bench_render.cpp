@@ -1,4 +1,4 @@
-// Renderer throughput at 640x480 on an LM-O model (run by hand):
+// Renderer throughput on LM-O models, at 640x480 and at a 64x64 training crop (run by hand):
 //   build/bench/bench_render [MODELS_DIR] [ITERATIONS]
 // MODELS_DIR defaults to the shared LM-O models. Prints renders per second and CPU time per render.
 #include <chrono>

@@ -16,7 +16,7 @@ std::shared_ptr<nn::Conv2d> conv1x1(int64_t in, int64_t out) {
 // Four double convs from crop/8 up to crop; the second and third join layer1 and the stem when the
 // decoder has skips. `skips` gives each stage's extra input channels.
 std::shared_ptr<nn::ModuleList<nn::DoubleConv>> up_stages(int64_t in, const std::vector<DoubleConvWidths>& widths,
-                                                        const int64_t (&skips)[4]) {
+                                                          const int64_t (&skips)[4]) {
   auto stages = std::make_shared<nn::ModuleList<nn::DoubleConv>>();
   int64_t channels = in;
   for (size_t i = 0; i < widths.size(); ++i) {

@@ -30,7 +30,8 @@ SimplifiedMesh simplify_mesh(const Mesh& mesh, double max_error) {
                                         /*options=*/0, &relative_error);
   out.mesh.faces.clear();
   for (size_t i = 0; i + 2 < count; i += 3)
-    out.mesh.faces.emplace_back(static_cast<int>(kept[i]), static_cast<int>(kept[i + 1]), static_cast<int>(kept[i + 2]));
+    out.mesh.faces.emplace_back(static_cast<int>(kept[i]), static_cast<int>(kept[i + 1]),
+                                static_cast<int>(kept[i + 2]));
   out.error = static_cast<double>(relative_error) * scale;
   return out;
 }

@@ -10,8 +10,8 @@
 namespace rag6d {
 
 struct SimplifiedMesh {
-  Mesh mesh;            // the input's vertices and attributes, the kept faces
-  double error = 0;     // the simplifier's estimate of the surface's displacement, model units
+  Mesh mesh;         // the input's vertices and attributes, the kept faces
+  double error = 0;  // the simplifier's estimate of the surface's displacement, model units
 };
 
 // Collapses edges until the next collapse would move the surface by more than max_error (estimated);

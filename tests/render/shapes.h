@@ -38,8 +38,8 @@ inline Mesh sphere_mesh(float radius, int rings, int segments) {
   for (int r = 1; r < rings; ++r)
     for (int s = 0; s < segments; ++s) {
       const float theta = pi * r / rings, phi = 2 * pi * s / segments;
-      mesh.vertices.push_back(radius * Eigen::Vector3f(std::sin(theta) * std::cos(phi),
-                                                       std::sin(theta) * std::sin(phi), std::cos(theta)));
+      mesh.vertices.push_back(
+          radius * Eigen::Vector3f(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta)));
     }
   mesh.vertices.push_back({0, 0, -radius});
   const int south = static_cast<int>(mesh.vertices.size()) - 1;
