@@ -89,13 +89,15 @@ std::vector<double> logged_losses(const fs::path& run) {
 // the first step the moments of 1 and 2 processes differ by 2e-6 relative (rounding: the gradients are
 // the same); after 3 steps by 5.8e-3, as Adam's lr-sized steps on near-zero gradients feed that rounding
 // back (1 and 2 threads of one process give identical moments); without synchronised BatchNorm, by 0.1.
+// The feedback depends on the data: after the training crops' ground truth came from simplified
+// meshes (d0d37e1) the 3-step moments differed by 1.1e-2, so the bound is 2e-2, still well below 0.1.
 void require_same_training(const fs::path& a, const fs::path& b) {
   const std::vector<double> la = logged_losses(a), lb = logged_losses(b);
   REQUIRE(la.size() == lb.size());
   for (size_t i = 0; i < la.size(); ++i) CHECK(lb[i] == Approx(la[i]).epsilon(1e-4));
   const fs::path ca = a / "checkpoint.safetensors", cb = b / "checkpoint.safetensors";
-  CHECK(relative_difference(ca, cb, ".exp_avg") < 1e-2);
-  CHECK(relative_difference(ca, cb, ".exp_avg_sq") < 1e-2);
+  CHECK(relative_difference(ca, cb, ".exp_avg") < 2e-2);
+  CHECK(relative_difference(ca, cb, ".exp_avg_sq") < 2e-2);
 }
 
 }  // namespace
