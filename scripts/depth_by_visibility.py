@@ -4,8 +4,9 @@
   scripts/depth_by_visibility.py RESULTS.csv DATASET/SPLIT [--bins 0,0.5,0.8,0.95,1]
 
 RESULTS.csv is a BOP results file (rag6d infer writes one); DATASET/SPLIT the split folder whose
-scene_gt.json and scene_gt_info.json hold the ground truth (e.g. ../shared/data/lmo/test). Each
-estimate is matched to the GT instance of its object in its image with the nearest translation.
+scene_gt.json and scene_gt_info.json hold the ground truth (e.g. ../shared/data/lmo/test). In each
+image, the estimates of an object are matched one to one to its GT instances, nearest translations
+first.
 Prints, per bin of visib_fract: the instances, the median ratio of estimated to true depth
 (z_est / z_gt, > 1: too far) and the fraction within 5 % and 10 %. From an RGB crop the depth is the
 least certain part of a pose, and MSSD's thresholds (5-50 % of the diameter) need it within a few %;
@@ -53,6 +54,24 @@ def ground_truth(split_dir):
     return instances
 
 
+def matches(estimates, instances):
+    """-> [(t, t_gt, visib_fract)]: per image and object, pairs nearest first, each used once."""
+    groups = {}
+    for scene, im, obj, t_gt, visib in instances:
+        groups.setdefault((scene, im, obj), []).append((t_gt, visib))
+    out = []
+    for key, gts in groups.items():
+        ests = estimates.get(key, [])
+        pairs = sorted((math.dist(e, g[0]), i, j) for i, e in enumerate(ests) for j, g in enumerate(gts))
+        used_e, used_g = set(), set()
+        for _, i, j in pairs:
+            if i not in used_e and j not in used_g:
+                used_e.add(i)
+                used_g.add(j)
+                out.append((ests[i], gts[j][0], gts[j][1]))
+    return out
+
+
 def bin_of(visib, edges):
     """Index of the bin [edges[k], edges[k + 1]) holding visib, the last bin closed; None outside."""
     for k in range(len(edges) - 1):
@@ -79,11 +98,7 @@ def main():
     except OSError as e:
         sys.exit(f"{e.filename}: {e.strerror}")
     ratios = [[] for _ in edges[:-1]]
-    for scene, im, obj, t_gt, visib in instances:
-        candidates = estimates.get((scene, im, obj))
-        if not candidates:
-            continue
-        t = min(candidates, key=lambda e: math.dist(e, t_gt))
+    for t, t_gt, visib in matches(estimates, instances):
         b = bin_of(visib, edges)
         if b is not None:
             ratios[b].append(t[2] / t_gt[2])

@@ -86,6 +86,19 @@ if(RAG6D_PYTHON_MODULE_DIR)
   endforeach()
 endif()
 
+# The hand-run scripts' own tests (tests/scripts/test_*.py, unittest, plain python3).
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  file(GLOB script_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_*.py)
+  foreach(test ${script_tests})
+    get_filename_component(name ${test} NAME_WE)
+    add_test(NAME "scripts: ${name}" COMMAND ${Python3_EXECUTABLE} -m unittest -v ${name}
+      WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/scripts)
+    set_tests_properties("scripts: ${name}" PROPERTIES ENVIRONMENT
+      "PYTHONDONTWRITEBYTECODE=1;RAG6D_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+  endforeach()
+endif()
+
 # The installed CMake package: installs this build into a temporary prefix, then configures, builds
 # and runs examples/consumer against it (tests/package/consumer_test.cmake).
 add_test(NAME "package: an example consumer builds against the installed tree and runs"
