@@ -73,30 +73,28 @@ if(POLICY CMP0110)
   cmake_policy(SET CMP0110 NEW)
 endif()
 
-# The Python module's tests (tests/python/test_*.py, unittest), one ctest test per file, run with
-# the Python the module was built for.
-if(RAG6D_PYTHON_MODULE_DIR)
-  file(GLOB python_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py)
-  foreach(test ${python_tests})
+# One ctest test per tests/AREA/test_*.py file (unittest), named "AREA: test_name", run with
+# PYTHON in that folder with the environment ENV (a list of VAR=value).
+function(rag6d_add_unittests area python env)
+  file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/test_*.py)
+  foreach(test ${tests})
     get_filename_component(name ${test} NAME_WE)
-    add_test(NAME "python: ${name}" COMMAND ${RAG6D_PYTHON} -m unittest -v ${name}
-      WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
-    set_tests_properties("python: ${name}" PROPERTIES ENVIRONMENT
-      "PYTHONPATH=${RAG6D_PYTHON_MODULE_DIR};PYTHONDONTWRITEBYTECODE=1;RAG6D_QUIET=1;RAG6D_EXE=$<TARGET_FILE:rag6d>;RAG6D_SOURCE_DIR=${CMAKE_SOURCE_DIR};RAG6D_SHARED_DATA=${RAG6D_SHARED_DATA}")
+    add_test(NAME "${area}: ${name}" COMMAND ${python} -m unittest -v ${name}
+      WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${area})
+    set_tests_properties("${area}: ${name}" PROPERTIES ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1;${env}")
   endforeach()
+endfunction()
+
+# The Python module's tests, run with the Python the module was built for.
+if(RAG6D_PYTHON_MODULE_DIR)
+  rag6d_add_unittests(python ${RAG6D_PYTHON}
+    "PYTHONPATH=${RAG6D_PYTHON_MODULE_DIR};RAG6D_QUIET=1;RAG6D_EXE=$<TARGET_FILE:rag6d>;RAG6D_SOURCE_DIR=${CMAKE_SOURCE_DIR};RAG6D_SHARED_DATA=${RAG6D_SHARED_DATA}")
 endif()
 
-# The hand-run scripts' own tests (tests/scripts/test_*.py, unittest, plain python3).
+# The hand-run scripts' own tests (scripts/*.py use plain python3).
 find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
-  file(GLOB script_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_*.py)
-  foreach(test ${script_tests})
-    get_filename_component(name ${test} NAME_WE)
-    add_test(NAME "scripts: ${name}" COMMAND ${Python3_EXECUTABLE} -m unittest -v ${name}
-      WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/scripts)
-    set_tests_properties("scripts: ${name}" PROPERTIES ENVIRONMENT
-      "PYTHONDONTWRITEBYTECODE=1;RAG6D_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
-  endforeach()
+  rag6d_add_unittests(scripts ${Python3_EXECUTABLE} "RAG6D_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
 endif()
 
 # The installed CMake package: installs this build into a temporary prefix, then configures, builds
