@@ -77,13 +77,19 @@ struct ModelConfig {
   // true: the mask decoder also joins layer1 and the stem like the query decoder. Without skips its
   // masks are crop/8 blobs upsampled, which at small crops (64: 8 x 8) lose the outline.
   bool mask_skips = false;
+  // true: the mask decoder also predicts the whole (amodal) silhouette, occluded parts included,
+  // which the pose score's silhouette term compares renders with (the visible mask still picks the
+  // pixels correspondences are drawn from). The visible mask against a whole render counts every
+  // occluded pixel as disagreement and pushes occluded objects away (docs/results.md, session 13).
+  bool whole_mask = false;
   KeyModelConfig keys;
   // The crop's RGB as network input (train/input_normalization.h): "per_crop" standardises each channel
   // by the crop's own mean and std, "imagenet" by ImageNet's. Training and inference use the same.
   std::string input_normalization = "per_crop";
 };
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ModelConfig, variant, crop, emb_dim, vit, trunk, global, respc,
-                                                query_decoder, mask_decoder, mask_skips, keys, input_normalization)
+                                                query_decoder, mask_decoder, mask_skips, whole_mask, keys,
+                                                input_normalization)
 
 struct KbConfig {
   int points = 3000;           // N_p surface points per object (farthest-point subsampled)

@@ -19,6 +19,9 @@ std::map<int, std::pair<Tensor, Tensor>> key_inputs(const std::map<int, Knowledg
   for (const auto& [id, kb] : knowledge) out[id] = {kb.points, kb.features};
   return out;
 }
+
+// Mask channels per output slice: the visible mask, and with model.whole_mask the whole silhouette.
+int64_t mask_channels(const ModelConfig& c) { return c.whole_mask ? 2 : 1; }
 }  // namespace
 
 Tensor normalize_imagenet(const Tensor& rgb) {
@@ -74,8 +77,8 @@ Rag6dModel::Rag6dModel(const ModelConfig& c, const KbConfig& kb, const std::map<
   query_decoder = register_module("query_decoder", std::make_shared<QueryDecoder>(decoder_in, layer1_ch, stem_ch,
                                                                                   c.query_decoder, c.emb_dim * slices));
   mask_decoder = register_module(
-      "mask_decoder", std::make_shared<MaskDecoder>(decoder_in, c.mask_decoder, slices, c.mask_skips ? layer1_ch : 0,
-                                                    c.mask_skips ? stem_ch : 0));
+      "mask_decoder", std::make_shared<MaskDecoder>(decoder_in, c.mask_decoder, slices * mask_channels(c),
+                                                    c.mask_skips ? layer1_ch : 0, c.mask_skips ? stem_ch : 0));
   keys = register_module(
       "keys", std::make_shared<KeyModel>(c.keys, use_kb, use_kb ? c.vit.embed_dim : 0, key_inputs(knowledge)));
 }
@@ -131,6 +134,7 @@ NetworkOutput Rag6dModel::forward(const Tensor& images, const std::vector<int>& 
     for (int id : obj_ids) query_slots.slot.push_back(keys->object_index(id));
     query_slots.width = config.emb_dim;
     mask_slots.slot = query_slots.slot;
+    mask_slots.width = mask_channels(config);
   }
   NetworkOutput out;
   {
@@ -140,6 +144,11 @@ NetworkOutput Rag6dModel::forward(const Tensor& images, const std::vector<int>& 
   {
     FlopScope scope("mask_decoder");
     out.mask_logits = mask_decoder->forward(decoder_input, layer1, stem, mask_slots);
+  }
+  if (config.whole_mask) {  // channel 0 visible, 1 whole (per object slice in the ablation)
+    const std::vector<Tensor> masks = split(out.mask_logits, {1, 1}, 1);
+    out.mask_logits = masks[0];
+    out.whole_mask_logits = masks[1];
   }
   return out;
 }

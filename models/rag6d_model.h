@@ -26,7 +26,8 @@ namespace rag6d {
 
 struct NetworkOutput {
   Tensor queries;      // (B, emb_dim, crop, crop)
-  Tensor mask_logits;  // (B, 1, crop, crop)
+  Tensor mask_logits;        // (B, 1, crop, crop): the visible mask
+  Tensor whole_mask_logits;  // (B, 1, crop, crop): the whole silhouette; undefined without model.whole_mask
 };
 
 class Rag6dModel : public nn::Module {

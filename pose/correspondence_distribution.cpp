@@ -37,11 +37,18 @@ CorrespondenceDistribution::CorrespondenceDistribution(const QueryImage& query, 
   usable_.resize(all.size());
   for (int p : all)
     usable_[p] =
-        std::isfinite(log_normaliser_[p]) && std::isfinite(mask_logit(p)) && query.embeddings.row(p).allFinite();
+        std::isfinite(log_normaliser_[p]) && std::isfinite(mask_logit(p)) && query.embeddings.row(p).allFinite() &&
+        (query.whole_mask_logits.empty() || std::isfinite(query.whole_mask_logits.ptr<float>()[p]));
 }
 
 float CorrespondenceDistribution::mask_log_prob(int pixel, bool inside) const {
   const float logit = mask_logit(pixel);
+  return log_sigmoid(inside ? logit : -logit);
+}
+
+float CorrespondenceDistribution::silhouette_log_prob(int pixel, bool inside) const {
+  if (query_.whole_mask_logits.empty()) return mask_log_prob(pixel, inside);
+  const float logit = query_.whole_mask_logits.ptr<float>()[pixel];
   return log_sigmoid(inside ? logit : -logit);
 }
 

@@ -43,6 +43,9 @@ class CorrespondenceDistribution {
   float mask_logit(int pixel) const { return query_.mask_logits.ptr<float>()[pixel]; }
   // log p(mask(x) = inside) and its complement, from the logit without overflow.
   float mask_log_prob(int pixel, bool inside) const;
+  // log p(the object's whole silhouette does (not) cover the pixel): from the whole-mask logits when
+  // the query has them, else the visible mask's.
+  float silhouette_log_prob(int pixel, bool inside) const;
 
   // Usable pixels whose mask probability is at least min_probability, in pixel order.
   std::vector<int> mask_pixels(float min_probability) const;

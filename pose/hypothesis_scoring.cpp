@@ -14,9 +14,9 @@ PoseScorer::PoseScorer(const CorrespondenceDistribution& distribution, const Obj
   inside_gain_.assign(n, 0.0f);
   for (int p = 0; p < n; ++p) {
     if (!distribution.usable(p)) continue;
-    const float outside = distribution.mask_log_prob(p, false);
+    const float outside = distribution.silhouette_log_prob(p, false);
     outside_sum_ += outside;
-    inside_gain_[p] = distribution.mask_log_prob(p, true) - outside;
+    inside_gain_[p] = distribution.silhouette_log_prob(p, true) - outside;
     ++usable_count_;
   }
 }

@@ -4,7 +4,9 @@
 //         + mean over covered usable pixels of log P(k_visible(x) | x) / ln M,
 // where rendered(x) says whether a surface point is visible at x (surface_projection.h) and
 // k_visible(x) is that point. The first term rewards silhouette agreement, the second agreement of
-// the visible surface with the per-pixel correspondence distributions.
+// the visible surface with the per-pixel correspondence distributions. mask(x) is the whole-silhouette
+// mask when the network predicts one (model.whole_mask), else the visible mask as in SurfEmb, which
+// counts an occluded object's hidden pixels as disagreement and so favours poses too far away.
 #include <vector>
 
 #include "pose/correspondence_distribution.h"

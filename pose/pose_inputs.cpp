@@ -39,6 +39,12 @@ void validate_inputs(const QueryImage& query, const ObjectKeys& object, const In
               query.mask_logits.cols == query.width,
           "mask logits must be CV_32F " + shape(query.height, query.width) + ", got type " +
               std::to_string(query.mask_logits.type()) + " " + shape(query.mask_logits.rows, query.mask_logits.cols));
+  require(query.whole_mask_logits.empty() ||
+              (query.whole_mask_logits.type() == CV_32F && query.whole_mask_logits.rows == query.height &&
+               query.whole_mask_logits.cols == query.width),
+          "whole-mask logits must be empty or CV_32F " + shape(query.height, query.width) + ", got type " +
+              std::to_string(query.whole_mask_logits.type()) + " " +
+              shape(query.whole_mask_logits.rows, query.whole_mask_logits.cols));
   require(crop.width == query.width && crop.height == query.height,
           "intrinsics are for " + std::to_string(crop.width) + " x " + std::to_string(crop.height) +
               " pixels, the query image is " + std::to_string(query.width) + " x " + std::to_string(query.height));
@@ -66,10 +72,13 @@ QueryImage down_sample(const QueryImage& query, int factor) {
   out.width = (query.width + factor - 1) / factor;
   out.embeddings.resize(out.pixel_count(), query.embeddings.cols());
   out.mask_logits.create(out.height, out.width, CV_32F);
+  const bool whole = !query.whole_mask_logits.empty();
+  if (whole) out.whole_mask_logits.create(out.height, out.width, CV_32F);
   for (int v = 0; v < out.height; ++v)
     for (int u = 0; u < out.width; ++u) {
       out.embeddings.row(v * out.width + u) = query.embeddings.row(v * factor * query.width + u * factor);
       out.mask_logits.at<float>(v, u) = query.mask_logits.at<float>(v * factor, u * factor);
+      if (whole) out.whole_mask_logits.at<float>(v, u) = query.whole_mask_logits.at<float>(v * factor, u * factor);
     }
   return out;
 }

@@ -16,7 +16,10 @@ using RowMatrixXf = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::
 struct QueryImage {
   int height = 0, width = 0;
   RowMatrixXf embeddings;  // (height * width) x E; pixel (u, v) is row v * width + u
-  cv::Mat mask_logits;     // height x width, CV_32F
+  cv::Mat mask_logits;     // height x width, CV_32F: the visible mask
+  // Optional (model.whole_mask), height x width CV_32F: the whole silhouette, hidden parts included.
+  // The pose score compares renders with it instead of the visible mask (hypothesis_scoring.h).
+  cv::Mat whole_mask_logits;
 
   int pixel_count() const { return height * width; }
 };

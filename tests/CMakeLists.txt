@@ -57,10 +57,19 @@ foreach(variant rag6d surfemb)
   set_tests_properties(twin_parity_tiny_${variant} PROPERTIES SKIP_RETURN_CODE 77)
 endforeach()
 set_tests_properties(twin_parity_tiny_rag6d PROPERTIES FIXTURES_SETUP twin_checkpoint)
-add_test(NAME twin_parity_tiny_surfemb_mask_skips COMMAND ${RAG6D_TWIN_PYTHON} ${twin}/parity.py
-         --writer $<TARGET_FILE:write_twin_step> --config ${CMAKE_SOURCE_DIR}/configs/tiny.json --variant surfemb
-         --set "{\"model\": {\"mask_skips\": true}}" --work ${CMAKE_BINARY_DIR}/twin/tiny_surfemb_mask_skips)
-set_tests_properties(twin_parity_tiny_surfemb_mask_skips PROPERTIES SKIP_RETURN_CODE 77)
+# The model switches on the SurfEmb ablation, whose per-object output slices they change:
+# mask_skips alone, and with whole_mask (two mask channels per slice) as the LM-O protocol trains.
+foreach(switches mask_skips mask_skips_whole_mask)
+  if(switches STREQUAL "mask_skips")
+    set(patch "{\"model\": {\"mask_skips\": true}}")
+  else()
+    set(patch "{\"model\": {\"mask_skips\": true, \"whole_mask\": true}}")
+  endif()
+  add_test(NAME twin_parity_tiny_surfemb_${switches} COMMAND ${RAG6D_TWIN_PYTHON} ${twin}/parity.py
+           --writer $<TARGET_FILE:write_twin_step> --config ${CMAKE_SOURCE_DIR}/configs/tiny.json --variant surfemb
+           --set ${patch} --work ${CMAKE_BINARY_DIR}/twin/tiny_surfemb_${switches})
+  set_tests_properties(twin_parity_tiny_surfemb_${switches} PROPERTIES SKIP_RETURN_CODE 77)
+endforeach()
 add_test(NAME twin_export_round_trip COMMAND ${RAG6D_TWIN_PYTHON} ${twin}/test_export.py
          --checkpoint ${CMAKE_BINARY_DIR}/twin/tiny_rag6d/f32/final.safetensors
          --kb ${CMAKE_BINARY_DIR}/twin/tiny_rag6d/f32/kb --work ${CMAKE_BINARY_DIR}/twin/export)

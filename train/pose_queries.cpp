@@ -31,9 +31,12 @@ QueryImage query_image(const NetworkOutput& out) {
   QueryImage query;
   query.height = query.width = static_cast<int>(S);
   query.embeddings = Eigen::Map<const RowMatrixXf>(q.data<float>(), S * S, E);
-  const Tensor m = out.mask_logits.contiguous();
-  query.mask_logits =
-      cv::Mat(static_cast<int>(S), static_cast<int>(S), CV_32F, const_cast<float*>(m.data<float>())).clone();
+  const auto plane = [S](const Tensor& logits) {
+    const Tensor m = logits.contiguous();
+    return cv::Mat(static_cast<int>(S), static_cast<int>(S), CV_32F, const_cast<float*>(m.data<float>())).clone();
+  };
+  query.mask_logits = plane(out.mask_logits);
+  if (out.whole_mask_logits.defined()) query.whole_mask_logits = plane(out.whole_mask_logits);
   return query;
 }
 

@@ -21,8 +21,11 @@ StepLosses training_step(TrainingRun& run, const TrainingBatch& batch, int64_t s
   nn::apply_lr_schedule(run.adam, step, {t.warmup_steps, t.steps, t.decay_steps});
   run.adam.zero_grad();
   const Losses l = compute_losses(run.model, batch, t);
-  const std::vector<double> means = run.parallel.batch_means({l.total.item(), l.infonce.item(), l.mask.item()});
-  const StepLosses losses{means[0], means[1], means[2]};
+  std::vector<double> values{l.total.item(), l.infonce.item(), l.mask.item()};
+  if (l.whole_mask.defined()) values.push_back(l.whole_mask.item());
+  const std::vector<double> means = run.parallel.batch_means(values);
+  StepLosses losses{means[0], means[1], means[2]};
+  if (l.whole_mask.defined()) losses.whole_mask = means[3];
   if (!std::isfinite(losses.total))
     throw std::runtime_error("step " + std::to_string(step) + ": the " +
                              (std::isfinite(losses.infonce) ? "mask" : "InfoNCE") + " loss is not finite (InfoNCE " +

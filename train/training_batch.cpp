@@ -44,12 +44,15 @@ TrainingBatch collate(std::vector<TrainingSample> samples, const std::string& in
   std::vector<cv::Mat> crops;
   TrainingBatch batch;
   batch.masks = Tensor::empty({b, 1, size, size});
+  batch.whole_masks = Tensor::empty({b, 1, size, size});
   for (int64_t i = 0; i < b; ++i) {
     TrainingSample& s = samples[i];
     crops.push_back(s.rgb);
     cv::Mat mask;
     s.mask.convertTo(mask, CV_32F);
     copy_planes(mask, batch.masks.data<float>() + i * area);
+    s.whole_mask.convertTo(mask, CV_32F);
+    copy_planes(mask, batch.whole_masks.data<float>() + i * area);
     batch.obj_ids.push_back(s.instance.obj_id);
     batch.samples.push_back(std::move(s.samples));
     batch.crops.push_back(s.crop);

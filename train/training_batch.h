@@ -14,6 +14,7 @@ struct TrainingBatch {
   int64_t first_position = 0;               // item 0's position in the loader's stream of items
   Tensor images;                            // (B, 3, crop, crop), RGB under model.input_normalization
   Tensor masks;                             // (B, 1, crop, crop), visible mask in {0, 1}
+  Tensor whole_masks;                       // (B, 1, crop, crop), whole silhouette in {0, 1}
   std::vector<int> obj_ids;                 // B
   std::vector<ContrastiveSamples> samples;  // B, pixels index the crop (y * crop + x)
   std::vector<CropCamera> crops;            // B: K' (intrinsics), R_z and the image-to-crop map

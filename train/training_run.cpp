@@ -107,16 +107,23 @@ std::string prepare_run_folder(const LoadedConfig& c, const TrainOptions& option
 }  // namespace
 
 Losses compute_losses(Rag6dModel& model, const TrainingBatch& batch, const TrainConfig& t) {
-  const NetworkOutput out = model.forward(batch.images, batch.obj_ids);
+  Losses l;
+  l.output = model.forward(batch.images, batch.obj_ids);
+  const NetworkOutput& out = l.output;
   std::vector<Generator> noise;  // per item, from its stream position: the same in any data-parallel shard
   std::vector<Generator*> item_noise;
   for (int64_t b = 0; b < batch.size(); ++b)
     noise.emplace_back(derive_seed(t.seed, {kKeyNoiseStream, static_cast<uint64_t>(batch.first_position + b)}));
   for (Generator& g : noise) item_noise.push_back(&g);
-  Losses l;
   l.infonce = infonce_loss(out.queries, *model.keys, batch.obj_ids, batch.samples, t.key_noise, item_noise);
-  l.mask = mask_loss(out.mask_logits, batch.masks, t.mask_loss == "bce" ? MaskLoss::BinaryCrossEntropy : MaskLoss::L1);
-  l.total = add(l.infonce, mul(l.mask, t.mask_weight));
+  const MaskLoss kind = t.mask_loss == "bce" ? MaskLoss::BinaryCrossEntropy : MaskLoss::L1;
+  l.mask = mask_loss(out.mask_logits, batch.masks, kind);
+  Tensor masks = l.mask;
+  if (out.whole_mask_logits.defined()) {
+    l.whole_mask = mask_loss(out.whole_mask_logits, batch.whole_masks, kind);
+    masks = add(masks, l.whole_mask);
+  }
+  l.total = add(l.infonce, mul(masks, t.mask_weight));
   return l;
 }
 
@@ -183,12 +190,11 @@ TrainingBatch TrainingRun::next_batch() {
 
 void TrainingRun::log_step(int64_t step, const StepLosses& l) {
   if (!root_ || (step % settings().log_every != 0 && step + 1 != settings().steps)) return;
-  log_ << nlohmann::json{{"step", step},       {"loss", l.total},
-                         {"infonce", l.infonce}, {"mask", l.mask},
-                         {"lr", adam.groups()[0].lr}, {"seconds", seconds()}}
-              .dump()
-       << "\n"
-       << std::flush;
+  nlohmann::json line{{"step", step},       {"loss", l.total},
+                      {"infonce", l.infonce}, {"mask", l.mask},
+                      {"lr", adam.groups()[0].lr}, {"seconds", seconds()}};
+  if (std::isfinite(l.whole_mask)) line["whole_mask"] = l.whole_mask;
+  log_ << line.dump() << "\n" << std::flush;
 }
 
 std::string TrainingRun::kept_checkpoint() const {

@@ -4,6 +4,7 @@
 // fresh or resumed from its checkpoint; log.jsonl, checkpoints, loss curve). Rank 0 alone reads and
 // writes the run folder.
 #include <chrono>
+#include <cmath>
 #include <fstream>
 #include <memory>
 #include <string>
@@ -21,6 +22,7 @@ namespace rag6d {
 // The losses of one step, averaged over the whole batch (every process's shard).
 struct StepLosses {
   double total = 0, infonce = 0, mask = 0;
+  double whole_mask = NAN;  // NaN without model.whole_mask
 };
 
 class TrainingRun {
@@ -72,6 +74,8 @@ class TrainingRun {
 // One step's losses of a batch: InfoNCE of the queries against the keys, and the mask loss.
 struct Losses {
   Tensor total, infonce, mask;
+  Tensor whole_mask;     // with model.whole_mask; weighted as the visible mask's loss
+  NetworkOutput output;  // what they were computed from
 };
 Losses compute_losses(Rag6dModel& model, const TrainingBatch& batch, const TrainConfig& train);
 

@@ -104,8 +104,8 @@ std::optional<TrainingSample> TrainingSampleBuilder::build(const TrainingInstanc
   render.depth = render.coords = true;
   render.object_coords = ObjectCoords::Normalized;
   const RenderOutput gt = renderer_->render(s.crop.intrinsics, handle->second, s.pose, render);
-  s.mask = (warp_to_crop(mask_visib, s.crop, cv::INTER_NEAREST) > 0) & (gt.depth > 0);
-  s.mask /= 255;
+  s.whole_mask = (gt.depth > 0) / 255;
+  s.mask = (warp_to_crop(mask_visib, s.crop, cv::INTER_NEAREST) > 0) & s.whole_mask;
   if (cv::countNonZero(s.mask) == 0) return std::nullopt;
 
   s.rgb = crop_rgb(image, s.crop);

@@ -33,6 +33,7 @@ struct TrainingSample {
   Pose pose;                   // GT, model to crop camera
   cv::Mat rgb;                 // CV_32FC3, RGB in [0, 1], crop_size^2 (augmented when asked)
   cv::Mat mask;                // CV_8U, 1 = visible object pixel
+  cv::Mat whole_mask;          // CV_8U, 1 = pixel of the rendered object, hidden or not
   ContrastiveSamples samples;  // pixels index the crop: y * crop_size + x
 };
 

@@ -44,6 +44,25 @@ TEST_CASE("the tiny network maps crops to queries and mask logits at crop resolu
   }
 }
 
+TEST_CASE("with model.whole_mask the mask decoder also gives whole-silhouette logits, one more channel per slice") {
+  for (const char* variant : {"rag6d", "surfemb"}) {
+    INFO(variant);
+    test::ModelSections c = tiny_sections(variant);
+    Rag6dModel plain(c.model, c.kb, tiny_knowledge(c), "");
+    c.model.whole_mask = true;
+    Rag6dModel model(c.model, c.kb, tiny_knowledge(c), "");
+    Generator gen(1);
+    const Tensor images = normalize_imagenet(rand({2, 3, c.model.crop, c.model.crop}, gen));
+    const NetworkOutput out = model.forward(images, {7, 3});
+    CHECK(out.mask_logits.shape() == Shape{2, 1, c.model.crop, c.model.crop});
+    REQUIRE(out.whole_mask_logits.defined());
+    CHECK(out.whole_mask_logits.shape() == Shape{2, 1, c.model.crop, c.model.crop});
+    CHECK(test::max_diff(out.mask_logits, out.whole_mask_logits) > 1e-4);  // two outputs, not one twice
+    CHECK_FALSE(plain.forward(images, {7, 3}).whole_mask_logits.defined());
+    CHECK(model.mask_decoder->head->weight.size(0) == 2 * plain.mask_decoder->head->weight.size(0));
+  }
+}
+
 TEST_CASE("inference with the batch norms folded gives the eval-mode queries and mask of both variants") {
   for (const char* variant : {"rag6d", "surfemb"}) {
     INFO(variant);

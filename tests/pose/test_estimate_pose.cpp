@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 
 #include "core/parallel.h"
+#include "pose/hypothesis_scoring.h"
 #include "synthetic_scene.h"
 
 using namespace rag6d;
@@ -126,4 +127,30 @@ TEST_CASE("estimate_pose gives the same result for any number of threads", "[est
   CHECK(one.score == two.score);
   CHECK(one.hypothesis.R == two.hypothesis.R);
   CHECK(one.pose.t == two.pose.t);
+}
+
+TEST_CASE("with a whole-silhouette mask the score of an occluded object peaks at its true depth", "[estimate_pose]") {
+  // The left half of the box hidden by an occluder: the visible mask says background there and the
+  // pixels carry random embeddings; the whole mask still covers the box.
+  SyntheticScene s = make_scene({});
+  s.query.whole_mask_logits = s.query.mask_logits.clone();
+  std::mt19937_64 rng(5);
+  std::normal_distribution<float> noise(0.0f, 1.0f);
+  for (int v = 0; v < s.camera.height; ++v)
+    for (int u = 0; u < s.camera.width / 2; ++u) {
+      s.query.mask_logits.at<float>(v, u) = -6.0f;
+      for (Eigen::Index e = 0; e < s.query.embeddings.cols(); ++e)
+        s.query.embeddings(v * s.camera.width + u, e) = 0.1f * noise(rng);
+    }
+  const auto scores_along_the_ray = [&](const QueryImage& query) {
+    const CorrespondenceDistribution distribution(query, s.object.keys);
+    const PoseScorer scorer(distribution, s.object, s.camera);
+    std::vector<Pose> poses;
+    for (double scale : {0.9, 1.0, 1.1, 1.2}) poses.push_back({s.truth.R, s.truth.t * scale});
+    return scorer.score_all(poses);
+  };
+  const std::vector<double> whole = scores_along_the_ray(s.query);
+  CHECK(whole[1] > whole[0]);
+  CHECK(whole[1] > whole[2]);
+  CHECK(whole[1] > whole[3]);
 }

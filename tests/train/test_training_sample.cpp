@@ -84,6 +84,24 @@ TEST_CASE("the crop mask is the warped mask_visib within the rendered object, an
   CHECK(hi <= 1);
 }
 
+TEST_CASE("the whole mask is the rendered silhouette: it holds the visible mask and matches BOP's full mask") {
+  test::TinyTrainingSet& f = test::tiny_training_set();
+  TrainingSampleBuilder builder(f.data, "train", f.models, options(false));
+  int occluded = 0;
+  for (const TrainingInstance& instance : f.instances) {
+    const std::optional<TrainingSample> s = builder.build(instance, 3);
+    if (!s) continue;
+    CHECK(cv::countNonZero(s->mask & ~s->whole_mask) == 0);
+    const cv::Mat full = warp_to_crop(
+        bop::read_mask(f.data.mask_path("train", instance.scene_id, instance.im_id, instance.gt_id, false)), s->crop,
+        cv::INTER_NEAREST) > 0;
+    const double both = cv::countNonZero(full & (s->whole_mask > 0)), either = cv::countNonZero(full | (s->whole_mask > 0));
+    CHECK(both > 0.9 * either);
+    occluded += cv::countNonZero(s->whole_mask) > cv::countNonZero(s->mask);
+  }
+  CHECK(occluded > 0);  // some instances are partly hidden, so the two masks differ
+}
+
 TEST_CASE("a crop of an instance whose mask_visib is empty gives no sample") {
   test::TinyTrainingSet& f = test::tiny_training_set();
   const TrainingInstance& instance = f.instances[0];

@@ -6,8 +6,9 @@
 //   OUT/final.safetensors      checkpoint after the last step, with the Adam state
 //   OUT/step.safetensors       the batch (input.*), the first step's outputs (output.*), every
 //                              trainable parameter's gradient (grad.<name>) and each step's losses
-// The batch is random (crops, masks, objects alternating 1 and 2, positive pixels and coordinates);
-// the key noise is 0, as the twin cannot draw rag6d's random numbers. Usage:
+// The batch is random (crops, visible and whole masks, objects alternating 1 and 2, positive pixels
+// and coordinates); the losses are the trainer's (compute_losses); the key noise is 0, as the twin
+// cannot draw rag6d's random numbers. Usage:
 //   write_twin_step CONFIG OUT [--variant rag6d|surfemb] [--batch B] [--samples N] [--steps S]
 //                   [--lr LR] [--warmup W] [--decay D] [--dtype f32|f64] [--set JSON]
 // --set merges a JSON object into the config (e.g. '{"model": {"mask_skips": true}}').
@@ -24,11 +25,12 @@
 #include "core/ops.h"
 #include "core/random.h"
 #include "core/safetensors.h"
-#include "models/losses.h"
 #include "models/rag6d_model.h"
 #include "nn/optim.h"
 #include "train/checkpoint.h"
 #include "train/run_config.h"
+#include "train/training_batch.h"
+#include "train/training_run.h"
 
 namespace {
 
@@ -74,24 +76,24 @@ Options parse(int argc, char** argv) {
   return o;
 }
 
-struct Batch {
-  Tensor images, masks;
-  std::vector<int> ids;
-  std::vector<ContrastiveSamples> samples;
-};
-
-// Masks with about half of the pixels visible.
-Tensor random_mask(int batch, int crop, Generator& gen) {
-  std::vector<float> v = rand({batch, 1, crop, crop}, gen).to_floats();
-  for (float& x : v) x = x < 0.5f ? 1.0f : 0.0f;
-  return from_vector(v, {batch, 1, crop, crop});
+// Visible masks with about half of the pixels set, and whole silhouettes holding them (about 3/4).
+void random_masks(TrainingBatch& b, int batch, int crop, DType dtype, Generator& gen) {
+  std::vector<float> visible = rand({batch, 1, crop, crop}, gen).to_floats();
+  std::vector<float> whole = rand({batch, 1, crop, crop}, gen).to_floats();
+  for (size_t i = 0; i < visible.size(); ++i) {
+    visible[i] = visible[i] < 0.5f ? 1.0f : 0.0f;
+    whole[i] = visible[i] > 0 || whole[i] < 0.5f ? 1.0f : 0.0f;
+  }
+  b.masks = from_vector(visible, {batch, 1, crop, crop}).to(dtype);
+  b.whole_masks = from_vector(whole, {batch, 1, crop, crop}).to(dtype);
 }
 
-Batch random_batch(int batch, int crop, int samples, DType dtype, Generator& gen) {
-  Batch b{
-      normalize_imagenet(rand({batch, 3, crop, crop}, gen)).to(dtype), random_mask(batch, crop, gen).to(dtype), {}, {}};
+TrainingBatch random_batch(int batch, int crop, int samples, DType dtype, Generator& gen) {
+  TrainingBatch b;
+  b.images = normalize_imagenet(rand({batch, 3, crop, crop}, gen)).to(dtype);
+  random_masks(b, batch, crop, dtype, gen);
   for (int i = 0; i < batch; ++i) {
-    b.ids.push_back(1 + i % 2);
+    b.obj_ids.push_back(1 + i % 2);
     ContrastiveSamples s;
     for (int k = 0; k < samples; ++k) s.pixels.push_back(gen.randint(0, int64_t(crop) * crop));
     s.positive_coords = sub(mul(rand({samples, 3}, gen), 2.0), scalar_tensor(1.0)).to(dtype);
@@ -140,9 +142,10 @@ int run(const Options& o) {
   save_checkpoint(o.out + "/initial.safetensors", model, nullptr, info);
 
   Generator gen(7);
-  const Batch b = random_batch(o.batch, c.model.crop, o.samples, o.dtype, gen);
+  const TrainingBatch b = random_batch(o.batch, c.model.crop, o.samples, o.dtype, gen);
   std::map<std::string, Tensor> dump{{"input.images", b.images}, {"input.masks", b.masks}};
-  std::vector<int64_t> ids(b.ids.begin(), b.ids.end());
+  if (c.model.whole_mask) dump["input.whole_masks"] = b.whole_masks;
+  std::vector<int64_t> ids(b.obj_ids.begin(), b.obj_ids.end());
   dump["input.obj_ids"] = as_tensor(ids);
   for (int i = 0; i < o.batch; ++i) {
     const std::string n = std::to_string(i);
@@ -160,25 +163,22 @@ int run(const Options& o) {
       trainable_names += (trainable_names.empty() ? "" : ",") + name;
     }
   nn::Adam adam({{trainable, c.train.lr}});
-  Generator unused(0);
-  const std::vector<Generator*> noise(b.ids.size(), &unused);
   for (int step = 0; step < o.steps; ++step) {
     nn::apply_lr_schedule(adam, step, {c.train.warmup_steps, c.train.steps, c.train.decay_steps});
     adam.zero_grad();
-    const NetworkOutput out = model.forward(b.images, b.ids);
-    const Tensor infonce = infonce_loss(out.queries, *model.keys, b.ids, b.samples, 0, noise);
-    const Tensor mask =
-        mask_loss(out.mask_logits, b.masks, c.train.mask_loss == "bce" ? MaskLoss::BinaryCrossEntropy : MaskLoss::L1);
-    const Tensor total = add(infonce, mul(mask, c.train.mask_weight));
-    dump["loss.infonce." + std::to_string(step)] = infonce.detach();
-    dump["loss.mask." + std::to_string(step)] = mask.detach();
-    total.backward();
+    const Losses l = compute_losses(model, b, c.train);  // the trainer's own losses
+    const std::string n = std::to_string(step);
+    dump["loss.infonce." + n] = l.infonce.detach();
+    dump["loss.mask." + n] = l.mask.detach();
+    if (l.whole_mask.defined()) dump["loss.whole_mask." + n] = l.whole_mask.detach();
+    l.total.backward();
     if (step == 0) {
-      dump["output.queries"] = out.queries.detach();
-      dump["output.mask_logits"] = out.mask_logits.detach();
+      dump["output.queries"] = l.output.queries.detach();
+      dump["output.mask_logits"] = l.output.mask_logits.detach();
+      if (l.output.whole_mask_logits.defined()) dump["output.whole_mask_logits"] = l.output.whole_mask_logits.detach();
       NoGradGuard no_grad;
       for (int i = 0; i < o.batch; ++i)
-        dump["output.keys." + std::to_string(i)] = model.keys->forward(b.ids[i], b.samples[i].positive_coords);
+        dump["output.keys." + std::to_string(i)] = model.keys->forward(b.obj_ids[i], b.samples[i].positive_coords);
       for (const auto& [name, p] : model.named_parameters())
         if (p.grad().defined()) dump["grad." + name] = p.grad();
     }

@@ -37,7 +37,7 @@ def median_ms(run, repeat):
 def random_batch(config, batch, gen):
     S, t = config["model"]["crop"], config["train"]
     return {"images": normalize_imagenet(torch.rand(batch, 3, S, S, generator=gen)),
-            "masks": torch.zeros(batch, 1, S, S), "obj_ids": [1] * batch,
+            "masks": torch.zeros(batch, 1, S, S), "whole_masks": torch.zeros(batch, 1, S, S), "obj_ids": [1] * batch,
             "samples": [{"pixels": torch.randint(0, S * S, (t["n_pos"],), generator=gen),
                          "positive_coords": torch.rand(t["n_pos"], 3, generator=gen),
                          "negative_coords": torch.rand(t["n_neg"], 3, generator=gen)} for _ in range(batch)]}

@@ -23,9 +23,10 @@ def infonce_loss(queries, keys, obj_ids, samples, key_noise=0.0, generator=None)
     return total / B
 
 
-def mask_loss(mask_logits, visible_masks, kind="l1"):
+def mask_loss(mask_logits, masks, kind="l1"):
+    """masks in {0, 1}: the visible mask, or the whole silhouette with model.whole_mask."""
     if kind == "l1":
-        return (torch.sigmoid(mask_logits) - visible_masks).abs().mean()
+        return (torch.sigmoid(mask_logits) - masks).abs().mean()
     if kind == "bce":
-        return F.binary_cross_entropy_with_logits(mask_logits, visible_masks)
+        return F.binary_cross_entropy_with_logits(mask_logits, masks)
     raise ValueError(f"mask loss {kind!r} is not 'l1' or 'bce'")

@@ -200,8 +200,10 @@ class Rag6dTwin(nn.Module):
         slices = 1 if self.use_kb else len(knowledge)
         self.query_decoder = QueryDecoder(decoder_in, layer1_ch, 64, m["query_decoder"], m["emb_dim"] * slices)
         skips = m.get("mask_skips", False)
-        self.mask_decoder = MaskDecoder(decoder_in, m["mask_decoder"], slices, layer1_ch if skips else 0,
-                                        64 if skips else 0)
+        # Per slice: the visible mask, and with model.whole_mask the whole silhouette after it.
+        self.mask_channels = 2 if m.get("whole_mask", False) else 1
+        self.mask_decoder = MaskDecoder(decoder_in, m["mask_decoder"], slices * self.mask_channels,
+                                        layer1_ch if skips else 0, 64 if skips else 0)
         self.keys = KeyModel(m["keys"], self.use_kb, visual_dim, knowledge)
 
     @property
@@ -209,7 +211,8 @@ class Rag6dTwin(nn.Module):
         return self._modules["global"]
 
     def forward(self, images, obj_ids):
-        """images (B, 3, crop, crop) ImageNet-normalised -> (queries (B, E, crop, crop), mask logits (B, 1, ...))."""
+        """images (B, 3, crop, crop) ImageNet-normalised -> (queries (B, E, crop, crop), mask logits
+        (B, 1, crop, crop), whole-silhouette logits (B, 1, crop, crop) with model.whole_mask, else None)."""
         B = images.shape[0]
         stem, (layer1, layer2), _ = self.trunk(images)
         decoder_input = layer2
@@ -230,8 +233,11 @@ class Rag6dTwin(nn.Module):
         if not self.use_kb:
             E, idx = self.emb_dim, [self.keys.object_index(i) for i in obj_ids]
             queries = torch.cat([queries[b:b + 1, k * E:(k + 1) * E] for b, k in enumerate(idx)], 0)
-            mask_logits = torch.cat([mask_logits[b:b + 1, k:k + 1] for b, k in enumerate(idx)], 0)
-        return queries, mask_logits
+            C = self.mask_channels
+            mask_logits = torch.cat([mask_logits[b:b + 1, k * C:(k + 1) * C] for b, k in enumerate(idx)], 0)
+        if self.mask_channels == 1:
+            return queries, mask_logits, None
+        return queries, mask_logits[:, :1], mask_logits[:, 1:]
 
     def set_attention(self, formulation):
         """"matmul" or "sdpa" (layers.ATTENTION_FORMULATIONS) for ReSPC's attentions."""

@@ -8,10 +8,10 @@ for other configs, docs/pytorch-twin.md):
 write_twin_step runs rag6d on a random batch and knowledge base and writes the batch, the first
 step's outputs and gradients and the checkpoints before and after the Adam steps; the twin loads
 the same weights, recomputes and compares (relative L2 error of each tensor). In float32 (one
-step): queries, mask logits, keys and both losses within 1e-4; the gradients' errors are printed.
-In float64 (`--steps` steps, the warm-up schedule included): the same, every gradient within
-1e-3 and every parameter and buffer after the last step within 1e-3. Exit 0 when all agree, 1 when
-not, 77 (skip) without torch.
+step): queries, mask logits (and whole-silhouette logits with model.whole_mask), keys and the
+losses within 1e-4; the gradients' errors are printed. In float64 (`--steps` steps, the warm-up
+schedule included): the same, every gradient within 1e-3 and every parameter and buffer after the
+last step within 1e-3. Exit 0 when all agree, 1 when not, 77 (skip) without torch.
 """
 import argparse
 import json
@@ -76,6 +76,14 @@ class Report:
             print(f"  worst {kind:24s} relative error " + ", ".join(f"{e:.2e} ({name})" for e, name in worst))
 
 
+def check_present(report, kind, name, ours, theirs, tolerance):
+    """Compares when both sides have the tensor (the whole-mask ones exist with model.whole_mask only)."""
+    if (ours is None) != (theirs is None):
+        report.failures.append(f"{kind} {name}: only {'the twin' if theirs is None else 'rag6d'} has it")
+    elif ours is not None:
+        report.check(kind, name, ours, theirs, tolerance)
+
+
 def twin_from_files(work, config, dtype):
     obj_ids = [1, 2]
     model = Rag6dTwin(config, files.load_knowledge_bases(os.path.join(work, "kb"), obj_ids)).to(dtype)
@@ -89,7 +97,7 @@ def twin_from_files(work, config, dtype):
 
 def batch_from(dump):
     B = dump["input.images"].shape[0]
-    return {"images": dump["input.images"], "masks": dump["input.masks"],
+    return {"images": dump["input.images"], "masks": dump["input.masks"], "whole_masks": dump.get("input.whole_masks"),
             "obj_ids": [int(i) for i in dump["input.obj_ids"]],
             "samples": [{"pixels": dump[f"input.pixels.{b}"].long(),
                          "positive_coords": dump[f"input.positive_coords.{b}"],
@@ -117,13 +125,14 @@ def compare(work, report, check_gradients):
     steps, first_gradients = int(meta["steps"]), {}
     step_tolerance = PARAMETER_TOLERANCE if check_gradients else None
     for step in range(steps):
-        _, infonce, mask, queries, mask_logits = train_step(model, adam, batch, train, step, train["lr"])
+        losses = train_step(model, adam, batch, train, step, train["lr"])
         kind, tolerance = ("loss", OUTPUT_TOLERANCE) if step == 0 else ("loss after steps", step_tolerance)
-        report.check(kind, f"infonce step {step}", infonce, dump[f"loss.infonce.{step}"], tolerance)
-        report.check(kind, f"mask step {step}", mask, dump[f"loss.mask.{step}"], tolerance)
+        for name in ("infonce", "mask", "whole_mask"):
+            check_present(report, kind, f"{name} step {step}", losses[name], dump.get(f"loss.{name}.{step}"),
+                          tolerance)
         if step == 0:
-            report.check("output", "queries", queries, dump["output.queries"], OUTPUT_TOLERANCE)
-            report.check("output", "mask_logits", mask_logits, dump["output.mask_logits"], OUTPUT_TOLERANCE)
+            for name in ("queries", "mask_logits", "whole_mask_logits"):
+                check_present(report, "output", name, losses[name], dump.get(f"output.{name}"), OUTPUT_TOLERANCE)
             theirs = {n: dump["grad." + n] for n in names if "grad." + n in dump}
             floor = zero_floor(theirs.values())
             first_gradients = {n: p.grad.clone() for n, p in trainable_parameters(model) if p.grad is not None}

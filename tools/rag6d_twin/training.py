@@ -27,12 +27,21 @@ def lr_factor(step, train):
 
 
 def compute_losses(model, batch, train):
-    """batch: {images, masks, obj_ids, samples}; train: the run config's "train" section (or the
-    keys key_noise, mask_weight, mask_loss). -> (total, infonce, mask, queries, mask_logits)."""
-    queries, mask_logits = model(batch["images"], batch["obj_ids"])
+    """batch: {images, masks, obj_ids, samples} (+ whole_masks with model.whole_mask); train: the run
+    config's "train" section (or the keys key_noise, mask_weight, mask_loss). -> {total, infonce,
+    mask, whole_mask (None without), queries, mask_logits, whole_mask_logits}; the whole silhouette's
+    loss is weighted as the visible mask's (train/training_run.cpp)."""
+    queries, mask_logits, whole_mask_logits = model(batch["images"], batch["obj_ids"])
+    kind = train.get("mask_loss", "l1")
     infonce = infonce_loss(queries, model.keys, batch["obj_ids"], batch["samples"], train.get("key_noise", 0.0))
-    mask = mask_loss(mask_logits, batch["masks"], train.get("mask_loss", "l1"))
-    return infonce + train.get("mask_weight", 1.0) * mask, infonce, mask, queries, mask_logits
+    mask = masks = mask_loss(mask_logits, batch["masks"], kind)
+    whole_mask = None
+    if whole_mask_logits is not None:
+        whole_mask = mask_loss(whole_mask_logits, batch["whole_masks"], kind)
+        masks = mask + whole_mask
+    return {"total": infonce + train.get("mask_weight", 1.0) * masks, "infonce": infonce, "mask": mask,
+            "whole_mask": whole_mask, "queries": queries, "mask_logits": mask_logits,
+            "whole_mask_logits": whole_mask_logits}
 
 
 def train_step(model, adam, batch, train, step, base_lr):
@@ -41,7 +50,7 @@ def train_step(model, adam, batch, train, step, base_lr):
         group["lr"] = base_lr * lr_factor(step, train)
     adam.zero_grad(set_to_none=True)
     losses = compute_losses(model, batch, train)
-    losses[0].backward()
+    losses["total"].backward()
     grad_clip = train.get("grad_clip", 0)
     if grad_clip > 0:
         torch.nn.utils.clip_grad_norm_([p for _, p in trainable_parameters(model)], grad_clip)
