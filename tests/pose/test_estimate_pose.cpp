@@ -129,7 +129,10 @@ TEST_CASE("estimate_pose gives the same result for any number of threads", "[est
   CHECK(one.pose.t == two.pose.t);
 }
 
-TEST_CASE("with a whole-silhouette mask the score of an occluded object peaks at its true depth", "[estimate_pose]") {
+TEST_CASE(
+    "with a whole-silhouette mask the score of an occluded object peaks at its true depth, by more than with the "
+    "visible mask",
+    "[estimate_pose]") {
   // The left half of the box hidden by an occluder: the visible mask says background there and the
   // pixels carry random embeddings; the whole mask still covers the box.
   SyntheticScene s = make_scene({});
@@ -150,7 +153,14 @@ TEST_CASE("with a whole-silhouette mask the score of an occluded object peaks at
     return scorer.score_all(poses);
   };
   const std::vector<double> whole = scores_along_the_ray(s.query);
+  QueryImage visible_only = s.query;
+  visible_only.whole_mask_logits = cv::Mat();
+  const std::vector<double> visible = scores_along_the_ray(visible_only);
   CHECK(whole[1] > whole[0]);
   CHECK(whole[1] > whole[2]);
   CHECK(whole[1] > whole[3]);
+  // Against the visible mask the hidden half counts as disagreement at the true pose, so poses
+  // further away lose less to it (the correspondence term still peaks at the truth here).
+  CHECK(whole[1] - whole[2] > visible[1] - visible[2] + 0.1);
+  CHECK(whole[1] - whole[3] > visible[1] - visible[3] + 0.1);
 }
