@@ -23,6 +23,21 @@ void require_finite(const Matrix& m, const std::string& name) {
               name + " has a non-finite value at (" + std::to_string(r) + ", " + std::to_string(c) + ")");
 }
 
+// A plane of per-pixel logits of the query image.
+void require_logit_plane(const cv::Mat& logits, const QueryImage& query, const std::string& name) {
+  require(logits.type() == CV_32F && logits.rows == query.height && logits.cols == query.width,
+          name + " must be CV_32F " + shape(query.height, query.width) + ", got type " + std::to_string(logits.type()) +
+              " " + shape(logits.rows, logits.cols));
+}
+
+// Every factor-th pixel of a CV_32F plane, from (0, 0).
+cv::Mat every_nth_pixel(const cv::Mat& plane, int factor, int height, int width) {
+  cv::Mat out(height, width, CV_32F);
+  for (int v = 0; v < height; ++v)
+    for (int u = 0; u < width; ++u) out.at<float>(v, u) = plane.at<float>(v * factor, u * factor);
+  return out;
+}
+
 }  // namespace
 
 Eigen::Vector3d ObjectKeys::centre() const {
@@ -35,16 +50,8 @@ void validate_inputs(const QueryImage& query, const ObjectKeys& object, const In
   require(query.embeddings.rows() == query.pixel_count(),
           "query embeddings are " + shape(query.embeddings.rows(), query.embeddings.cols()) +
               ", expected (height * width = " + std::to_string(query.pixel_count()) + ") x E");
-  require(query.mask_logits.type() == CV_32F && query.mask_logits.rows == query.height &&
-              query.mask_logits.cols == query.width,
-          "mask logits must be CV_32F " + shape(query.height, query.width) + ", got type " +
-              std::to_string(query.mask_logits.type()) + " " + shape(query.mask_logits.rows, query.mask_logits.cols));
-  require(query.whole_mask_logits.empty() ||
-              (query.whole_mask_logits.type() == CV_32F && query.whole_mask_logits.rows == query.height &&
-               query.whole_mask_logits.cols == query.width),
-          "whole-mask logits must be empty or CV_32F " + shape(query.height, query.width) + ", got type " +
-              std::to_string(query.whole_mask_logits.type()) + " " +
-              shape(query.whole_mask_logits.rows, query.whole_mask_logits.cols));
+  require_logit_plane(query.mask_logits, query, "mask logits");
+  if (!query.whole_mask_logits.empty()) require_logit_plane(query.whole_mask_logits, query, "whole-mask logits");
   require(crop.width == query.width && crop.height == query.height,
           "intrinsics are for " + std::to_string(crop.width) + " x " + std::to_string(crop.height) +
               " pixels, the query image is " + std::to_string(query.width) + " x " + std::to_string(query.height));
@@ -71,15 +78,12 @@ QueryImage down_sample(const QueryImage& query, int factor) {
   out.height = (query.height + factor - 1) / factor;
   out.width = (query.width + factor - 1) / factor;
   out.embeddings.resize(out.pixel_count(), query.embeddings.cols());
-  out.mask_logits.create(out.height, out.width, CV_32F);
-  const bool whole = !query.whole_mask_logits.empty();
-  if (whole) out.whole_mask_logits.create(out.height, out.width, CV_32F);
   for (int v = 0; v < out.height; ++v)
-    for (int u = 0; u < out.width; ++u) {
+    for (int u = 0; u < out.width; ++u)
       out.embeddings.row(v * out.width + u) = query.embeddings.row(v * factor * query.width + u * factor);
-      out.mask_logits.at<float>(v, u) = query.mask_logits.at<float>(v * factor, u * factor);
-      if (whole) out.whole_mask_logits.at<float>(v, u) = query.whole_mask_logits.at<float>(v * factor, u * factor);
-    }
+  out.mask_logits = every_nth_pixel(query.mask_logits, factor, out.height, out.width);
+  if (!query.whole_mask_logits.empty())
+    out.whole_mask_logits = every_nth_pixel(query.whole_mask_logits, factor, out.height, out.width);
   return out;
 }
 
