@@ -5,7 +5,8 @@
 # one real depth image, so no VSD) and on a synthetic test split of the same objects (all three errors).
 #   scripts/lmo_experiment.sh [OUT [MINUTES]]      default: lmo-experiment, 60 minutes of training
 # Both trainings run side by side with one thread each. Rerunning resumes: finished synthetic scenes
-# are kept, training continues from the checkpoints for another MINUTES.
+# are kept, training continues from the checkpoints for another MINUTES (with LMO_FINISH_MINUTES,
+# at constant lr again before its own decay).
 #
 # The levers of docs/results.md are set by the environment (all optional):
 #   LMO_DATA=DIR        the synthetic LM-O dataset (default OUT/data): runs that differ only in training
@@ -18,12 +19,26 @@
 #   LMO_CONFIG=FILE     the run config of the RAG-6DPose variant (default configs/lmo-synth.json)
 #   LMO_SET='{"train": {...}}'  a JSON object merged into that config (e.g. one augmentation switch)
 #   LMO_VARIANTS="rag6d surfemb"  which networks to train and evaluate
+#   LMO_FINISH_MINUTES=F  the last F of the MINUTES with the lr falling linearly to 0
+#                       (scripts/finish_run.py; the runs' configs become OUT/VARIANT_finish.json)
 # OUT/pids lists the training processes while they run (to pause them for a benchmark:
 # kill -STOP $(cat OUT/pids), then kill -CONT).
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 out="$(mkdir -p "${1:-lmo-experiment}" && cd "${1:-lmo-experiment}" && pwd)"
 minutes="${2:-60}"
+phases="$(python3 - "$minutes" "${LMO_FINISH_MINUTES:-0}" <<'EOF'
+import sys
+try:
+    m, f = map(float, sys.argv[1:])
+except ValueError:
+    sys.exit(f"lmo_experiment.sh: MINUTES ({sys.argv[1]}) and LMO_FINISH_MINUTES ({sys.argv[2]}) must be numbers")
+if not 0 <= f <= m:
+    sys.exit(f"lmo_experiment.sh: LMO_FINISH_MINUTES={f:g} is not within 0..MINUTES ({m:g})")
+print(f"{m - f:g} {f:g}")
+EOF
+)"  # the constant-lr and the decay minutes
+read -r constant finish <<< "$phases"
 lmo="$(cd "${RAG6D_SHARED_DATA:-$root/../shared/data}/lmo" && pwd)"
 rag6d="${RAG6D_BUILD_DIR:-$root/build}/apps/rag6d"
 [ -x "$rag6d" ] || "$root/scripts/build.sh"
@@ -73,16 +88,24 @@ for variant in ("rag6d", "surfemb"):
 EOF
 "$rag6d" kb --config "$out/rag6d.json"
 
-: > "$out/pids"
-for variant in $variants; do
-  resume=""
-  [ -f "$out/run_$variant/checkpoint.safetensors" ] && resume="--resume"
-  "$rag6d" --threads 1 --quiet train --config "$out/$variant.json" --minutes "$minutes" $resume \
-    > "$out/train_$variant.log" 2>&1 &
-  echo $! >> "$out/pids"
-done
-wait
-: > "$out/pids"
+# train_variants MINUTES CONFIG_SUFFIX: every variant side by side, one thread each.
+train_variants() {
+  : > "$out/pids"
+  for variant in $variants; do
+    resume=""
+    [ -f "$out/run_$variant/checkpoint.safetensors" ] && resume="--resume"
+    "$rag6d" --threads 1 --quiet train --config "$out/$variant$2.json" --minutes "$1" $resume \
+      >> "$out/train_$variant.log" 2>&1 &
+    echo $! >> "$out/pids"
+  done
+  wait
+  : > "$out/pids"
+}
+[ "$constant" = 0 ] || train_variants "$constant" ""
+if [ "$finish" != 0 ]; then
+  for variant in $variants; do python3 "$root/scripts/finish_run.py" "$out/$variant.json" "$finish"; done
+  train_variants "$finish" _finish
+fi
 
 # The targets of the 20 test images whose RGB is in the shared data.
 python3 - "$lmo" "$out/lmo_targets_20.json" <<'EOF'
