@@ -4,6 +4,7 @@
 # evaluate both on the 20 real LM-O test images of ../shared/data (GT boxes, MSSD and MSPD: there is
 # one real depth image, so no VSD) and on a synthetic test split of the same objects (all three errors).
 #   scripts/lmo_experiment.sh [OUT [MINUTES]]      default: lmo-experiment, 60 minutes of training
+#                                                  (0: no training, only the evaluation of the checkpoints)
 # Both trainings run side by side with one thread each. Rerunning resumes: finished synthetic scenes
 # are kept, training continues from the checkpoints for another MINUTES (with LMO_FINISH_MINUTES,
 # at constant lr again before its own decay).
