@@ -66,6 +66,14 @@ void validate_model_config(const ModelConfig& m, const KbConfig& kb, const std::
           "keys must have the query width emb_dim (" + std::to_string(m.emb_dim) + ")");
   require(kb.points >= 4 && kb.posenc_frequencies >= 0 && kb.view_level >= 0 && kb.view_level <= 2, where + ": kb",
           "points >= 4, posenc_frequencies >= 0 and view_level in 0..2");
+  require(kb.features == "vit" || kb.features == "network", where + ": kb.features",
+          "expected \"vit\" or \"network\", got \"" + kb.features + "\"");
+  if (kb.features == "network") {
+    require(kb.refresh_every >= 1, where + ": kb.refresh_every", "must be positive");
+    require(kb.render_size == m.crop, where + ": kb.render_size",
+            "must equal model.crop (" + std::to_string(m.crop) + ") with kb.features \"network\": the network sees "
+            "the views as it sees its crops");
+  }
 }
 
 }  // namespace rag6d

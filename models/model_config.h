@@ -97,12 +97,20 @@ struct KbConfig {
   int view_level = 1;          // icosphere level of the rendered views: 0, 1, 2 = 12, 42, 162
   int render_size = 224;       // square view renders (a multiple of the ViT patch)
   std::string out = "kb";      // folder of the per-object safetensors, relative to the config
+  // Where the points' visual features come from: "vit", the frozen ViT on the views (the paper), or
+  // "network", the network's own image features F_i on the views, recomputed every refresh_every
+  // training steps and kept in the checkpoint (docs/design-decisions.md).
+  std::string features = "vit";
+  int refresh_every = 100;
 };
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(KbConfig, points, posenc_frequencies, view_level, render_size, out)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(KbConfig, points, posenc_frequencies, view_level, render_size, out,
+                                                features, refresh_every)
 
-// Width of a KB row: positional encoding + rgb + ViT feature.
+// Width of a KB row: positional encoding + rgb + visual feature.
 inline int kb_posenc_width(const KbConfig& kb) { return 3 + 6 * kb.posenc_frequencies; }
-inline int kb_row_width(const KbConfig& kb, const VitConfig& vit) { return kb_posenc_width(kb) + 3 + vit.embed_dim; }
+inline int kb_row_width(const KbConfig& kb, int64_t feature_width) {
+  return kb_posenc_width(kb) + 3 + static_cast<int>(feature_width);
+}
 
 // Checks the relations between values (crop divisible by 8 and the patch, decoder stage counts,
 // key width = emb_dim, known variant and depths); throws ConfigError naming `where` and the key.

@@ -18,11 +18,20 @@
 #include "models/knowledge_base.h"
 #include "models/model_config.h"
 #include "models/respc.h"
+#include "nn/containers.h"
 #include "nn/conv.h"
 #include "nn/resnet.h"
 #include "nn/vit.h"
 
 namespace rag6d {
+
+// kb.features = "network": one object's KB features (N_p, F_i width), a buffer recomputed by training
+// from the network itself (train/network_knowledge_base.h) and saved with the checkpoint.
+class ObjectKnowledgeFeatures : public nn::Module {
+ public:
+  explicit ObjectKnowledgeFeatures(const Tensor& initial);
+  Tensor features;
+};
 
 struct NetworkOutput {
   Tensor queries;      // (B, emb_dim, crop, crop)
@@ -42,6 +51,15 @@ class Rag6dModel : public nn::Module {
   NetworkOutput forward(const Tensor& images, const std::vector<int>& obj_ids);
 
   bool uses_knowledge_base() const { return config.variant == "rag6d"; }
+  // kb.features = "network": the KB features come from this network's F_i on the KB views.
+  bool uses_network_knowledge() const { return uses_knowledge_base() && kb_config.features == "network"; }
+  // F_i = concat(trunk layer2, upsampled ViT) of images (B, 3, crop, crop), without gradient:
+  // (B, image_feature_width(), crop/8, crop/8).
+  Tensor image_features(const Tensor& images);
+  int64_t image_feature_width() const { return image_width_; }
+  // Replaces object obj_id's KB features (N_p, image_feature_width()) of kb.features = "network";
+  // with `keys_too` also the key model's learnable copy F_b' (a new run's initialisation).
+  void set_knowledge_features(int obj_id, const Tensor& features, bool keys_too);
   // The frozen ViT (rag6d variant), e.g. to build knowledge bases with exactly this encoder.
   nn::VisionTransformer* vit_encoder() const { return vit_.get(); }
   const std::vector<int>& object_ids() const { return keys->obj_ids; }
@@ -54,11 +72,17 @@ class Rag6dModel : public nn::Module {
   std::shared_ptr<QueryDecoder> query_decoder;
   std::shared_ptr<MaskDecoder> mask_decoder;
   std::shared_ptr<KeyModel> keys;
+  std::shared_ptr<nn::ModuleList<ObjectKnowledgeFeatures>> network_knowledge;  // kb.features = "network"
 
  private:
+  Tensor fuse_vit(const Tensor& layer2, const Tensor& images);  // F_i from the trunk's layer2
+  Tensor kb_rows(int obj_id);
+  int64_t image_width_ = 0;
   // The ViT is frozen and not part of the state dict: it is rebuilt from its config (and weights).
   std::shared_ptr<nn::VisionTransformer> vit_;
-  std::map<int, Tensor> kb_rows_;  // F_b per object (N_p, row width), fixed
+  // F_b per object (N_p, row width), fixed; with kb.features = "network" only [posenc, rgb], the
+  // features being `knowledge`.
+  std::map<int, Tensor> kb_rows_;
 };
 
 // ImageNet mean/std normalisation of (B, 3, H, W) RGB in [0, 1].

@@ -88,6 +88,22 @@ void DataParallel::broadcast_state(nn::Module& model, nn::Optimizer& optimizer, 
   optimizer.load_state_dict(optimizer_state);
 }
 
+void DataParallel::broadcast_values(const std::vector<Tensor>& tensors, const char* what) const {
+  if (size() == 1) return;
+  std::string bytes;
+  if (is_root())
+    for (const Tensor& t : tensors) bytes.append(static_cast<const char*>(bytes_of(t)), t.numel() * sizeof(float));
+  group_.broadcast(bytes, what);
+  if (is_root()) return;
+  size_t at = 0;
+  for (const Tensor& t : tensors) {
+    const size_t n = t.numel() * sizeof(float);
+    if (at + n > bytes.size()) throw std::runtime_error(std::string("rank 0 sent too few values ") + what);
+    std::memcpy(t.data<float>(), bytes.data() + at, n);
+    at += n;
+  }
+}
+
 void DataParallel::require_same(const std::string& value, const std::string& what) const {
   if (!group_.all_equal(fnv1a(value.data(), value.size()), "comparing the run configs"))
     throw std::runtime_error("the processes disagree on " + what);

@@ -31,6 +31,8 @@ class DataParallel {
 
   // Makes every process start from the root's state (and its resume step).
   void broadcast_state(nn::Module& model, nn::Optimizer& optimizer, int64_t& step) const;
+  // The root's values of `tensors` (contiguous float32, the same shapes everywhere) to every process.
+  void broadcast_values(const std::vector<Tensor>& tensors, const char* what) const;
   // Throws (on every process) unless all processes have the same `value`, e.g. the run config.
   void require_same(const std::string& value, const std::string& what) const;
   // Throws (on every process) unless the trainable parameters are bit-identical everywhere.

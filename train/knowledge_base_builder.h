@@ -1,7 +1,8 @@
 #pragma once
 // Building an object's knowledge base (SPEC §1.1): render the CAD model from icosphere views, run
 // the frozen ViT on each view, and give every one of N_p well-spread surface points the feature
-// of the pixel it projects to in each view where it is visible (depth test), averaged over views.
+// of the pixel it projects to in each view where it is visible (depth test), averaged over views
+// (train/knowledge_base_views.h).
 // The patch features are upsampled bilinearly (align_corners = false) to the render size and read
 // at the point's nearest pixel, evaluated only at those pixels instead of materialising D x S x S
 // maps. Points no view sees take the feature of the nearest point that was seen. The views reach the
@@ -14,14 +15,12 @@
 #include "nn/vit.h"
 #include "render/mesh.h"
 #include "render/renderer.h"
+#include "train/knowledge_base_views.h"
 
 namespace rag6d {
 
-struct KnowledgeBaseBuildOptions {
-  double view_fill = 0.8;         // the object's bounding sphere spans this fraction of the view
-  double depth_tolerance = 0.01;  // visibility: |rendered depth - point depth| < this x diameter
-  uint64_t seed = 0;              // surface sampling
-  bool shaded = true;             // Phong-lit views (false: unlit surface colours)
+struct KnowledgeBaseBuildOptions : KnowledgeBaseViewOptions {
+  uint64_t seed = 0;  // surface sampling
 };
 
 // `encoder` is the ViT's weights_fingerprint and `input_normalization` the run's model.input_normalization,

@@ -49,17 +49,17 @@ std::string stale_reason(const KnowledgeBase& kb, const LoadedConfig& c, const s
     return "its features are " + std::to_string(kb.features.size(1)) + " wide, the ViT gives " + std::to_string(width);
   return "";
 }
-
-std::string model_file(const std::string& models_dir, int obj_id) {
-  return models_dir + "/obj_" + bop::six_digits(obj_id) + ".ply";
-}
 }  // namespace
+
+std::string run_model_path(const LoadedConfig& c, int obj_id) {
+  return run_models_dir(c) + "/obj_" + bop::six_digits(obj_id) + ".ply";
+}
 
 KnowledgeBaseBuildReport build_run_knowledge_bases(
     const LoadedConfig& c, nn::VisionTransformer& vit, bool force,
     const std::function<void(int, int, int, const std::string&)>& progress) {
   const std::vector<int> ids = run_object_ids(c);
-  const std::string dir = run_kb_dir(c), models = run_models_dir(c), encoder = weights_fingerprint(vit);
+  const std::string dir = run_kb_dir(c), encoder = weights_fingerprint(vit);
   create_output_folder(dir, "the knowledge-base folder");
   Renderer renderer;
   KnowledgeBaseBuildReport report;
@@ -76,7 +76,7 @@ KnowledgeBaseBuildReport build_run_knowledge_bases(
         // unreadable: rebuild it
       }
     }
-    const KnowledgeBase kb = build_knowledge_base(load_mesh(model_file(models, ids[i])), ids[i], vit, encoder,
+    const KnowledgeBase kb = build_knowledge_base(load_mesh(run_model_path(c, ids[i])), ids[i], vit, encoder,
                                                   c.config.model.input_normalization, c.config.kb, renderer);
     save_knowledge_base(path, kb);
     ++report.built;

@@ -18,6 +18,8 @@ namespace rag6d {
 std::vector<int> run_object_ids(const LoadedConfig& config);
 std::string run_models_dir(const LoadedConfig& config);
 std::string run_kb_dir(const LoadedConfig& config);
+// The CAD model file of object obj_id: "<models dir>/obj_000001.ply".
+std::string run_model_path(const LoadedConfig& config, int obj_id);
 
 struct KnowledgeBaseBuildReport {
   int built = 0, up_to_date = 0;

@@ -62,6 +62,7 @@ TrainResult train_run(const LoadedConfig& config, const TrainOptions& options) {
                     run.parallel.is_root() ? verbosity() : Verbosity::quiet);
     if (options.max_minutes > 0) bar.set_time_limit(60 * options.max_minutes);
     for (; step < t.steps && !run.out_of_time(); ++step) {
+      run.refresh_knowledge(step);
       const StepLosses losses = training_step(run, run.next_batch(), step);
       result.last_loss = losses.total;
       run.log_step(step, losses);

@@ -14,6 +14,7 @@
 #include "train/checkpoint.h"
 #include "train/input_normalization.h"
 #include "train/loss_curve.h"
+#include "train/network_knowledge_base.h"
 
 namespace rag6d {
 
@@ -151,6 +152,10 @@ TrainingRun::TrainingRun(const LoadedConfig& c, const TrainOptions& options)
     resumed_loss_ = info.loss;
   }
   parallel.broadcast_state(model, adam, first_step_);
+  if (model.uses_network_knowledge()) {
+    knowledge_views_ = render_network_knowledge_views(c, run_model_.knowledge);
+    if (first_step_ == 0) refresh_network_knowledge(model, knowledge_views_, c.config.model.input_normalization, true);
+  }
   if (root_) {
     const std::vector<std::string> earlier = log_lines_up_to(log_path_, first_step_);
     write_text_atomically(log_path_, [&] {
@@ -186,6 +191,15 @@ TrainingBatch TrainingRun::next_batch() {
   std::optional<TrainingBatch> batch = loader_->next();
   if (!batch) throw std::runtime_error("the training data loader ended unexpectedly");
   return std::move(*batch);
+}
+
+void TrainingRun::refresh_knowledge(int64_t step) {
+  if (!model.uses_network_knowledge() || step == 0 || step % config_.config.kb.refresh_every != 0) return;
+  refresh_network_knowledge(model, knowledge_views_, config_.config.model.input_normalization, false);
+  // Without synchronised BatchNorm each process has its own running statistics: the root's KB holds.
+  std::vector<Tensor> features;
+  for (size_t i = 0; i < model.network_knowledge->size(); ++i) features.push_back((*model.network_knowledge)[i].features);
+  parallel.broadcast_values(features, "broadcasting the knowledge-base features");
 }
 
 void TrainingRun::log_step(int64_t step, const StepLosses& l) {

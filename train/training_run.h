@@ -13,6 +13,7 @@
 #include "nn/optim.h"
 #include "train/data_loader.h"
 #include "train/data_parallel.h"
+#include "train/knowledge_base_views.h"
 #include "train/run_model.h"
 #include "train/trainer.h"
 #include "train/training_data.h"
@@ -35,6 +36,9 @@ class TrainingRun {
   double resumed_loss() const { return resumed_loss_; }  // the checkpoint's loss (0 for a new run)
   bool out_of_time() const;  // the --minutes budget is spent (on any process)
   TrainingBatch next_batch();
+  // kb.features = "network": recomputes the KB features before steps that are multiples of
+  // kb.refresh_every (a new run's were computed, F_b' with them, when it was opened).
+  void refresh_knowledge(int64_t step);
 
   // The step's log line (every train.log_every steps and at the last one).
   void log_step(int64_t step, const StepLosses& losses);
@@ -66,6 +70,7 @@ class TrainingRun {
   int64_t first_step_ = 0;
   double resumed_loss_ = 0;
   TrainingData data_;
+  std::map<int, KnowledgeBaseViews> knowledge_views_;  // kb.features = "network"
   std::unique_ptr<DataLoader> loader_;
   std::ofstream log_;
   std::chrono::steady_clock::time_point start_;

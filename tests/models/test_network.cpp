@@ -63,6 +63,53 @@ TEST_CASE("with model.whole_mask the mask decoder also gives whole-silhouette lo
   }
 }
 
+TEST_CASE("with kb.features \"network\" the KB features are checkpointed buffers of the F_i width that steer the queries") {
+  test::ModelSections c = tiny_sections("rag6d");
+  c.kb.features = "network";
+  Rag6dModel model(c.model, c.kb, tiny_knowledge(c), "");
+  REQUIRE(model.uses_network_knowledge());
+  const int64_t C = model.image_feature_width();
+  CHECK(C == model.trunk->stage_channels(2) + c.model.vit.embed_dim);
+  std::map<std::string, Tensor> state;
+  for (const auto& [name, t] : model.state_dict()) state[name] = t;
+  REQUIRE(state.count("knowledge.0.features"));  // objects 3 and 7 in id order, as the key model's
+  REQUIRE(state.count("knowledge.1.features"));
+  CHECK(state["knowledge.1.features"].shape() == Shape{c.kb.points, C});
+  CHECK(model.keys->objects->operator[](0).visual_features.shape() == Shape{c.kb.points, C});
+
+  Generator gen(2);
+  const Tensor images = normalize_imagenet(rand({2, 3, c.model.crop, c.model.crop}, gen));
+  const Tensor features = model.image_features(images);
+  CHECK(features.shape() == Shape{2, C, c.model.crop / 8, c.model.crop / 8});
+  CHECK_FALSE(features.requires_grad());
+
+  // One image per forward (the PointNet's batch norms would mix the images' KBs in training mode).
+  const std::vector<Tensor> image = split(images, {1, 1}, 0);
+  auto queries = [&](int b, int id) {
+    model.train();
+    return model.forward(image[b], {id}).queries;
+  };
+  const Tensor before7 = queries(0, 7), before3 = queries(1, 3);
+  const Tensor kb7 = randn({c.kb.points, C}, gen);
+  model.set_knowledge_features(7, kb7, false);
+  CHECK(test::max_diff(state["knowledge.1.features"], kb7) == 0);  // object 7 is index 1
+  CHECK(test::max_diff(model.keys->objects->operator[](1).visual_features, zeros({c.kb.points, C})) == 0);
+  INFO("queries up to " << test::max_diff(before7, zeros(before7.shape())));
+  // The image of object 7 retrieves from the new KB. Only a little at initialisation: the cross-attention
+  // is near uniform, so F_r is close to the mean of the PointNet's batch-normalised point features.
+  CHECK(test::max_diff(queries(0, 7), before7) > 1e-5);
+  CHECK(test::max_diff(queries(1, 3), before3) == 0);     // object 3's does not change
+  model.set_knowledge_features(3, kb7, true);
+  CHECK(test::max_diff(model.keys->objects->operator[](0).visual_features, kb7) == 0);
+  CHECK_THROWS_WITH(model.set_knowledge_features(3, zeros({c.kb.points, C + 1}), false),
+                    Catch::Contains("KB features of object 3 must be"));
+
+  test::ModelSections vit_kb = tiny_sections("rag6d");
+  Rag6dModel paper(vit_kb.model, vit_kb.kb, tiny_knowledge(vit_kb), "");
+  CHECK_FALSE(paper.uses_network_knowledge());
+  CHECK_THROWS_WITH(paper.set_knowledge_features(3, kb7, false), Catch::Contains("kb.features \"network\""));
+}
+
 TEST_CASE("inference with the batch norms folded gives the eval-mode queries and mask of both variants") {
   for (const char* variant : {"rag6d", "surfemb"}) {
     INFO(variant);

@@ -9,7 +9,9 @@
 #include "test_data.h"
 #include "train/colour_fixtures.h"
 #include "train/input_normalization.h"
+#include "render/mesh_geometry.h"
 #include "train/knowledge_base_builder.h"
+#include "train/network_knowledge_base.h"
 #include "train/pixel_features.h"
 #include "train/training_batch.h"
 
@@ -106,4 +108,45 @@ TEST_CASE("pixel features are the upsampled patch tokens of the view normalised 
       add_upsampled_feature(tokens.data<float>(), 8, 3, 32, pixels[i].x, pixels[i].y, &expected[i * 3]);
     CHECK(max_difference(pixel_features(*vit, rgb, pixels, mode), expected) < 1e-6);
   }
+}
+
+TEST_CASE("network KB features are the model's F_i, upsampled bilinearly, read at the points' pixels, averaged over views") {
+  const Mesh cube = coloured_cube();
+  test::ModelSections c = test::load_model_sections("tiny.json");
+  c.kb.features = "network";
+  c.kb.points = 50;
+  const SurfaceSamples dense = sample_surface(cube, 2000, 1);
+  std::vector<Eigen::Vector3f> points;
+  for (int j : farthest_point_subsample(dense.points, c.kb.points)) points.push_back(dense.points[j]);
+  Renderer renderer;
+  const int S = c.model.crop;
+  const KnowledgeBaseViews views = render_knowledge_base_views(cube, points, S, 0, renderer);
+  REQUIRE(views.images.size() == 12);
+  CHECK(views.views_seen_min >= 1);
+  const std::map<int, KnowledgeBase> kbs{{1, random_knowledge_base(1, c.kb.points, c.model.vit.embed_dim, 1)}};
+  Rag6dModel model(c.model, c.kb, kbs, "");
+  model.train();
+  const Tensor features = network_knowledge_features(model, views, "per_crop");
+  CHECK(model.is_training());  // restored after the eval-mode forward
+  const int64_t C = model.image_feature_width();
+  REQUIRE(features.shape() == Shape{c.kb.points, C});
+
+  // The reference: one view at a time in eval mode, the whole map upsampled by the engine's op.
+  model.eval();
+  std::vector<double> sum(static_cast<size_t>(c.kb.points) * C, 0.0);
+  std::vector<int> count(c.kb.points, 0);
+  for (size_t v = 0; v < views.images.size(); ++v) {
+    const Tensor up = interpolate_bilinear(model.image_features(image_tensor({views.images[v]}, "per_crop")), S, S, false);
+    for (size_t k = 0; k < views.points[v].size(); ++k) {
+      const int i = views.points[v][k];
+      for (int64_t d = 0; d < C; ++d) sum[i * C + d] += up.at({0, d, views.pixels[v][k].y, views.pixels[v][k].x});
+      ++count[i];
+    }
+  }
+  const std::vector<float> got = features.to_floats();
+  double worst = 0;
+  for (int i = 0; i < c.kb.points; ++i)
+    for (int64_t d = 0; d < C; ++d) worst = std::max(worst, std::abs(got[i * C + d] - sum[i * C + d] / count[i]));
+  CHECK(worst < 1e-4);
+  CHECK(max_difference(got, std::vector<float>(got.size(), 0.0f)) > 0.01);  // not all zero
 }

@@ -16,7 +16,7 @@ TEST_CASE("the shipped configs load and validate") {
   }
   const LoadedConfig paper = load_run_config(std::string(RAG6D_SOURCE_DIR) + "/configs/paper.json");
   CHECK(paper.config.model.crop == 224);
-  CHECK(kb_row_width(paper.config.kb, paper.config.model.vit) == 798);  // SPEC §2: 27 + 3 + 768
+  CHECK(kb_row_width(paper.config.kb, paper.config.model.vit.embed_dim) == 798);  // SPEC §2: 27 + 3 + 768
   CHECK(paper.config.model.trunk.depth == 101);
   CHECK(paper.config.model.trunk.groups == 32);
 }
@@ -47,5 +47,11 @@ TEST_CASE("config errors name the file and the key") {
   write(R"({"model": {"input_normalization": "global"}})");
   CHECK_THROWS_WITH(load_run_config(path),
                     Catch::Contains("model.input_normalization: expected \"per_crop\" or \"imagenet\""));
+  write(R"({"kb": {"features": "dino"}})");
+  CHECK_THROWS_WITH(load_run_config(path), Catch::Contains(path + ": kb.features: expected \"vit\" or \"network\""));
+  write(R"({"kb": {"features": "network", "refresh_every": 0}})");
+  CHECK_THROWS_WITH(load_run_config(path), Catch::Contains(path + ": kb.refresh_every: must be positive"));
+  write(R"({"model": {"crop": 224}, "kb": {"features": "network", "render_size": 112}})");
+  CHECK_THROWS_WITH(load_run_config(path), Catch::Contains(path + ": kb.render_size: must equal model.crop (224)"));
   std::filesystem::remove_all(dir);
 }

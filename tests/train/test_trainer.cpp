@@ -18,11 +18,12 @@ namespace fs = std::filesystem;
 
 namespace {
 // A run config over the tiny synthetic split: configs/tiny.json's network, a few small steps.
-LoadedConfig tiny_run(const fs::path& root, const std::string& out, int steps) {
+LoadedConfig tiny_run(const fs::path& root, const std::string& out, int steps, const nlohmann::json& kb = {}) {
   nlohmann::json c = read_json_file(test::source_dir() + "/configs/tiny.json");
   c["dataset"] = {{"root", "data"}, {"models", "../objects/models"}, {"min_px_count_visib", 100}};
   c["kb"]["out"] = "kb";
   c["kb"]["points"] = 64;
+  if (!kb.is_null()) c["kb"].update(kb);
   c["train"] = {
       {"out", out},     {"batch", 2},   {"steps", steps}, {"n_pos", 32},      {"n_neg", 32}, {"checkpoint_every", 2},
       {"log_every", 1}, {"workers", 1}, {"lr", 1e-3},     {"warmup_steps", 1}};
@@ -87,6 +88,62 @@ TEST_CASE("training writes checkpoints that resume to the same next-step loss") 
   for (const char* reason : {"other_objects", "objects_without_model", "empty_or_out_of_frame_mask",
                              "below_min_visib_fract", "below_min_px_count_visib"})
     CHECK(data[1]["data"]["skipped"].contains(reason));
+  fs::remove_all(root);
+}
+
+TEST_CASE("kb.features \"network\": the KB is recomputed every kb.refresh_every steps, checkpointed, and resumes exactly") {
+  rag6d::set_verbosity(rag6d::Verbosity::quiet);
+  const fs::path root = test::temp_dir("trainer_network_kb");
+  test::write_tiny_train_split(root, 1, 3);
+  const nlohmann::json network{{"features", "network"}, {"refresh_every", 2}};
+  const LoadedConfig straight = tiny_run(root, "straight", 4, network);
+  build_run_knowledge_bases(straight, *make_vit(straight.config.model.vit, straight.base_dir), false);
+  auto kb_features = [](const LoadedConfig& c) {
+    return load_safetensors(run_checkpoint_path(c)).at("model.knowledge.0.features").to_floats();
+  };
+  auto key_features = [](const LoadedConfig& c) {  // every object's F_b', in id order
+    std::vector<float> all;
+    for (const auto& [name, t] : load_safetensors(run_checkpoint_path(c)))
+      if (name.rfind("model.keys.objects.", 0) == 0 && name.find("visual_features") != std::string::npos)
+        for (float v : t.to_floats()) all.push_back(v);
+    return all;
+  };
+  auto kb_features_all = [](const LoadedConfig& c) {
+    std::vector<float> all;
+    for (const auto& [name, t] : load_safetensors(run_checkpoint_path(c)))
+      if (name.rfind("model.knowledge.", 0) == 0)
+        for (float v : t.to_floats()) all.push_back(v);
+    return all;
+  };
+  auto differ = [](const std::vector<float>& a, const std::vector<float>& b) {
+    double m = 0;
+    for (size_t i = 0; i < a.size(); ++i) m = std::max(m, std::abs(double(a[i]) - b[i]));
+    return m;
+  };
+
+  train_run(tiny_run(root, "resumed", 2, network), {});
+  const LoadedConfig first_half = tiny_run(root, "resumed", 2, network);
+  const std::vector<float> at_step0 = kb_features(first_half);
+  CHECK(differ(at_step0, std::vector<float>(at_step0.size(), 0.0f)) > 1e-3);  // a new run starts with a real KB
+  // F_b' starts as the KB and trains from there: after 2 steps it is near, not equal.
+  const std::vector<float> keys = key_features(first_half), kbs = kb_features_all(first_half);
+  REQUIRE(keys.size() == kbs.size());
+  CHECK(differ(keys, kbs) > 0);
+  CHECK(differ(keys, kbs) < 0.05);
+
+  train_run(straight, {});
+  const std::vector<float> at_step2 = kb_features(straight);
+  CHECK(differ(at_step2, at_step0) > 1e-5);  // recomputed at step 2 from the trained weights
+
+  TrainOptions resume;
+  resume.resume = true;
+  const LoadedConfig resumed = tiny_run(root, "resumed", 4, network);
+  train_run(resumed, resume);
+  CHECK(differ(kb_features(resumed), at_step2) < 1e-6);
+  const std::vector<double> a = logged_losses(straight), b = logged_losses(resumed);
+  REQUIRE(a.size() == 4);
+  REQUIRE(b.size() == 4);
+  for (int i = 0; i < 4; ++i) CHECK(b[i] == Approx(a[i]).epsilon(1e-5));
   fs::remove_all(root);
 }
 

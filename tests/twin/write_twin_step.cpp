@@ -132,6 +132,11 @@ int run(const Options& o) {
   }
   Rag6dModel model(c.model, c.kb, kbs, loaded.base_dir);
   model.to(o.dtype);
+  if (model.uses_network_knowledge()) {  // what a KB refresh would give, here random: F_b and F_b' alike
+    Generator features(11);
+    for (int id : {1, 2})
+      model.set_knowledge_features(id, randn({c.kb.points, model.image_feature_width()}, features).to(o.dtype), true);
+  }
   if (model.vit_encoder()) model.vit_encoder()->to(o.dtype);
   if (model.vit_encoder()) {
     std::map<std::string, Tensor> vit;

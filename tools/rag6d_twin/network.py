@@ -28,9 +28,11 @@ def positional_encoding(points, frequencies):
     return torch.cat(parts, 1)
 
 
-def knowledge_base_rows(kb, frequencies):
-    """F_b (N, posenc + 3 + D) of a knowledge base {points, colors, features}."""
-    return torch.cat([positional_encoding(kb["points"], frequencies), kb["colors"], kb["features"]], 1)
+def knowledge_base_rows(kb, frequencies, with_features=True):
+    """F_b (N, posenc + 3 + D) of a knowledge base {points, colors, features}; without the features
+    the fixed part [posenc, rgb] of kb.features = "network"."""
+    parts = [positional_encoding(kb["points"], frequencies), kb["colors"]]
+    return torch.cat(parts + [kb["features"]] if with_features else parts, 1)
 
 
 def dino_upsample_geometry(patches, grid):
@@ -130,6 +132,15 @@ def _siren(in_features, widths, omega_0):
     return Siren(in_features, widths["hidden"], widths["layers"], widths["out"], omega_0)
 
 
+class ObjectKnowledgeFeatures(nn.Module):
+    """kb.features = "network": an object's KB features (N_p, F_i width), a buffer that rag6d's
+    training recomputes from the network itself and saves with the checkpoint."""
+
+    def __init__(self, points, width):
+        super().__init__()
+        self.register_buffer("features", torch.zeros(points, width))
+
+
 class KeyModel(nn.Module):
     """k = S_i(concat(S_g(p), S_v(F_b'[nearest KB point]))); surfemb: k = S_g,object(p) (models/key_model.h)."""
 
@@ -190,11 +201,19 @@ class Rag6dTwin(nn.Module):
             # rag6d's name "global" is a Python keyword: registered by name, reached as self.global_net.
             self.add_module("global", ResNet(g["depth"], g["groups"], g["width_per_group"], stages=4))
             image_ch = layer2_ch + D
-            kb_width = 3 + 6 * kb["posenc_frequencies"] + 3 + D
+            self.network_kb = kb.get("features", "vit") == "network"
+            if self.network_kb:  # F_b' starts as zeros of the F_i width until rag6d's first KB refresh
+                visual_dim = image_ch
+                knowledge = {i: dict(base, features=torch.zeros(base["points"].shape[0], image_ch))
+                             for i, base in knowledge.items()}
+                self.knowledge = nn.ModuleList(
+                    [ObjectKnowledgeFeatures(knowledge[i]["points"].shape[0], image_ch) for i in sorted(knowledge)])
+            kb_width = 3 + 6 * kb["posenc_frequencies"] + 3 + visual_dim
             self.respc = Respc(m["respc"], kb_width, image_ch, self.global_net.stage_channels[3])
             decoder_in = 2 * image_ch
             for obj_id, base in knowledge.items():
-                self.register_buffer(f"_kb_rows_{obj_id}", knowledge_base_rows(base, self.posenc), persistent=False)
+                rows = knowledge_base_rows(base, self.posenc, with_features=not self.network_kb)
+                self.register_buffer(f"_kb_rows_{obj_id}", rows, persistent=False)
             # Not a submodule: frozen and outside the state dict.
             self.__dict__["vit"] = make_vit(v)
         slices = 1 if self.use_kb else len(knowledge)
@@ -209,6 +228,12 @@ class Rag6dTwin(nn.Module):
     @property
     def global_net(self):
         return self._modules["global"]
+
+    def kb_rows(self, obj_id):
+        rows = getattr(self, f"_kb_rows_{obj_id}")
+        if not self.network_kb:
+            return rows
+        return torch.cat([rows, self.knowledge[self.keys.object_index(obj_id)].features], 1)
 
     def forward(self, images, obj_ids):
         """images (B, 3, crop, crop) ImageNet-normalised -> (queries (B, E, crop, crop), mask logits
@@ -225,7 +250,7 @@ class Rag6dTwin(nn.Module):
             f_sa_of = {}
             for i in obj_ids:
                 if i not in f_sa_of:
-                    f_sa_of[i] = self.respc.self_attend(getattr(self, f"_kb_rows_{i}").unsqueeze(0))
+                    f_sa_of[i] = self.respc.self_attend(self.kb_rows(i).unsqueeze(0))
             f_r = self.respc.retrieve(torch.cat([f_sa_of[i] for i in obj_ids], 0), f_g, f_i)
             decoder_input = torch.cat([f_r, f_i], 1)
         queries = self.query_decoder(decoder_input, layer1, stem)
