@@ -12,7 +12,26 @@ namespace rag6d {
 
 namespace {
 constexpr size_t kViewsPerForward = 16;  // bounds the activations of a refresh
+
+// F_i (b, h, w, C), the layout add_upsampled_feature reads, of S x S crops, in eval mode.
+Tensor feature_maps(Rag6dModel& model, const std::vector<cv::Mat>& crops, const std::string& input_normalization) {
+  NoGradGuard no_grad;
+  const bool was_training = model.is_training();
+  model.eval();
+  Tensor maps = model.image_features(image_tensor(crops, input_normalization)).permute({0, 2, 3, 1}).contiguous();
+  model.train(was_training);
+  return maps;
 }
+
+// Map `index` of `maps` upsampled to S x S and read at `pixels`.
+std::vector<float> read_pixels(const Tensor& maps, int64_t index, int S, const std::vector<cv::Point>& pixels) {
+  const int P = static_cast<int>(maps.size(1)), C = static_cast<int>(maps.size(3));
+  const float* grid = maps.data<float>() + index * static_cast<int64_t>(P) * P * C;
+  std::vector<float> out(pixels.size() * C, 0.0f);
+  for (size_t k = 0; k < pixels.size(); ++k) add_upsampled_feature(grid, P, C, S, pixels[k].x, pixels[k].y, &out[k * C]);
+  return out;
+}
+}  // namespace
 
 std::map<int, KnowledgeBaseViews> render_network_knowledge_views(const LoadedConfig& c,
                                                                  const std::map<int, KnowledgeBase>& knowledge) {
@@ -34,28 +53,19 @@ std::map<int, KnowledgeBaseViews> render_network_knowledge_views(const LoadedCon
 
 Tensor network_knowledge_features(Rag6dModel& model, const KnowledgeBaseViews& views,
                                   const std::string& input_normalization) {
-  const int C = static_cast<int>(model.image_feature_width());
-  std::vector<Tensor> maps;  // per forward: (b, h, w, C), the layout add_upsampled_feature reads
-  {
-    NoGradGuard no_grad;
-    const bool was_training = model.is_training();
-    model.eval();
-    for (size_t first = 0; first < views.images.size(); first += kViewsPerForward) {
-      const size_t last = std::min(views.images.size(), first + kViewsPerForward);
-      const std::vector<cv::Mat> chunk(views.images.begin() + first, views.images.begin() + last);
-      maps.push_back(model.image_features(image_tensor(chunk, input_normalization)).permute({0, 2, 3, 1}).contiguous());
-    }
-    model.train(was_training);
+  std::vector<Tensor> maps;  // per forward of up to kViewsPerForward views
+  for (size_t first = 0; first < views.images.size(); first += kViewsPerForward) {
+    const size_t last = std::min(views.images.size(), first + kViewsPerForward);
+    maps.push_back(feature_maps(model, {views.images.begin() + first, views.images.begin() + last}, input_normalization));
   }
-  return average_view_features(views, C, [&](size_t v) {
-    const Tensor& map = maps[v / kViewsPerForward];
-    const int P = static_cast<int>(map.size(1)), S = views.images[v].rows;
-    const float* grid = map.data<float>() + (v % kViewsPerForward) * static_cast<size_t>(P) * P * C;
-    std::vector<float> out(views.pixels[v].size() * C, 0.0f);
-    for (size_t k = 0; k < views.pixels[v].size(); ++k)
-      add_upsampled_feature(grid, P, C, S, views.pixels[v][k].x, views.pixels[v][k].y, &out[k * C]);
-    return out;
+  return average_view_features(views, static_cast<int>(model.image_feature_width()), [&](size_t v) {
+    return read_pixels(maps[v / kViewsPerForward], v % kViewsPerForward, views.images[v].rows, views.pixels[v]);
   });
+}
+
+std::vector<float> network_pixel_features(Rag6dModel& model, const cv::Mat& rgb, const std::vector<cv::Point>& pixels,
+                                          const std::string& input_normalization) {
+  return read_pixels(feature_maps(model, {rgb}, input_normalization), 0, rgb.rows, pixels);
 }
 
 void refresh_network_knowledge(Rag6dModel& model, const std::map<int, KnowledgeBaseViews>& views,

@@ -24,6 +24,11 @@ std::map<int, KnowledgeBaseViews> render_network_knowledge_views(const LoadedCon
 Tensor network_knowledge_features(Rag6dModel& model, const KnowledgeBaseViews& views,
                                   const std::string& input_normalization);
 
+// The model's F_i of an S x S RGB crop in [0, 1] (S = model.crop) at `pixels`, read as the KB reads
+// it (pixels.size() rows of the F_i width): the queries of `rag6d kb-check --checkpoint`.
+std::vector<float> network_pixel_features(Rag6dModel& model, const cv::Mat& rgb, const std::vector<cv::Point>& pixels,
+                                          const std::string& input_normalization);
+
 // Recomputes every object's KB features; `keys_too` also sets the key model's learnable copy F_b'
 // (a new run's initialisation).
 void refresh_network_knowledge(Rag6dModel& model, const std::map<int, KnowledgeBaseViews>& views,

@@ -39,8 +39,24 @@ std::string rgb_file(const std::string& scene_dir, int im_id) {
 
 RetrievalScores retrieval_scores(nn::VisionTransformer& vit, const std::vector<KnowledgeBase>& kbs,
                                  const std::vector<ObjectView>& queries, const RetrievalCheckOptions& o) {
-  const int64_t D = vit.options.embed_dim;
   if (kbs.empty()) throw std::invalid_argument("retrieval_scores: no knowledge bases");
+  for (const KnowledgeBase& kb : kbs)
+    if (kb.features.size(1) != vit.options.embed_dim)
+      throw std::invalid_argument("retrieval_scores: the KB of object " + std::to_string(kb.obj_id) + " has " +
+                                  std::to_string(kb.features.size(1)) + "-wide features, the ViT gives " +
+                                  std::to_string(vit.options.embed_dim));
+  const std::string normalization = kbs.front().input_normalization;
+  return retrieval_scores(
+      [&](const cv::Mat& rgb, const std::vector<cv::Point>& pixels) {
+        return pixel_features(vit, rgb, pixels, normalization);
+      },
+      kbs, queries, o);
+}
+
+RetrievalScores retrieval_scores(const PixelFeatureFunction& features_of, const std::vector<KnowledgeBase>& kbs,
+                                 const std::vector<ObjectView>& queries, const RetrievalCheckOptions& o) {
+  if (kbs.empty()) throw std::invalid_argument("retrieval_scores: no knowledge bases");
+  const int64_t D = kbs.front().features.size(1);
   const std::string& normalization = kbs.front().input_normalization;
   // Every KB point of every object, unit-length, with its object and coordinates.
   std::vector<float> bank;
@@ -50,8 +66,8 @@ RetrievalScores retrieval_scores(nn::VisionTransformer& vit, const std::vector<K
     const KnowledgeBase& kb = kbs[k];
     if (kb.features.size(1) != D)
       throw std::invalid_argument("retrieval_scores: the KB of object " + std::to_string(kb.obj_id) + " has " +
-                                  std::to_string(kb.features.size(1)) + "-wide features, the ViT gives " +
-                                  std::to_string(D));
+                                  std::to_string(kb.features.size(1)) + "-wide features, that of object " +
+                                  std::to_string(kbs.front().obj_id) + " " + std::to_string(D));
     if (kb.input_normalization != normalization)
       throw std::invalid_argument("retrieval_scores: the KB of object " + std::to_string(kb.obj_id) +
                                   " was rendered under input normalisation \"" + kb.input_normalization +
@@ -79,7 +95,9 @@ RetrievalScores retrieval_scores(nn::VisionTransformer& vit, const std::vector<K
     for (size_t i = pixels.size(); i > 1; --i)
       std::swap(pixels[i - 1], pixels[rng.randint(0, static_cast<int64_t>(i))]);
     pixels.resize(std::min<size_t>(pixels.size(), o.pixels_per_view));
-    std::vector<float> features = pixel_features(vit, view.rgb, pixels, normalization);
+    std::vector<float> features = features_of(view.rgb, pixels);
+    if (static_cast<int64_t>(features.size()) != static_cast<int64_t>(pixels.size()) * D)
+      throw std::invalid_argument("retrieval_scores: the pixel features are not " + std::to_string(D) + " wide");
     normalize_rows(features, D);
     ++s.views;
     for (size_t q = 0; q < pixels.size(); ++q) {

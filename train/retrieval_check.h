@@ -1,9 +1,10 @@
 #pragma once
 // A nearest-neighbour check of the knowledge bases' visual features before training on them: the ViT
-// feature of a pixel of a query crop (rendered, or a real image with its ground truth) retrieves, by
+// feature (or, for kb.features = "network", a checkpoint's F_i) of a pixel of a query crop (rendered, or a real image with its ground truth) retrieves, by
 // cosine similarity over the KB points of all objects, one point; it should belong to the object
 // the pixel shows and lie near the surface point the pixel shows. With a random ViT both are near
 // chance; informative features (pretrained, or real DINOv2) score well above it.
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -33,6 +34,14 @@ struct RetrievalScores {
 // both normalised by the object's bounding sphere. The query views reach the ViT under the
 // input_normalization the KBs record (all must record the same; throws naming the first that differs).
 RetrievalScores retrieval_scores(nn::VisionTransformer& vit, const std::vector<KnowledgeBase>& kbs,
+                                 const std::vector<ObjectView>& queries, const RetrievalCheckOptions& options = {});
+
+// The features (pixels.size() rows of the KBs' feature width) of an RGB crop in [0, 1] at `pixels`,
+// normalised as the KBs' renders were.
+using PixelFeatureFunction =
+    std::function<std::vector<float>(const cv::Mat& rgb, const std::vector<cv::Point>& pixels)>;
+// The same check with any encoder's features, e.g. a trained network's.
+RetrievalScores retrieval_scores(const PixelFeatureFunction& features, const std::vector<KnowledgeBase>& kbs,
                                  const std::vector<ObjectView>& queries, const RetrievalCheckOptions& options = {});
 
 // Query views of the annotated instances of a BOP scene folder (rgb/, scene_camera.json,

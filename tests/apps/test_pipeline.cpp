@@ -119,3 +119,46 @@ TEST_CASE("rag6d demo fine-tunes the demo checkpoint, prints what it did and the
   CHECK(fs::exists(out / "report.html"));
   fs::remove_all(out);
 }
+
+// kb.features "network": the KB features live in the checkpoint, so inference and kb-check read them there.
+TEST_CASE("with kb.features \"network\" train -> infer runs and kb-check scores the checkpoint's own KB and features") {
+  const fs::path root = rag6d::test::temp_dir("pipeline_network_kb");
+  const std::string data = (root / "data").string();
+  auto run = [](const std::string& args) {
+    const auto r = run_rag6d("--quiet " + args);
+    INFO(args << "\n" << r.output);
+    REQUIRE(r.status == 0);
+    return r.output;
+  };
+  run("objects --out " + data + " --resolution 10");
+  run("synth --models " + data + "/models --out " + data + " --scenes 1 --images 3 --width 320 --height 240");
+  run("synth --models " + data + "/models --out " + data +
+      " --split test --scenes 1 --images 2 --width 320 --height 240");
+  nlohmann::json c = rag6d::read_json_file(rag6d::test::source_dir() + "/configs/tiny.json");
+  c["dataset"] = {{"root", "data"}, {"min_px_count_visib", 100}};
+  c["kb"].update({{"out", "kb"}, {"points", 64}, {"features", "network"}, {"refresh_every", 1}});
+  c["train"] = {{"out", "run"}, {"batch", 2}, {"steps", 2}, {"n_pos", 32}, {"n_neg", 32}, {"workers", 1}};
+  c["infer"] = {{"hypotheses", 200}, {"scored", 50}, {"surface_points", 500}};
+  const std::string config = (root / "run.json").string();
+  std::ofstream(config) << c.dump(1);
+  run("kb --config " + config);
+  run("train --config " + config);
+  const std::string checkpoint = (root / "run" / "checkpoint.safetensors").string();
+  run("infer --config " + config + " --checkpoint " + checkpoint + " --out " + (root / "poses.csv").string());
+
+  const std::string scores = (root / "scores.json").string();
+  run("kb-check --config " + config + " --checkpoint " + checkpoint + " --views 1 --real " + data +
+      "/test/000000 --out " + scores);
+  const nlohmann::json s = rag6d::read_json_file(scores);
+  CHECK(s.at("weights") == checkpoint);
+  CHECK(s.at("rendered").at("views").get<int>() == 6);  // one per built-in object
+  CHECK(s.at("real").at("pixels").get<int>() > 0);
+
+  c["kb"]["features"] = "vit";  // a ViT KB does not change in training: nothing to check in a checkpoint
+  const std::string vit = (root / "vit.json").string();
+  std::ofstream(vit) << c.dump(1);
+  const auto r = run_rag6d("--quiet kb-check --config " + vit + " --checkpoint " + checkpoint);
+  CHECK(r.status != 0);
+  CHECK_THAT(r.output, Catch::Contains("--checkpoint needs a config with kb.features \"network\""));
+  fs::remove_all(root);
+}
