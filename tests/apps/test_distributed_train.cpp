@@ -23,11 +23,12 @@ namespace fs = std::filesystem;
 namespace {
 
 // configs/tiny.json over the tiny synthetic split; batch 3 so that 2 processes get unequal shards.
-std::string write_config(const fs::path& root, const std::string& out, int steps) {
+std::string write_config(const fs::path& root, const std::string& out, int steps, const nlohmann::json& kb = {}) {
   nlohmann::json c = read_json_file(test::source_dir() + "/configs/tiny.json");
   c["dataset"] = {{"root", "data"}, {"models", "../objects/models"}, {"min_px_count_visib", 100}};
   c["kb"]["out"] = "kb";
   c["kb"]["points"] = 64;
+  if (!kb.is_null()) c["kb"].update(kb);
   c["train"] = {{"out", out},     {"batch", 3},   {"steps", steps}, {"n_pos", 32},       {"n_neg", 32},
                 {"log_every", 1}, {"workers", 1}, {"lr", 1e-3},     {"warmup_steps", 1}, {"sync_batchnorm", true}};
   const std::string path = (root / (out + ".json")).string();
@@ -129,6 +130,25 @@ TEST_CASE("mpirun -np 2 rag6d train matches one process with the same global bat
   INFO(resumed.output);
   REQUIRE(resumed.status == 0);
   require_same_training(root / "one", root / "split");
+  fs::remove_all(root);
+}
+
+TEST_CASE("mpirun -np 2 with kb.features \"network\": the KB refreshes keep the processes training as one") {
+  const fs::path root = test::temp_dir("distributed_network_kb");
+  test::write_tiny_train_split(root, 1, 3);
+  const nlohmann::json network{{"features", "network"}, {"refresh_every", 1}};
+  const std::string one = write_config(root, "one", 3, network), two = write_config(root, "two", 3, network);
+  const LoadedConfig loaded = load_run_config(one);
+  build_run_knowledge_bases(loaded, *make_vit(loaded.config.model.vit, loaded.base_dir), false);
+  const auto single = train(one);
+  INFO(single.output);
+  REQUIRE(single.status == 0);
+  const auto parallel = mpirun2("train --config " + two);
+  INFO(parallel.output);
+  REQUIRE(parallel.status == 0);
+  require_same_training(root / "one", root / "two");
+  CHECK(relative_difference(root / "one" / "checkpoint.safetensors", root / "two" / "checkpoint.safetensors",
+                            ".features") < 2e-2);  // the KBs, knowledge.<i>.features
   fs::remove_all(root);
 }
 
