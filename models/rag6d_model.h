@@ -81,7 +81,7 @@ class Rag6dModel : public nn::Module {
   // The ViT is frozen and not part of the state dict: it is rebuilt from its config (and weights).
   std::shared_ptr<nn::VisionTransformer> vit_;
   // F_b per object (N_p, row width), fixed; with kb.features = "network" only [posenc, rgb], the
-  // features being `knowledge`.
+  // features being `network_knowledge`.
   std::map<int, Tensor> kb_rows_;
 };
 
