@@ -101,15 +101,13 @@ void require_same_training(const fs::path& a, const fs::path& b) {
   CHECK(relative_difference(ca, cb, ".exp_avg_sq") < 2e-2);
 }
 
-}  // namespace
-
-TEST_CASE("mpirun -np 2 rag6d train matches one process with the same global batch, and resumes with any K") {
-  const fs::path root = test::temp_dir("distributed");
+// The tiny split in ROOT, its KBs, and 3 steps of the same run by one process (ROOT/one) and by
+// two (ROOT/two), `kb` merged into the configs' kb section; both must succeed.
+void train_one_and_two(const fs::path& root, const nlohmann::json& kb = {}) {
   test::write_tiny_train_split(root, 1, 3);
-  const std::string one = write_config(root, "one", 3), two = write_config(root, "two", 3);
+  const std::string one = write_config(root, "one", 3, kb), two = write_config(root, "two", 3, kb);
   const LoadedConfig loaded = load_run_config(one);
   build_run_knowledge_bases(loaded, *make_vit(loaded.config.model.vit, loaded.base_dir), false);
-
   const auto single = train(one);
   INFO(single.output);
   REQUIRE(single.status == 0);
@@ -120,7 +118,13 @@ TEST_CASE("mpirun -np 2 rag6d train matches one process with the same global bat
   const std::string done = "trained steps 0..3";
   CHECK(parallel.output.find(done) != std::string::npos);
   CHECK(parallel.output.find(done) == parallel.output.rfind(done));
+}
 
+}  // namespace
+
+TEST_CASE("mpirun -np 2 rag6d train matches one process with the same global batch, and resumes with any K") {
+  const fs::path root = test::temp_dir("distributed");
+  train_one_and_two(root);
   require_same_training(root / "one", root / "two");
 
   // 2 steps on 2 processes, then the third on one.
@@ -135,17 +139,7 @@ TEST_CASE("mpirun -np 2 rag6d train matches one process with the same global bat
 
 TEST_CASE("mpirun -np 2 with kb.features \"network\": the KB refreshes keep the processes training as one") {
   const fs::path root = test::temp_dir("distributed_network_kb");
-  test::write_tiny_train_split(root, 1, 3);
-  const nlohmann::json network{{"features", "network"}, {"refresh_every", 1}};
-  const std::string one = write_config(root, "one", 3, network), two = write_config(root, "two", 3, network);
-  const LoadedConfig loaded = load_run_config(one);
-  build_run_knowledge_bases(loaded, *make_vit(loaded.config.model.vit, loaded.base_dir), false);
-  const auto single = train(one);
-  INFO(single.output);
-  REQUIRE(single.status == 0);
-  const auto parallel = mpirun2("train --config " + two);
-  INFO(parallel.output);
-  REQUIRE(parallel.status == 0);
+  train_one_and_two(root, {{"features", "network"}, {"refresh_every", 1}});
   require_same_training(root / "one", root / "two");
   CHECK(relative_difference(root / "one" / "checkpoint.safetensors", root / "two" / "checkpoint.safetensors",
                             ".features") < 2e-2);  // the KBs, knowledge.<i>.features

@@ -23,6 +23,34 @@ std::vector<std::string> poses_of(const std::string& csv) {
   return rows;
 }
 
+// Runs `rag6d --quiet ARGS`, which must succeed; its output.
+std::string run(const std::string& args) {
+  const auto r = run_rag6d("--quiet " + args);
+  INFO(args << "\n" << r.output);
+  REQUIRE(r.status == 0);
+  return r.output;
+}
+
+// The built-in objects and a toy synthetic train and test split of them in ROOT/data, and a run
+// config ROOT/run.json over them (configs/tiny.json's network, two small steps) with `kb` merged
+// into its kb section; the config as JSON.
+nlohmann::json make_toy_run(const fs::path& root, const nlohmann::json& kb = {}) {
+  const std::string data = (root / "data").string();
+  run("objects --out " + data + " --resolution 10");
+  run("synth --models " + data + "/models --out " + data + " --scenes 1 --images 3 --width 320 --height 240");
+  run("synth --models " + data + "/models --out " + data +
+      " --split test --scenes 1 --images 2 --width 320 --height 240");
+  nlohmann::json c = rag6d::read_json_file(rag6d::test::source_dir() + "/configs/tiny.json");
+  c["dataset"] = {{"root", "data"}, {"min_px_count_visib", 100}};
+  c["kb"]["out"] = "kb";
+  c["kb"]["points"] = 64;
+  if (!kb.is_null()) c["kb"].update(kb);
+  c["train"] = {{"out", "run"}, {"batch", 2}, {"steps", 2}, {"n_pos", 32}, {"n_neg", 32}, {"workers", 1}};
+  c["infer"] = {{"hypotheses", 200}, {"scored", 50}, {"surface_points", 500}};
+  std::ofstream((root / "run.json").string()) << c.dump(1);
+  return c;
+}
+
 }  // namespace
 
 // The whole pipeline on the built-in objects at toy size: every command runs and hands valid files
@@ -30,26 +58,8 @@ std::vector<std::string> poses_of(const std::string& csv) {
 TEST_CASE("objects -> synth -> kb -> train -> infer -> eval runs end to end") {
   const fs::path root = rag6d::test::temp_dir("pipeline");
   const std::string data = (root / "data").string();
-  auto run = [](const std::string& args) {
-    const auto r = run_rag6d("--quiet " + args);
-    INFO(args << "\n" << r.output);
-    REQUIRE(r.status == 0);
-    return r.output;
-  };
-  run("objects --out " + data + " --resolution 10");
-  run("synth --models " + data + "/models --out " + data + " --scenes 1 --images 3 --width 320 --height 240");
-  run("synth --models " + data + "/models --out " + data +
-      " --split test --scenes 1 --images 2 --width 320 --height 240");
-
-  nlohmann::json c = rag6d::read_json_file(rag6d::test::source_dir() + "/configs/tiny.json");
-  c["dataset"] = {{"root", "data"}, {"min_px_count_visib", 100}};
-  c["kb"]["out"] = "kb";
-  c["kb"]["points"] = 64;
-  c["train"] = {{"out", "run"}, {"batch", 2}, {"steps", 2}, {"n_pos", 32}, {"n_neg", 32}, {"workers", 1}};
-  c["infer"] = {{"hypotheses", 200}, {"scored", 50}, {"surface_points", 500}};
+  nlohmann::json c = make_toy_run(root);
   const std::string config = (root / "run.json").string();
-  std::ofstream(config) << c.dump(1);
-
   run("kb --config " + config);
   run("train --config " + config);
   const std::string csv = (root / "tiny_builtin-test.csv").string();
@@ -124,23 +134,8 @@ TEST_CASE("rag6d demo fine-tunes the demo checkpoint, prints what it did and the
 TEST_CASE("with kb.features \"network\" train -> infer runs and kb-check scores the checkpoint's own KB and features") {
   const fs::path root = rag6d::test::temp_dir("pipeline_network_kb");
   const std::string data = (root / "data").string();
-  auto run = [](const std::string& args) {
-    const auto r = run_rag6d("--quiet " + args);
-    INFO(args << "\n" << r.output);
-    REQUIRE(r.status == 0);
-    return r.output;
-  };
-  run("objects --out " + data + " --resolution 10");
-  run("synth --models " + data + "/models --out " + data + " --scenes 1 --images 3 --width 320 --height 240");
-  run("synth --models " + data + "/models --out " + data +
-      " --split test --scenes 1 --images 2 --width 320 --height 240");
-  nlohmann::json c = rag6d::read_json_file(rag6d::test::source_dir() + "/configs/tiny.json");
-  c["dataset"] = {{"root", "data"}, {"min_px_count_visib", 100}};
-  c["kb"].update({{"out", "kb"}, {"points", 64}, {"features", "network"}, {"refresh_every", 1}});
-  c["train"] = {{"out", "run"}, {"batch", 2}, {"steps", 2}, {"n_pos", 32}, {"n_neg", 32}, {"workers", 1}};
-  c["infer"] = {{"hypotheses", 200}, {"scored", 50}, {"surface_points", 500}};
+  nlohmann::json c = make_toy_run(root, {{"features", "network"}, {"refresh_every", 1}});
   const std::string config = (root / "run.json").string();
-  std::ofstream(config) << c.dump(1);
   run("kb --config " + config);
   run("train --config " + config);
   const std::string checkpoint = (root / "run" / "checkpoint.safetensors").string();
