@@ -8,8 +8,9 @@ A long run trains best at a constant learning rate and then decays it (docs/resu
 15: a decay over the last third of a run, from the same checkpoint and at equal time, gave +0.05
 real AR_MSSD). The schedule is by steps (docs/configuration.md: the lr falls over the last
 train.decay_steps steps before train.steps), so finishing a run in a given time means choosing
-those two numbers: N = the run's recent step rate (its last logged stretch of at least a minute in
-train.out/log.jsonl) x MINUTES, less 5 % so that the decay ends inside the time box; train.steps =
+those two numbers: N = the run's recent step rate (the fastest of its last three logged stretches of
+at least a minute in train.out/log.jsonl: a stretch slowed by a benchmark or a CI run beside it says
+little about the run's own core) x MINUTES, less 5 % so that the decay ends inside the time box; train.steps =
 the checkpoint's step + N, train.decay_steps = N. --steps N gives N directly.
 
 The new config is written beside CONFIG (default CONFIG_finish.json), so that its relative paths,
@@ -25,6 +26,7 @@ import tempfile
 
 RATE_MARGIN = 0.95      # the decay should end before the time box does
 MIN_STRETCH_SECONDS = 60
+RECENT_STRETCHES = 3
 
 
 def fail(message):
@@ -58,8 +60,8 @@ def checkpoint_step(path):
 
 
 def recent_step_rate(log_path):
-    """Steps per second over the last logged stretch of at least MIN_STRETCH_SECONDS (a resumed run
-    restarts its clock, so each stretch is one process's run)."""
+    """Steps per second: the fastest of the last RECENT_STRETCHES logged stretches of at least
+    MIN_STRETCH_SECONDS (a resumed run restarts its clock, so each stretch is one process's run)."""
     stretches, previous = [], None
     try:
         with open(log_path) as f:
@@ -76,10 +78,15 @@ def recent_step_rate(log_path):
                 previous = entry["seconds"]
     except OSError as e:
         fail(f"{log_path}: {e.strerror}")
+    rates = []
     for stretch in reversed(stretches):
         (first_step, first_seconds), (last_step, last_seconds) = stretch[0], stretch[-1]
         if last_seconds - first_seconds >= MIN_STRETCH_SECONDS and last_step > first_step:
-            return (last_step - first_step) / (last_seconds - first_seconds)
+            rates.append((last_step - first_step) / (last_seconds - first_seconds))
+        if len(rates) == RECENT_STRETCHES:
+            break
+    if rates:
+        return max(rates)
     fail(f"{log_path}: no logged stretch of {MIN_STRETCH_SECONDS} s or more to take the step rate from; "
          "pass --steps N")
 
@@ -116,7 +123,8 @@ def main():
     else:
         rate = recent_step_rate(os.path.join(run, "log.jsonl"))
         count = int(rate * a.minutes * 60 * RATE_MARGIN)
-        how = f"{rate:.2f} steps/s over the run's last stretch x {a.minutes:g} min x {RATE_MARGIN}"
+        how = (f"{rate:.2f} steps/s, the fastest of the run's last {RECENT_STRETCHES} logged stretches, "
+               f"x {a.minutes:g} min x {RATE_MARGIN}")
         if count < 1:
             fail(f"{a.minutes:g} minutes at {rate:.3f} steps/s is less than one step")
     train["steps"] = step + count

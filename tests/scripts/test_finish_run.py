@@ -69,6 +69,18 @@ class FinishRun(unittest.TestCase):
         self.assertEqual(r.returncode, 0, r.stderr)
         self.assertEqual(self.finished()["train"]["decay_steps"], 1425)
 
+    def test_a_slowed_last_stretch_takes_the_faster_rate_before_it(self):
+        # 2.5 steps/s, then 1 step/s (a benchmark beside it), then one too short to count.
+        write_log(self.log, [(0, 500, 200), (500, 600, 100), (600, 605, 20)])
+        r = run(self.config, "10")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertEqual(self.finished()["train"]["decay_steps"], 1425)
+        # Only the last three stretches of a minute or more count: an old fast one does not.
+        write_log(self.log, [(0, 1000, 200), (1000, 1100, 100), (1100, 1200, 100), (1200, 1300, 100)])
+        r = run(self.config, "10")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertEqual(self.finished()["train"]["decay_steps"], 570)  # 1 step/s x 600 s x 0.95
+
     def test_steps_given_directly(self):
         r = run(self.config, "10", "--steps", "300")
         self.assertEqual(r.returncode, 0, r.stderr)
