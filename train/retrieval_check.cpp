@@ -67,7 +67,7 @@ RetrievalScores retrieval_scores(const PixelFeatureFunction& features_of, const 
     if (kb.features.size(1) != D)
       throw std::invalid_argument("retrieval_scores: the KB of object " + std::to_string(kb.obj_id) + " has " +
                                   std::to_string(kb.features.size(1)) + "-wide features, that of object " +
-                                  std::to_string(kbs.front().obj_id) + " " + std::to_string(D));
+                                  std::to_string(kbs.front().obj_id) + " " + std::to_string(D) + "-wide ones");
     if (kb.input_normalization != normalization)
       throw std::invalid_argument("retrieval_scores: the KB of object " + std::to_string(kb.obj_id) +
                                   " was rendered under input normalisation \"" + kb.input_normalization +
