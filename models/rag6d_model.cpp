@@ -78,6 +78,7 @@ Rag6dModel::Rag6dModel(const ModelConfig& c, const KbConfig& kb, const std::map<
                                     " has features of width " + std::to_string(base.features.size(1)) +
                                     ", the ViT gives " + std::to_string(D) + "; rebuild it with `rag6d kb`");
       const Tensor rows = base.rows(kb.posenc_frequencies).detach();
+      kb_points_[id] = base.points.contiguous();
       kb_rows_[id] = network_kb ? rows.narrow(1, 0, kb_posenc_width(kb) + 3).contiguous() : rows;
     }
     if (network_kb) {
@@ -156,8 +157,9 @@ NetworkOutput Rag6dModel::forward(const Tensor& images, const std::vector<int>& 
   }
   const Tensor &stem = t.conv1, &layer1 = t.layers[0], &layer2 = t.layers[1];
   Tensor decoder_input = layer2;
+  NetworkOutput out;
   if (uses_knowledge_base()) {
-    Tensor f_g, f_r;
+    Tensor f_g, f_pn;
     const Tensor f_i = fuse_vit(layer2, images);
     {
       FlopScope scope("global");
@@ -171,9 +173,11 @@ NetworkOutput Rag6dModel::forward(const Tensor& images, const std::vector<int>& 
         if (!f_sa_of.count(id)) f_sa_of[id] = respc->self_attend(kb_rows(id).unsqueeze(0));
       std::vector<Tensor> per_image;
       for (int id : obj_ids) per_image.push_back(f_sa_of[id]);
-      f_r = respc->retrieve(cat(per_image, 0), f_g, f_i);
+      f_pn = respc->point_features(cat(per_image, 0), f_g);
+      decoder_input = cat({respc->attend(f_i, f_pn), f_i}, 1);
     }
-    decoder_input = cat({f_r, f_i}, 1);
+    out.image_features = f_i;
+    out.point_features = f_pn;
   }
   // The SurfEmb ablation's heads hold K objects' outputs: each image computes only its own object's.
   HeadSlots query_slots, mask_slots;
@@ -183,7 +187,6 @@ NetworkOutput Rag6dModel::forward(const Tensor& images, const std::vector<int>& 
     mask_slots.slot = query_slots.slot;
     mask_slots.width = mask_channels(config);
   }
-  NetworkOutput out;
   {
     FlopScope scope("query_decoder");
     out.queries = query_decoder->forward(decoder_input, layer1, stem, query_slots);

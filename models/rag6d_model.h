@@ -37,6 +37,9 @@ struct NetworkOutput {
   Tensor queries;      // (B, emb_dim, crop, crop)
   Tensor mask_logits;        // (B, 1, crop, crop): the visible mask
   Tensor whole_mask_logits;  // (B, 1, crop, crop): the whole silhouette; undefined without model.whole_mask
+  // The rag6d variant's ReSPC inputs, for the retrieval loss (models/losses.h); undefined for "surfemb".
+  Tensor image_features;  // F_i (B, C, crop/8, crop/8)
+  Tensor point_features;  // F_pn (B, N_p, C)
 };
 
 class Rag6dModel : public nn::Module {
@@ -63,6 +66,8 @@ class Rag6dModel : public nn::Module {
   // The frozen ViT (rag6d variant), e.g. to build knowledge bases with exactly this encoder.
   nn::VisionTransformer* vit_encoder() const { return vit_.get(); }
   const std::vector<int>& object_ids() const { return keys->obj_ids; }
+  // The KB points (N_p, 3) of an object (rag6d variant), normalised object coordinates.
+  const Tensor& knowledge_points(int obj_id) const { return kb_points_.at(obj_id); }
 
   ModelConfig config;
   KbConfig kb_config;
@@ -83,6 +88,7 @@ class Rag6dModel : public nn::Module {
   // F_b per object (N_p, row width), fixed; with kb.features = "network" only [posenc, rgb], the
   // features being `network_knowledge`.
   std::map<int, Tensor> kb_rows_;
+  std::map<int, Tensor> kb_points_;
 };
 
 // ImageNet mean/std normalisation of (B, 3, H, W) RGB in [0, 1].

@@ -25,13 +25,17 @@ Respc::Respc(const RespcConfig& c, int64_t kb_width, int64_t image_width, int64_
 
 Tensor Respc::self_attend(const Tensor& kb_rows) { return self_attention->self_attention(kb_rows); }
 
-Tensor Respc::retrieve(const Tensor& f_sa, const Tensor& f_g, const Tensor& f_i) {
-  const int64_t B = f_i.size(0), C = f_i.size(1), H = f_i.size(2), W = f_i.size(3), P = f_sa.size(1);
+Tensor Respc::point_features(const Tensor& f_sa, const Tensor& f_g) {
+  const int64_t B = f_sa.size(0), P = f_sa.size(1);
   // PointNet input (B, sa + G, P): every point gets the image's global feature.
   const Tensor global = f_g.unsqueeze(2).expand({B, f_g.size(1), P});
-  const Tensor f_pn = pointnet->forward(cat({f_sa.transpose(1, 2), global}, 1)).transpose(1, 2);  // (B, P, C)
-  const Tensor pixels = f_i.flatten(2).transpose(1, 2);                                           // (B, HW, C)
-  const Tensor f_r = cross_attention->forward(pixels, f_pn, f_pn);                                // (B, HW, C)
+  return pointnet->forward(cat({f_sa.transpose(1, 2), global}, 1)).transpose(1, 2);
+}
+
+Tensor Respc::attend(const Tensor& f_i, const Tensor& f_pn) {
+  const int64_t B = f_i.size(0), C = f_i.size(1), H = f_i.size(2), W = f_i.size(3);
+  const Tensor pixels = f_i.flatten(2).transpose(1, 2);             // (B, HW, C)
+  const Tensor f_r = cross_attention->forward(pixels, f_pn, f_pn);  // (B, HW, C)
   return f_r.transpose(1, 2).reshape({B, C, H, W});
 }
 

@@ -19,8 +19,18 @@ class Respc : public nn::Module {
 
   // (1, N_p, kb_width) -> (1, N_p, self_attention_dim). Compute once per distinct object.
   Tensor self_attend(const Tensor& kb_rows);
-  // F_sa (B, N_p, sa), F_g (B, G), F_i (B, C, H, W) -> F_r (B, C, H, W).
-  Tensor retrieve(const Tensor& f_sa, const Tensor& f_g, const Tensor& f_i);
+  // F_sa (B, N_p, sa), F_g (B, G) -> F_pn (B, N_p, C), the cross-attention's keys and values.
+  Tensor point_features(const Tensor& f_sa, const Tensor& f_g);
+  // F_i (B, C, H, W), F_pn (B, N_p, C) -> F_r (B, C, H, W).
+  Tensor attend(const Tensor& f_i, const Tensor& f_pn);
+  Tensor retrieve(const Tensor& f_sa, const Tensor& f_g, const Tensor& f_i) {
+    return attend(f_i, point_features(f_sa, f_g));
+  }
+  // Pixel features (B, L, C) of F_i, F_pn -> the cross-attention's logits (B, heads, L, N_p) over
+  // the KB points, before the softmax.
+  Tensor retrieval_logits(const Tensor& pixels, const Tensor& f_pn) {
+    return cross_attention->attention_logits(pixels, f_pn);
+  }
 
   std::shared_ptr<nn::MultiheadAttention> self_attention, cross_attention;
   std::shared_ptr<nn::PointNet> pointnet;

@@ -1,5 +1,6 @@
 #include "nn/attention.h"
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -62,19 +63,30 @@ Tensor MultiheadAttention::forward(const Tensor& query, const Tensor& key, const
     throw std::invalid_argument("MultiheadAttention: query " + shape_str(query.shape()) + ", key " +
                                 shape_str(key.shape()) + " and value " + shape_str(value.shape()) +
                                 " disagree in batch or key length");
-  const int64_t E = options.embed_dim;
-  auto weight = [&](int i) {
-    return fused() ? in_proj_weight.narrow(0, i * E, E)
-                   : (i == 0   ? q_proj_weight
-                      : i == 1 ? k_proj_weight
-                               : v_proj_weight);
-  };
-  auto bias = [&](int i) { return in_proj_bias.defined() ? in_proj_bias.narrow(0, i * E, E) : Tensor(); };
-  const Tensor q = split_heads(linear(query, weight(0), bias(0)), options.num_heads);
-  const Tensor k = split_heads(linear(key, weight(1), bias(1)), options.num_heads);
-  const Tensor v = split_heads(linear(value, weight(2), bias(2)), options.num_heads);
+  const Tensor q = project(query, 0), k = project(key, 1), v = project(value, 2);
   const Tensor attended = scaled_dot_product_attention(q, k, v);  // (N, H, Lq, d)
-  return out_proj->forward(attended.permute({0, 2, 1, 3}).reshape({query.size(0), query.size(1), E}));
+  return out_proj->forward(attended.permute({0, 2, 1, 3}).reshape({query.size(0), query.size(1), options.embed_dim}));
+}
+
+Tensor MultiheadAttention::attention_logits(const Tensor& query, const Tensor& key) {
+  require_input(query, options.qdim, "query");
+  require_input(key, options.kdim, "key");
+  if (key.size(0) != query.size(0))
+    throw std::invalid_argument("MultiheadAttention: query " + shape_str(query.shape()) + " and key " +
+                                shape_str(key.shape()) + " disagree in batch");
+  const Tensor q = project(query, 0), k = project(key, 1);
+  const double scale = 1.0 / std::sqrt(static_cast<double>(options.embed_dim / options.num_heads));
+  return mul(matmul(q, k.transpose(2, 3)), scale);
+}
+
+Tensor MultiheadAttention::project(const Tensor& x, int i) {
+  const int64_t E = options.embed_dim;
+  const Tensor weight = fused() ? in_proj_weight.narrow(0, i * E, E)
+                                : (i == 0   ? q_proj_weight
+                                   : i == 1 ? k_proj_weight
+                                            : v_proj_weight);
+  const Tensor bias = in_proj_bias.defined() ? in_proj_bias.narrow(0, i * E, E) : Tensor();
+  return split_heads(linear(x, weight, bias), options.num_heads);
 }
 
 }  // namespace rag6d::nn

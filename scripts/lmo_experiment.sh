@@ -83,6 +83,8 @@ for variant in ("rag6d", "surfemb"):
     c = json.loads(json.dumps(config))
     c["model"]["variant"] = variant
     c["train"]["out"] = f"run_{variant}"
+    if variant == "surfemb":  # the ablation has no retrieval to supervise
+        c["train"].pop("retrieval_weight", None)
     json.dump(c, open(f"{out}/{variant}.json", "w"), indent=2)
     c["dataset"]["root"] = lmo
     json.dump(c, open(f"{out}/{variant}_real.json", "w"), indent=2)

@@ -24,6 +24,9 @@ LoadedConfig load_run_config(const std::string& path) {
   require(c.train.lr > 0, "train.lr", "must be positive");
   require(c.train.decay_steps >= 0 && c.train.decay_steps <= c.train.steps, "train.decay_steps",
           "must be between 0 (no decay) and train.steps (" + std::to_string(c.train.steps) + ")");
+  require(c.train.retrieval_weight >= 0, "train.retrieval_weight", "must not be negative (0 = off)");
+  require(c.train.retrieval_weight == 0 || c.model.variant == "rag6d", "train.retrieval_weight",
+          "needs model.variant \"rag6d\" (the \"surfemb\" ablation has no retrieval)");
   require(c.train.grad_clip >= 0, "train.grad_clip", "must not be negative (0 = no clipping)");
   require(c.train.n_pos >= 1 && c.train.n_neg >= 1, "train.n_pos/n_neg", "must be at least 1");
   require(c.train.checkpoint_every >= 1 && c.train.log_every >= 1, "train.checkpoint_every/log_every",

@@ -35,6 +35,9 @@ struct TrainConfig {
   int n_pos = 2048, n_neg = 2048;
   double key_noise = 1e-3;
   double mask_weight = 1.0;      // alpha
+  // Weight of the retrieval loss (rag6d variant; models/losses.h); 0, the paper, leaves ReSPC's
+  // cross-attention to learn from the other losses alone.
+  double retrieval_weight = 0;
   std::string mask_loss = "l1";  // "l1" on the sigmoid (the paper) or "bce" on the logits (SurfEmb)
   double grad_clip = 0;          // max global gradient norm; 0 = off
   bool augment = true;           // rotated-mask crops and the photometric augmentations below
@@ -48,10 +51,10 @@ struct TrainConfig {
   // process's shard (train/data_parallel.h).
   bool sync_batchnorm = false;
 };
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TrainConfig, out, batch, steps, lr, warmup_steps, decay_steps, n_pos, n_neg,
-                                                key_noise, mask_weight, mask_loss, grad_clip, augment, augmentation,
-                                                checkpoint_every, log_every, validation_images, workers, seed,
-                                                sync_batchnorm)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(TrainConfig, out, batch, steps, lr, warmup_steps, decay_steps, n_pos,
+                                                n_neg, key_noise, mask_weight, retrieval_weight, mask_loss, grad_clip,
+                                                augment, augmentation, checkpoint_every, log_every, validation_images,
+                                                workers, seed, sync_batchnorm)
 
 struct InferConfig {
   int hypotheses = 10000;  // 4-point correspondence sets sampled

@@ -23,9 +23,11 @@ StepLosses training_step(TrainingRun& run, const TrainingBatch& batch, int64_t s
   const Losses l = compute_losses(run.model, batch, t);
   std::vector<double> values{l.total.item(), l.infonce.item(), l.mask.item()};
   if (l.whole_mask.defined()) values.push_back(l.whole_mask.item());
+  if (l.retrieval.defined()) values.push_back(l.retrieval.item());
   const std::vector<double> means = run.parallel.batch_means(values);
   StepLosses losses{means[0], means[1], means[2]};
   if (l.whole_mask.defined()) losses.whole_mask = means[3];
+  if (l.retrieval.defined()) losses.retrieval = means.back();
   if (!std::isfinite(losses.total))
     throw std::runtime_error("step " + std::to_string(step) + ": the " +
                              (std::isfinite(losses.infonce) ? "mask" : "InfoNCE") + " loss is not finite (InfoNCE " +

@@ -125,6 +125,13 @@ Losses compute_losses(Rag6dModel& model, const TrainingBatch& batch, const Train
     masks = add(masks, l.whole_mask);
   }
   l.total = add(l.infonce, mul(masks, t.mask_weight));
+  if (t.retrieval_weight > 0) {
+    std::vector<Tensor> kb_points;
+    for (int id : batch.obj_ids) kb_points.push_back(model.knowledge_points(id));
+    l.retrieval = retrieval_loss(*model.respc, out.image_features, out.point_features, kb_points, batch.samples,
+                                 model.config.crop);
+    l.total = add(l.total, mul(l.retrieval, t.retrieval_weight));
+  }
   return l;
 }
 
@@ -208,6 +215,7 @@ void TrainingRun::log_step(int64_t step, const StepLosses& l) {
                       {"infonce", l.infonce}, {"mask", l.mask},
                       {"lr", adam.groups()[0].lr}, {"seconds", seconds()}};
   if (std::isfinite(l.whole_mask)) line["whole_mask"] = l.whole_mask;
+  if (std::isfinite(l.retrieval)) line["retrieval"] = l.retrieval;
   log_ << line.dump() << "\n" << std::flush;
 }
 

@@ -24,6 +24,7 @@ namespace rag6d {
 struct StepLosses {
   double total = 0, infonce = 0, mask = 0;
   double whole_mask = NAN;  // NaN without model.whole_mask
+  double retrieval = NAN;   // NaN without train.retrieval_weight
 };
 
 class TrainingRun {
@@ -76,10 +77,12 @@ class TrainingRun {
   std::chrono::steady_clock::time_point start_;
 };
 
-// One step's losses of a batch: InfoNCE of the queries against the keys, and the mask loss.
+// One step's losses of a batch: InfoNCE of the queries against the keys, the mask loss and, when
+// weighted, the retrieval loss.
 struct Losses {
   Tensor total, infonce, mask;
   Tensor whole_mask;     // with model.whole_mask; weighted as the visible mask's loss
+  Tensor retrieval;      // with train.retrieval_weight > 0
   NetworkOutput output;  // what they were computed from
 };
 Losses compute_losses(Rag6dModel& model, const TrainingBatch& batch, const TrainConfig& train);

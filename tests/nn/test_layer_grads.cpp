@@ -71,6 +71,24 @@ TEST_CASE("layer gradcheck: MultiheadAttention self and cross, fused and separat
   CHECK_FALSE(cross.fused());
   CHECK_MODULE_GRADS(cross, (std::vector<Tensor>{leaf({2, 3, 5}, 11), leaf({2, 4, 3}, 12), leaf({2, 4, 2}, 13)}),
                      [&](const std::vector<Tensor>& in) { return cross.forward(in[0], in[1], in[2]); });
+  CHECK_MODULE_GRADS(cross, (std::vector<Tensor>{leaf({2, 3, 5}, 14), leaf({2, 4, 3}, 15)}),
+                     [&](const std::vector<Tensor>& in) { return cross.attention_logits(in[0], in[1]); });
+}
+
+TEST_CASE("MultiheadAttention: the softmax of attention_logits weighs the values of forward") {
+  MultiheadAttention one({3, 1});
+  one.to(DType::F64);
+  // Identity value and output projections without bias: forward is then softmax(logits) v.
+  const Tensor identity = from_vector({1, 0, 0, 0, 1, 0, 0, 0, 1}, {3, 3}).to(DType::F64);
+  one.in_proj_weight.narrow(0, 6, 3).copy_(identity);
+  one.out_proj->weight.copy_(identity);
+  one.in_proj_bias.fill_(0);
+  const Tensor q = test::constant({2, 4, 3}, 21), kv = test::constant({2, 5, 3}, 22);
+  const Tensor logits = one.attention_logits(q, kv);
+  REQUIRE(logits.shape() == Shape{2, 1, 4, 5});
+  const Tensor expected = matmul(softmax(logits.squeeze(1), 2), kv);
+  CHECK(test::max_diff(one.forward(q, kv, kv), expected) < 1e-12);
+  CHECK_THROWS_WITH(one.attention_logits(q, test::constant({3, 5, 3}, 23)), Catch::Contains("disagree in batch"));
 }
 
 TEST_CASE("layer gradcheck: Siren, MLP, PointNet, DoubleConv and the U-Net up step") {

@@ -49,4 +49,14 @@ TEST_CASE("loss_panels: InfoNCE, mask and total with validation apart, and a tor
   const cv::Mat img = draw_panels(panels);
   CHECK(img.cols == 3 * img.rows * 420 / 360);
   CHECK(cv::countNonZero(img.reshape(1) != 255) > 1000);  // something was drawn
+
+  // With the retrieval loss weighted, its own panel before the total's.
+  std::ofstream(log) << R"({"step":0,"loss":9.0,"infonce":5.5,"mask":0.7,"retrieval":5.4})"
+                     << "\n";
+  t.retrieval_weight = 0.5;
+  const std::vector<PlotPanel> with_retrieval = loss_panels(log.string(), t);
+  fs::remove(log);
+  REQUIRE(with_retrieval.size() == 4);
+  CHECK(with_retrieval[2].series[0].points == std::vector<std::pair<double, double>>{{0, 5.4}});
+  CHECK(with_retrieval[3].title == "total: InfoNCE + 1 x mask + 0.5 x retrieval");
 }

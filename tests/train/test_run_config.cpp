@@ -37,6 +37,11 @@ TEST_CASE("config errors name the file and the key") {
   CHECK_THROWS_WITH(load_run_config(path), Catch::Contains(path + ": train.grad_clip: must not be negative"));
   write(R"({"train": {"steps": 100, "decay_steps": 101}})");
   CHECK_THROWS_WITH(load_run_config(path), Catch::Contains(path + ": train.decay_steps: must be between 0 (no decay) and train.steps (100)"));
+  write(R"({"train": {"retrieval_weight": -0.5}})");
+  CHECK_THROWS_WITH(load_run_config(path), Catch::Contains(path + ": train.retrieval_weight: must not be negative"));
+  write(R"({"model": {"variant": "surfemb", "keys": {"geometry": {"out": 256}}}, "train": {"retrieval_weight": 1}})");
+  CHECK_THROWS_WITH(load_run_config(path),
+                    Catch::Contains(path + ": train.retrieval_weight: needs model.variant \"rag6d\""));
   write(R"({"eval": {"errors": ["add"]}})");
   CHECK_THROWS_WITH(load_run_config(path), Catch::Contains("unknown error 'add'"));
   write(R"({"train": {"mask_loss": "l2"}})");

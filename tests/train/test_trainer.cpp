@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <fstream>
 
 #include "core/log.h"
@@ -88,6 +89,27 @@ TEST_CASE("training writes checkpoints that resume to the same next-step loss") 
   for (const char* reason : {"other_objects", "objects_without_model", "empty_or_out_of_frame_mask",
                              "below_min_visib_fract", "below_min_px_count_visib"})
     CHECK(data[1]["data"]["skipped"].contains(reason));
+  fs::remove_all(root);
+}
+
+TEST_CASE("train.retrieval_weight adds the weighted retrieval loss to the total and logs it") {
+  rag6d::set_verbosity(rag6d::Verbosity::quiet);
+  const fs::path root = test::temp_dir("trainer_retrieval");
+  test::write_tiny_train_split(root, 1, 3);
+  LoadedConfig c = tiny_run(root, "retrieval", 2);
+  c.config.train.retrieval_weight = 0.5;
+  build_run_knowledge_bases(c, *make_vit(c.config.model.vit, c.base_dir), false);
+  train_run(c, {});
+  const std::vector<nlohmann::json> lines = log_entries(c, "loss");
+  REQUIRE(lines.size() == 2);
+  for (const nlohmann::json& j : lines) {
+    const double masks = j["mask"].get<double>() + j.value("whole_mask", 0.0);
+    // At the start the attention is near uniform: about ln N_p (kb.points 64).
+    CHECK(j["retrieval"].get<double>() == Approx(std::log(64.0)).epsilon(0.05));
+    CHECK(j["loss"].get<double>() ==
+          Approx(j["infonce"].get<double>() + c.config.train.mask_weight * masks + 0.5 * j["retrieval"].get<double>())
+              .epsilon(1e-5));
+  }
   fs::remove_all(root);
 }
 
