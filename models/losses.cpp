@@ -1,6 +1,5 @@
 #include "models/losses.h"
 
-#include <limits>
 #include <stdexcept>
 
 #include "core/ops.h"
@@ -38,31 +37,13 @@ Tensor infonce_loss(const Tensor& queries, KeyModel& keys, const std::vector<int
   return mul(total, 1.0 / B);
 }
 
-std::vector<int64_t> nearest_points(const Tensor& coords, const Tensor& points) {
-  if (coords.dim() != 2 || coords.size(1) != 3 || points.dim() != 2 || points.size(1) != 3 || points.size(0) < 1)
-    throw std::invalid_argument("nearest_points: coords " + shape_str(coords.shape()) + " and points " +
-                                shape_str(points.shape()) + " must be (n, 3) and (N_p >= 1, 3)");
-  const std::vector<float> c = coords.to_floats(), p = points.to_floats();
-  const int64_t n = coords.size(0), np = points.size(0);
-  std::vector<int64_t> nearest(n);
-  for (int64_t i = 0; i < n; ++i) {
-    float best = std::numeric_limits<float>::max();
-    for (int64_t j = 0; j < np; ++j) {
-      const float dx = c[3 * i] - p[3 * j], dy = c[3 * i + 1] - p[3 * j + 1], dz = c[3 * i + 2] - p[3 * j + 2];
-      const float d = dx * dx + dy * dy + dz * dz;
-      if (d < best) best = d, nearest[i] = j;
-    }
-  }
-  return nearest;
-}
-
-Tensor retrieval_loss(Respc& respc, const Tensor& f_i, const Tensor& f_pn, const std::vector<Tensor>& kb_points,
-                      const std::vector<ContrastiveSamples>& samples, int64_t crop) {
+Tensor retrieval_loss(Respc& respc, const KeyModel& keys, const Tensor& f_i, const Tensor& f_pn,
+                      const std::vector<int>& obj_ids, const std::vector<ContrastiveSamples>& samples, int64_t crop) {
   const int64_t B = f_i.size(0), C = f_i.size(1), h = f_i.size(2), w = f_i.size(3);
-  if (static_cast<int64_t>(samples.size()) != B || static_cast<int64_t>(kb_points.size()) != B || f_pn.dim() != 3 ||
+  if (static_cast<int64_t>(samples.size()) != B || static_cast<int64_t>(obj_ids.size()) != B || f_pn.dim() != 3 ||
       f_pn.size(0) != B)
     throw std::invalid_argument("retrieval_loss: " + std::to_string(samples.size()) + " sample sets, " +
-                                std::to_string(kb_points.size()) + " KBs and F_pn " + shape_str(f_pn.shape()) +
+                                std::to_string(obj_ids.size()) + " object ids and F_pn " + shape_str(f_pn.shape()) +
                                 " for F_i " + shape_str(f_i.shape()));
   Tensor total;
   for (int64_t b = 0; b < B; ++b) {
@@ -73,7 +54,7 @@ Tensor retrieval_loss(Respc& respc, const Tensor& f_i, const Tensor& f_pn, const
     const Tensor pixels = index_select(f_i.select(0, b).reshape({C, h * w}).transpose(0, 1), 0, cells);
     const Tensor logits = respc.retrieval_logits(pixels.unsqueeze(0), f_pn.narrow(0, b, 1));  // (1, H, n, N_p)
     const int64_t heads = logits.size(1);
-    const std::vector<int64_t> nearest = nearest_points(s.positive_coords, kb_points[b]);
+    const std::vector<int64_t> nearest = keys.nearest_kb_points(obj_ids[b], s.positive_coords);
     std::vector<int64_t> target;
     for (int64_t head = 0; head < heads; ++head) target.insert(target.end(), nearest.begin(), nearest.end());
     const Tensor loss = cross_entropy(logits.reshape({heads * static_cast<int64_t>(cells.size()), -1}), target);

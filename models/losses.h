@@ -29,15 +29,12 @@ Tensor infonce_loss(const Tensor& queries, KeyModel& keys, const std::vector<int
 
 // The retrieval loss, a deviation from the paper (docs/design-decisions.md): it teaches ReSPC's
 // cross-attention to look up the KB point where the pixel's surface is. For each positive pixel of
-// image b, the logits of its F_i cell (f_i (B, C, h, w), the crop's pixel (y, x) in cell
+// image b, the logits of its F_i cell (f_i (B, C, h, w); the crop's pixel (y, x) is in cell
 // (y h / crop, x w / crop)) over the KB points of f_pn (B, N_p, C) meet a cross-entropy whose
-// target is the point of kb_points[b] (N_p, 3) nearest to the pixel's ground-truth coordinate;
+// target is the KB point nearest to the pixel's ground-truth coordinate (keys.nearest_kb_points);
 // the mean over heads, pixels and images.
-Tensor retrieval_loss(Respc& respc, const Tensor& f_i, const Tensor& f_pn, const std::vector<Tensor>& kb_points,
-                      const std::vector<ContrastiveSamples>& samples, int64_t crop);
-
-// Index of the row of points (N_p, 3) nearest to each row of coords (n, 3).
-std::vector<int64_t> nearest_points(const Tensor& coords, const Tensor& points);
+Tensor retrieval_loss(Respc& respc, const KeyModel& keys, const Tensor& f_i, const Tensor& f_pn,
+                      const std::vector<int>& obj_ids, const std::vector<ContrastiveSamples>& samples, int64_t crop);
 
 // mask_logits (B, 1, H, W), visible_masks (B, 1, H, W) in {0, 1}. L1 on the sigmoid is the paper's
 // loss; binary cross-entropy on the logits (SurfEmb's) keeps a gradient where the sigmoid saturates,

@@ -78,7 +78,6 @@ Rag6dModel::Rag6dModel(const ModelConfig& c, const KbConfig& kb, const std::map<
                                     " has features of width " + std::to_string(base.features.size(1)) +
                                     ", the ViT gives " + std::to_string(D) + "; rebuild it with `rag6d kb`");
       const Tensor rows = base.rows(kb.posenc_frequencies).detach();
-      kb_points_[id] = base.points.contiguous();
       kb_rows_[id] = network_kb ? rows.narrow(1, 0, kb_posenc_width(kb) + 3).contiguous() : rows;
     }
     if (network_kb) {

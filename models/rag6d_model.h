@@ -66,8 +66,6 @@ class Rag6dModel : public nn::Module {
   // The frozen ViT (rag6d variant), e.g. to build knowledge bases with exactly this encoder.
   nn::VisionTransformer* vit_encoder() const { return vit_.get(); }
   const std::vector<int>& object_ids() const { return keys->obj_ids; }
-  // The KB points (N_p, 3) of an object (rag6d variant), normalised object coordinates.
-  const Tensor& knowledge_points(int obj_id) const { return kb_points_.at(obj_id); }
 
   ModelConfig config;
   KbConfig kb_config;
@@ -88,7 +86,6 @@ class Rag6dModel : public nn::Module {
   // F_b per object (N_p, row width), fixed; with kb.features = "network" only [posenc, rgb], the
   // features being `network_knowledge`.
   std::map<int, Tensor> kb_rows_;
-  std::map<int, Tensor> kb_points_;
 };
 
 // ImageNet mean/std normalisation of (B, 3, H, W) RGB in [0, 1].

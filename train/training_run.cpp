@@ -126,10 +126,8 @@ Losses compute_losses(Rag6dModel& model, const TrainingBatch& batch, const Train
   }
   l.total = add(l.infonce, mul(masks, t.mask_weight));
   if (t.retrieval_weight > 0) {
-    std::vector<Tensor> kb_points;
-    for (int id : batch.obj_ids) kb_points.push_back(model.knowledge_points(id));
-    l.retrieval = retrieval_loss(*model.respc, out.image_features, out.point_features, kb_points, batch.samples,
-                                 model.config.crop);
+    l.retrieval = retrieval_loss(*model.respc, *model.keys, out.image_features, out.point_features, batch.obj_ids,
+                                 batch.samples, model.config.crop);
     l.total = add(l.total, mul(l.retrieval, t.retrieval_weight));
   }
   return l;

@@ -176,6 +176,7 @@ int run(const Options& o) {
     dump["loss.infonce." + n] = l.infonce.detach();
     dump["loss.mask." + n] = l.mask.detach();
     if (l.whole_mask.defined()) dump["loss.whole_mask." + n] = l.whole_mask.detach();
+    if (l.retrieval.defined()) dump["loss.retrieval." + n] = l.retrieval.detach();
     l.total.backward();
     if (step == 0) {
       dump["output.queries"] = l.output.queries.detach();

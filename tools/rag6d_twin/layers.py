@@ -133,18 +133,21 @@ class MultiheadAttention(nn.Module):
             return self.in_proj_weight.chunk(3, 0)
         return self.q_proj_weight, self.k_proj_weight, self.v_proj_weight
 
+    def _project(self, x, i):
+        """Projection i (0 q, 1 k, 2 v) of x, split into heads: (N, L, width) -> (N, H, L, E/H)."""
+        y = F.linear(x, self._projection_weights()[i], self.in_proj_bias.chunk(3, 0)[i])
+        return y.reshape(y.shape[0], y.shape[1], self.num_heads, -1).transpose(1, 2)
+
     def forward(self, query, key, value):
         """query (N, Lq, qdim), key (N, Lk, kdim), value (N, Lk, vdim) -> (N, Lq, embed_dim)."""
-        heads = self.num_heads
-
-        def split(x, w, b):
-            y = F.linear(x, w, b)
-            return y.reshape(y.shape[0], y.shape[1], heads, -1).transpose(1, 2)
-
-        weights, biases = self._projection_weights(), self.in_proj_bias.chunk(3, 0)
-        q, k, v = (split(x, w, b) for x, w, b in zip((query, key, value), weights, biases))
+        q, k, v = (self._project(x, i) for i, x in enumerate((query, key, value)))
         out = attention(q, k, v, self.formulation).transpose(1, 2)
         return self.out_proj(out.reshape(query.shape[0], query.shape[1], self.embed_dim))
+
+    def attention_logits(self, query, key):
+        """-> (N, H, Lq, Lk): q.k / sqrt(head width), before the softmax."""
+        q, k = self._project(query, 0), self._project(key, 1)
+        return torch.matmul(q, k.transpose(-2, -1)) * (1.0 / math.sqrt(q.shape[-1]))
 
 
 class PointNet(nn.Module):

@@ -69,12 +69,22 @@ class Respc(nn.Module):
     def self_attend(self, kb_rows):
         return self.self_attention(kb_rows, kb_rows, kb_rows)
 
-    def retrieve(self, f_sa, f_g, f_i):
+    def point_features(self, f_sa, f_g):
+        """-> F_pn (B, N_p, C), the cross-attention's keys and values."""
+        glob = f_g.unsqueeze(2).expand(f_sa.shape[0], f_g.shape[1], f_sa.shape[1])
+        return self.pointnet(torch.cat([f_sa.transpose(1, 2), glob], 1)).transpose(1, 2)
+
+    def attend(self, f_i, f_pn):
         B, C, H, W = f_i.shape
-        glob = f_g.unsqueeze(2).expand(B, f_g.shape[1], f_sa.shape[1])
-        f_pn = self.pointnet(torch.cat([f_sa.transpose(1, 2), glob], 1)).transpose(1, 2)
         pixels = f_i.flatten(2).transpose(1, 2)
         return self.cross_attention(pixels, f_pn, f_pn).transpose(1, 2).reshape(B, C, H, W)
+
+    def retrieve(self, f_sa, f_g, f_i):
+        return self.attend(f_i, self.point_features(f_sa, f_g))
+
+    def retrieval_logits(self, pixels, f_pn):
+        """pixels (B, L, C) of F_i -> the cross-attention's logits (B, heads, L, N_p)."""
+        return self.cross_attention.attention_logits(pixels, f_pn)
 
 
 class QueryDecoder(nn.Module):
@@ -238,7 +248,14 @@ class Rag6dTwin(nn.Module):
     def forward(self, images, obj_ids):
         """images (B, 3, crop, crop) ImageNet-normalised -> (queries (B, E, crop, crop), mask logits
         (B, 1, crop, crop), whole-silhouette logits (B, 1, crop, crop) with model.whole_mask, else None)."""
+        out = self.outputs(images, obj_ids)
+        return out["queries"], out["mask_logits"], out["whole_mask_logits"]
+
+    def outputs(self, images, obj_ids):
+        """forward's outputs by name, with the rag6d variant's ReSPC inputs F_i (image_features) and
+        F_pn (point_features) for the retrieval loss (None for "surfemb")."""
         B = images.shape[0]
+        f_i = f_pn = None
         stem, (layer1, layer2), _ = self.trunk(images)
         decoder_input = layer2
         if self.use_kb:
@@ -251,8 +268,8 @@ class Rag6dTwin(nn.Module):
             for i in obj_ids:
                 if i not in f_sa_of:
                     f_sa_of[i] = self.respc.self_attend(self.kb_rows(i).unsqueeze(0))
-            f_r = self.respc.retrieve(torch.cat([f_sa_of[i] for i in obj_ids], 0), f_g, f_i)
-            decoder_input = torch.cat([f_r, f_i], 1)
+            f_pn = self.respc.point_features(torch.cat([f_sa_of[i] for i in obj_ids], 0), f_g)
+            decoder_input = torch.cat([self.respc.attend(f_i, f_pn), f_i], 1)
         queries = self.query_decoder(decoder_input, layer1, stem)
         mask_logits = self.mask_decoder(decoder_input, layer1, stem)
         if not self.use_kb:
@@ -260,9 +277,11 @@ class Rag6dTwin(nn.Module):
             queries = torch.cat([queries[b:b + 1, k * E:(k + 1) * E] for b, k in enumerate(idx)], 0)
             C = self.mask_channels
             mask_logits = torch.cat([mask_logits[b:b + 1, k * C:(k + 1) * C] for b, k in enumerate(idx)], 0)
-        if self.mask_channels == 1:
-            return queries, mask_logits, None
-        return queries, mask_logits[:, :1], mask_logits[:, 1:]
+        whole = None
+        if self.mask_channels == 2:
+            mask_logits, whole = mask_logits[:, :1], mask_logits[:, 1:]
+        return {"queries": queries, "mask_logits": mask_logits, "whole_mask_logits": whole, "image_features": f_i,
+                "point_features": f_pn}
 
     def set_attention(self, formulation):
         """"matmul" or "sdpa" (layers.ATTENTION_FORMULATIONS) for ReSPC's attentions."""

@@ -77,7 +77,8 @@ class Report:
 
 
 def check_present(report, kind, name, ours, theirs, tolerance):
-    """Compares when both sides have the tensor (the whole-mask ones exist with model.whole_mask only)."""
+    """Compares when both sides have the tensor (the whole-mask ones exist with model.whole_mask only,
+    the retrieval loss with train.retrieval_weight)."""
     if (ours is None) != (theirs is None):
         report.failures.append(f"{kind} {name}: only {'the twin' if theirs is None else 'rag6d'} has it")
     elif ours is not None:
@@ -127,7 +128,7 @@ def compare(work, report, check_gradients):
     for step in range(steps):
         losses = train_step(model, adam, batch, train, step, train["lr"])
         kind, tolerance = ("loss", OUTPUT_TOLERANCE) if step == 0 else ("loss after steps", step_tolerance)
-        for name in ("infonce", "mask", "whole_mask"):
+        for name in ("infonce", "mask", "whole_mask", "retrieval"):
             check_present(report, kind, f"{name} step {step}", losses[name], dump.get(f"loss.{name}.{step}"),
                           tolerance)
         if step == 0:

@@ -1,8 +1,8 @@
 """One training step as rag6d's trainer runs it (train/trainer.cpp): warm-up lr, forward, InfoNCE +
-mask_weight * mask loss, backward, Adam (torch.optim.Adam has rag6d's update rule, nn/optim.h)."""
+mask_weight * mask loss (+ retrieval_weight * retrieval loss), backward, Adam (torch.optim.Adam has rag6d's update rule, nn/optim.h)."""
 import torch
 
-from rag6d_twin.losses import infonce_loss, mask_loss
+from rag6d_twin.losses import infonce_loss, mask_loss, retrieval_loss
 
 
 def trainable_parameters(model):
@@ -28,10 +28,12 @@ def lr_factor(step, train):
 
 def compute_losses(model, batch, train):
     """batch: {images, masks, obj_ids, samples} (+ whole_masks with model.whole_mask); train: the run
-    config's "train" section (or the keys key_noise, mask_weight, mask_loss). -> {total, infonce,
-    mask, whole_mask (None without), queries, mask_logits, whole_mask_logits}; the whole silhouette's
+    config's "train" section (or the keys key_noise, mask_weight, mask_loss, retrieval_weight). ->
+    {total, infonce, mask, whole_mask (None without), retrieval (None without), queries, mask_logits,
+    whole_mask_logits}; the whole silhouette's
     loss is weighted as the visible mask's (train/training_run.cpp)."""
-    queries, mask_logits, whole_mask_logits = model(batch["images"], batch["obj_ids"])
+    out = model.outputs(batch["images"], batch["obj_ids"])
+    queries, mask_logits, whole_mask_logits = out["queries"], out["mask_logits"], out["whole_mask_logits"]
     kind = train.get("mask_loss", "l1")
     infonce = infonce_loss(queries, model.keys, batch["obj_ids"], batch["samples"], train.get("key_noise", 0.0))
     mask = masks = mask_loss(mask_logits, batch["masks"], kind)
@@ -39,9 +41,14 @@ def compute_losses(model, batch, train):
     if whole_mask_logits is not None:
         whole_mask = mask_loss(whole_mask_logits, batch["whole_masks"], kind)
         masks = mask + whole_mask
-    return {"total": infonce + train.get("mask_weight", 1.0) * masks, "infonce": infonce, "mask": mask,
-            "whole_mask": whole_mask, "queries": queries, "mask_logits": mask_logits,
-            "whole_mask_logits": whole_mask_logits}
+    total = infonce + train.get("mask_weight", 1.0) * masks
+    retrieval = None
+    if train.get("retrieval_weight", 0) > 0:
+        retrieval = retrieval_loss(model.respc, model.keys, out["image_features"], out["point_features"],
+                                   batch["obj_ids"], batch["samples"], model.crop)
+        total = total + train["retrieval_weight"] * retrieval
+    return {"total": total, "infonce": infonce, "mask": mask, "whole_mask": whole_mask, "retrieval": retrieval,
+            "queries": queries, "mask_logits": mask_logits, "whole_mask_logits": whole_mask_logits}
 
 
 def train_step(model, adam, batch, train, step, base_lr):
