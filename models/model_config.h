@@ -36,9 +36,12 @@ struct RespcConfig {
   std::vector<int> pointnet_hidden = {1024};  // Conv1d + BatchNorm1d + ReLU widths; the last Conv1d
                                               // is plain and outputs F_i's width
   int cross_attention_heads = 8;
+  // A deviation from the paper (docs/design-decisions.md): F_sa = SelfAttention(F_b) + W F_b with a
+  // learnt linear W, so each point keeps its own identity while the attention is still near uniform.
+  bool self_attention_skip = false;
 };
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(RespcConfig, self_attention_dim, self_attention_heads, pointnet_hidden,
-                                                cross_attention_heads)
+                                                cross_attention_heads, self_attention_skip)
 
 // A U-Net stage: double conv (Conv3x3 + ReLU) x 2 with these widths.
 struct DoubleConvWidths {

@@ -21,9 +21,16 @@ Respc::Respc(const RespcConfig& c, int64_t kb_width, int64_t image_width, int64_
   ca.embed_dim = image_width;
   ca.num_heads = c.cross_attention_heads;
   cross_attention = register_module("cross_attention", std::make_shared<nn::MultiheadAttention>(ca));
+  // Registered last, so that the other layers draw the same initial weights with and without it.
+  if (c.self_attention_skip)
+    self_attention_skip =
+        register_module("self_attention_skip", std::make_shared<nn::Linear>(kb_width, c.self_attention_dim));
 }
 
-Tensor Respc::self_attend(const Tensor& kb_rows) { return self_attention->self_attention(kb_rows); }
+Tensor Respc::self_attend(const Tensor& kb_rows) {
+  const Tensor attended = self_attention->self_attention(kb_rows);
+  return self_attention_skip ? add(attended, self_attention_skip->forward(kb_rows)) : attended;
+}
 
 Tensor Respc::point_features(const Tensor& f_sa, const Tensor& f_g) {
   const int64_t B = f_sa.size(0), P = f_sa.size(1);

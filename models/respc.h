@@ -1,13 +1,14 @@
 #pragma once
 // ReSPC, the retrieval module of RAG-6DPose (SPEC §1.2, §2). Tokens are the knowledge-base points
 // in the self-attention and the PointNet, and the image pixels in the cross-attention queries:
-//   F_sa = SelfAttention(F_b)                         per object, independent of the image
+//   F_sa = SelfAttention(F_b) [+ W F_b]               per object, independent of the image
 //   F_pn = PointNet(concat(F_sa, F_g per point))      per image
 //   F_r  = CrossAttention(query = F_i pixels, key = value = F_pn)
 #include <memory>
 
 #include "models/model_config.h"
 #include "nn/attention.h"
+#include "nn/linear.h"
 #include "nn/pointnet.h"
 
 namespace rag6d {
@@ -34,6 +35,7 @@ class Respc : public nn::Module {
 
   std::shared_ptr<nn::MultiheadAttention> self_attention, cross_attention;
   std::shared_ptr<nn::PointNet> pointnet;
+  std::shared_ptr<nn::Linear> self_attention_skip;  // respc.self_attention_skip only
 };
 
 }  // namespace rag6d

@@ -62,11 +62,13 @@ add_test(NAME twin_parity_tiny_rag6d_network_kb COMMAND ${RAG6D_TWIN_PYTHON} ${t
          --writer $<TARGET_FILE:write_twin_step> --config ${CMAKE_SOURCE_DIR}/configs/tiny.json --variant rag6d
          --set "{\"kb\": {\"features\": \"network\"}}" --work ${CMAKE_BINARY_DIR}/twin/tiny_rag6d_network_kb)
 set_tests_properties(twin_parity_tiny_rag6d_network_kb PROPERTIES SKIP_RETURN_CODE 77)
-# train.retrieval_weight: the retrieval loss's value and its gradients through ReSPC.
-add_test(NAME twin_parity_tiny_rag6d_retrieval COMMAND ${RAG6D_TWIN_PYTHON} ${twin}/parity.py
+# train.retrieval_weight (the retrieval loss's value and its gradients through ReSPC) with
+# model.respc.self_attention_skip (a parameter more, and its gradient).
+add_test(NAME twin_parity_tiny_rag6d_retrieval_skip COMMAND ${RAG6D_TWIN_PYTHON} ${twin}/parity.py
          --writer $<TARGET_FILE:write_twin_step> --config ${CMAKE_SOURCE_DIR}/configs/tiny.json --variant rag6d
-         --set "{\"train\": {\"retrieval_weight\": 0.5}}" --work ${CMAKE_BINARY_DIR}/twin/tiny_rag6d_retrieval)
-set_tests_properties(twin_parity_tiny_rag6d_retrieval PROPERTIES SKIP_RETURN_CODE 77)
+         --set "{\"model\": {\"respc\": {\"self_attention_skip\": true}}, \"train\": {\"retrieval_weight\": 0.5}}"
+         --work ${CMAKE_BINARY_DIR}/twin/tiny_rag6d_retrieval_skip)
+set_tests_properties(twin_parity_tiny_rag6d_retrieval_skip PROPERTIES SKIP_RETURN_CODE 77)
 # The model switches on the SurfEmb ablation, whose per-object output slices they change:
 # mask_skips alone, and with whole_mask (two mask channels per slice) as the LM-O protocol trains.
 foreach(switches mask_skips mask_skips_whole_mask)

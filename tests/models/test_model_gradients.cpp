@@ -2,6 +2,7 @@
 
 #include "../core/grad_helpers.h"
 #include "core/ops.h"
+#include "core/random.h"
 #include "model_fixtures.h"
 #include "models/key_model.h"
 #include "models/respc.h"
@@ -20,6 +21,27 @@ TEST_CASE("gradcheck: ReSPC self-attention, PointNet and cross-attention") {
   CHECK_GRADS([&](const std::vector<Tensor>& in) { return respc.self_attend(in[0]); }, {leaf({1, 5, 7}, 1)});
   CHECK_GRADS([&](const std::vector<Tensor>& in) { return respc.retrieve(in[0], in[1], in[2]); },
               {leaf({2, 5, 4}, 2), leaf({2, 3}, 3), leaf({2, 8, 2, 3}, 4)});
+}
+
+TEST_CASE("ReSPC with respc.self_attention_skip: F_sa = SelfAttention(F_b) + W F_b, other weights unchanged") {
+  RespcConfig c{4, 2, {6}, 2};
+  default_generator().seed(7);
+  Respc plain(c, /*kb_width=*/7, /*image_width=*/8, /*global_width=*/3);
+  c.self_attention_skip = true;
+  default_generator().seed(7);
+  Respc skip(c, 7, 8, 3);
+  for (Respc* r : {&plain, &skip}) r->to(DType::F64);
+  const auto with_skip = skip.named_parameters(), without = plain.named_parameters();
+  REQUIRE(with_skip.size() == without.size() + 2);  // the skip's weight and bias, last
+  for (size_t i = 0; i < without.size(); ++i) {
+    CHECK(with_skip[i].first == without[i].first);
+    CHECK(test::max_diff(with_skip[i].second, without[i].second) == 0);
+  }
+  REQUIRE(skip.self_attention_skip);
+  const Tensor rows = test::constant({1, 5, 7}, 5);
+  CHECK(test::max_diff(skip.self_attend(rows), add(plain.self_attend(rows), skip.self_attention_skip->forward(rows))) <
+        1e-12);
+  CHECK_GRADS([&](const std::vector<Tensor>& in) { return skip.self_attend(in[0]); }, {leaf({1, 5, 7}, 6)});
 }
 
 TEST_CASE("gradcheck: key model w.r.t. points and the learnable KB features") {

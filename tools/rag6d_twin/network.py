@@ -65,9 +65,12 @@ class Respc(nn.Module):
                                                  fused=kb_width == sa)
         self.pointnet = PointNet([sa + global_width] + list(respc["pointnet_hidden"]) + [image_width])
         self.cross_attention = MultiheadAttention(image_width, respc["cross_attention_heads"])
+        # respc.self_attention_skip: F_sa = SelfAttention(F_b) + W F_b (registered last, as in rag6d)
+        self.self_attention_skip = nn.Linear(kb_width, sa) if respc.get("self_attention_skip", False) else None
 
     def self_attend(self, kb_rows):
-        return self.self_attention(kb_rows, kb_rows, kb_rows)
+        attended = self.self_attention(kb_rows, kb_rows, kb_rows)
+        return attended if self.self_attention_skip is None else attended + self.self_attention_skip(kb_rows)
 
     def point_features(self, f_sa, f_g):
         """-> F_pn (B, N_p, C), the cross-attention's keys and values."""
