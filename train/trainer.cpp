@@ -28,11 +28,15 @@ StepLosses training_step(TrainingRun& run, const TrainingBatch& batch, int64_t s
   StepLosses losses{means[0], means[1], means[2]};
   if (l.whole_mask.defined()) losses.whole_mask = means[3];
   if (l.retrieval.defined()) losses.retrieval = means.back();
-  if (!std::isfinite(losses.total))
-    throw std::runtime_error("step " + std::to_string(step) + ": the " +
-                             (std::isfinite(losses.infonce) ? "mask" : "InfoNCE") + " loss is not finite (InfoNCE " +
+  if (!std::isfinite(losses.total)) {
+    const char* which = !std::isfinite(losses.infonce)                              ? "InfoNCE"
+                        : !std::isfinite(losses.mask)                               ? "mask"
+                        : l.retrieval.defined() && !std::isfinite(losses.retrieval) ? "retrieval"
+                                                                                    : "whole-mask";
+    throw std::runtime_error("step " + std::to_string(step) + ": the " + which + " loss is not finite (InfoNCE " +
                              std::to_string(losses.infonce) + ", mask " + std::to_string(losses.mask) + ")" +
                              run.kept_checkpoint());
+  }
   // Scaled by this shard's share of the batch, the gradients sum to the whole batch's.
   mul(l.total, run.parallel.weight()).backward();
   run.parallel.sum_gradients(run.trainable);
