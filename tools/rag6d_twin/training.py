@@ -1,5 +1,6 @@
 """One training step as rag6d's trainer runs it (train/trainer.cpp): warm-up lr, forward, InfoNCE +
-mask_weight * mask loss (+ retrieval_weight * retrieval loss), backward, Adam (torch.optim.Adam has rag6d's update rule, nn/optim.h)."""
+mask_weight * mask loss (+ retrieval_weight * retrieval loss), backward, Adam (torch.optim.Adam has
+rag6d's update rule, nn/optim.h)."""
 import torch
 
 from rag6d_twin.losses import infonce_loss, mask_loss, retrieval_loss
@@ -30,8 +31,8 @@ def compute_losses(model, batch, train):
     """batch: {images, masks, obj_ids, samples} (+ whole_masks with model.whole_mask); train: the run
     config's "train" section (or the keys key_noise, mask_weight, mask_loss, retrieval_weight). ->
     {total, infonce, mask, whole_mask (None without), retrieval (None without), queries, mask_logits,
-    whole_mask_logits}; the whole silhouette's
-    loss is weighted as the visible mask's (train/training_run.cpp)."""
+    whole_mask_logits}; the whole silhouette's loss is weighted as the visible mask's
+    (train/training_run.cpp)."""
     out = model.outputs(batch["images"], batch["obj_ids"])
     queries, mask_logits, whole_mask_logits = out["queries"], out["mask_logits"], out["whole_mask_logits"]
     kind = train.get("mask_loss", "l1")
