@@ -24,9 +24,6 @@ class Respc : public nn::Module {
   Tensor point_features(const Tensor& f_sa, const Tensor& f_g);
   // F_i (B, C, H, W), F_pn (B, N_p, C) -> F_r (B, C, H, W).
   Tensor attend(const Tensor& f_i, const Tensor& f_pn);
-  Tensor retrieve(const Tensor& f_sa, const Tensor& f_g, const Tensor& f_i) {
-    return attend(f_i, point_features(f_sa, f_g));
-  }
   // Pixel features (B, L, C) of F_i, F_pn -> the cross-attention's logits (B, heads, L, N_p) over
   // the KB points, before the softmax.
   Tensor retrieval_logits(const Tensor& pixels, const Tensor& f_pn) {

@@ -19,7 +19,7 @@ TEST_CASE("gradcheck: ReSPC self-attention, PointNet and cross-attention") {
   Respc respc(c, /*kb_width=*/7, /*image_width=*/8, /*global_width=*/3);
   respc.to(DType::F64);
   CHECK_GRADS([&](const std::vector<Tensor>& in) { return respc.self_attend(in[0]); }, {leaf({1, 5, 7}, 1)});
-  CHECK_GRADS([&](const std::vector<Tensor>& in) { return respc.retrieve(in[0], in[1], in[2]); },
+  CHECK_GRADS([&](const std::vector<Tensor>& in) { return respc.attend(in[2], respc.point_features(in[0], in[1])); },
               {leaf({2, 5, 4}, 2), leaf({2, 3}, 3), leaf({2, 8, 2, 3}, 4)});
 }
 

@@ -82,9 +82,6 @@ class Respc(nn.Module):
         pixels = f_i.flatten(2).transpose(1, 2)
         return self.cross_attention(pixels, f_pn, f_pn).transpose(1, 2).reshape(B, C, H, W)
 
-    def retrieve(self, f_sa, f_g, f_i):
-        return self.attend(f_i, self.point_features(f_sa, f_g))
-
     def retrieval_logits(self, pixels, f_pn):
         """pixels (B, L, C) of F_i -> the cross-attention's logits (B, heads, L, N_p)."""
         return self.cross_attention.attention_logits(pixels, f_pn)
