@@ -85,14 +85,18 @@ struct ModelConfig {
   // pixels correspondences are drawn from). The visible mask against a whole render counts every
   // occluded pixel as disagreement and pushes occluded objects away (docs/results.md, session 13).
   bool whole_mask = false;
+  // true: the rag6d variant's decoders also have one output slice per object, as the SurfEmb
+  // ablation's always do (a deviation from the paper, docs/design-decisions.md): with shared heads
+  // only ReSPC's retrieval tells one object's queries from another's.
+  bool object_slices = false;
   KeyModelConfig keys;
   // The crop's RGB as network input (train/input_normalization.h): "per_crop" standardises each channel
   // by the crop's own mean and std, "imagenet" by ImageNet's. Training and inference use the same.
   std::string input_normalization = "per_crop";
 };
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ModelConfig, variant, crop, emb_dim, vit, trunk, global, respc,
-                                                query_decoder, mask_decoder, mask_skips, whole_mask, keys,
-                                                input_normalization)
+                                                query_decoder, mask_decoder, mask_skips, whole_mask, object_slices,
+                                                keys, input_normalization)
 
 struct KbConfig {
   int points = 3000;           // N_p surface points per object (farthest-point subsampled)

@@ -89,8 +89,8 @@ Rag6dModel::Rag6dModel(const ModelConfig& c, const KbConfig& kb, const std::map<
   image_width_ = image_ch;
   const int64_t key_visual_width = network_knowledge ? image_ch : c.vit.embed_dim;
   default_generator().seed(kHeadSeed + 1);
-  // The SurfEmb variant has one output slice per object in each head.
-  const int64_t slices = use_kb ? 1 : n_objects;
+  // The SurfEmb variant (and model.object_slices) has one output slice per object in each head.
+  const int64_t slices = has_object_slices() ? n_objects : 1;
   query_decoder = register_module("query_decoder", std::make_shared<QueryDecoder>(decoder_in, layer1_ch, stem_ch,
                                                                                   c.query_decoder, c.emb_dim * slices));
   mask_decoder = register_module(
@@ -178,9 +178,9 @@ NetworkOutput Rag6dModel::forward(const Tensor& images, const std::vector<int>& 
     out.image_features = f_i;
     out.point_features = f_pn;
   }
-  // The SurfEmb ablation's heads hold K objects' outputs: each image computes only its own object's.
+  // Heads with K objects' outputs: each image computes only its own object's.
   HeadSlots query_slots, mask_slots;
-  if (!uses_knowledge_base()) {
+  if (has_object_slices()) {
     for (int id : obj_ids) query_slots.slot.push_back(keys->object_index(id));
     query_slots.width = config.emb_dim;
     mask_slots.slot = query_slots.slot;
@@ -194,7 +194,7 @@ NetworkOutput Rag6dModel::forward(const Tensor& images, const std::vector<int>& 
     FlopScope scope("mask_decoder");
     out.mask_logits = mask_decoder->forward(decoder_input, layer1, stem, mask_slots);
   }
-  if (config.whole_mask) {  // channel 0 visible, 1 whole (per object slice in the ablation)
+  if (config.whole_mask) {  // channel 0 visible, 1 whole (per object slice with object slices)
     const std::vector<Tensor> masks = split(out.mask_logits, {1, 1}, 1);
     out.mask_logits = masks[0];
     out.whole_mask_logits = masks[1];

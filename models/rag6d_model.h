@@ -8,7 +8,7 @@
 //   ReSPC(F_b, F_g, F_i) -> F_r     decoders(concat(F_r, F_i)) -> queries (crop), mask logits (crop)
 //
 // The SurfEmb variant decodes layer2 alone and has one output slice per object in the decoder
-// heads and one key Siren per object, as SurfEmb does.
+// heads (rag6d too with model.object_slices) and one key Siren per object, as SurfEmb does.
 #include <map>
 #include <memory>
 #include <vector>
@@ -54,6 +54,8 @@ class Rag6dModel : public nn::Module {
   NetworkOutput forward(const Tensor& images, const std::vector<int>& obj_ids);
 
   bool uses_knowledge_base() const { return config.variant == "rag6d"; }
+  // One output slice per object in the decoder heads: the SurfEmb variant, or model.object_slices.
+  bool has_object_slices() const { return !uses_knowledge_base() || config.object_slices; }
   // kb.features = "network": the KB features come from this network's F_i on the KB views.
   bool uses_network_knowledge() const { return uses_knowledge_base() && kb_config.features == "network"; }
   // F_i = concat(trunk layer2, upsampled ViT) of images (B, 3, crop, crop), without gradient:

@@ -69,6 +69,13 @@ add_test(NAME twin_parity_tiny_rag6d_retrieval_skip COMMAND ${RAG6D_TWIN_PYTHON}
          --set "{\"model\": {\"respc\": {\"self_attention_skip\": true}}, \"train\": {\"retrieval_weight\": 0.5}}"
          --work ${CMAKE_BINARY_DIR}/twin/tiny_rag6d_retrieval_skip)
 set_tests_properties(twin_parity_tiny_rag6d_retrieval_skip PROPERTIES SKIP_RETURN_CODE 77)
+# model.object_slices: the rag6d variant's heads with one output slice per object, with the LM-O
+# protocol's mask skips and whole mask (two mask channels per slice).
+add_test(NAME twin_parity_tiny_rag6d_object_slices COMMAND ${RAG6D_TWIN_PYTHON} ${twin}/parity.py
+         --writer $<TARGET_FILE:write_twin_step> --config ${CMAKE_SOURCE_DIR}/configs/tiny.json --variant rag6d
+         --set "{\"model\": {\"object_slices\": true, \"mask_skips\": true, \"whole_mask\": true}}"
+         --work ${CMAKE_BINARY_DIR}/twin/tiny_rag6d_object_slices)
+set_tests_properties(twin_parity_tiny_rag6d_object_slices PROPERTIES SKIP_RETURN_CODE 77)
 # The model switches on the SurfEmb ablation, whose per-object output slices they change:
 # mask_skips alone, and with whole_mask (two mask channels per slice) as the LM-O protocol trains.
 foreach(switches mask_skips mask_skips_whole_mask)

@@ -63,6 +63,36 @@ TEST_CASE("with model.whole_mask the mask decoder also gives whole-silhouette lo
   }
 }
 
+TEST_CASE("with model.object_slices the rag6d heads have one output slice per object and each image decodes its own") {
+  test::ModelSections c = tiny_sections("rag6d");
+  c.model.object_slices = true;
+  c.model.whole_mask = true;
+  Rag6dModel model(c.model, c.kb, tiny_knowledge(c), "");
+  REQUIRE(model.has_object_slices());
+  const int64_t E = c.model.emb_dim;
+  CHECK(model.query_decoder->head->weight.size(0) == 2 * E);  // objects 3 and 7
+  CHECK(model.mask_decoder->head->weight.size(0) == 2 * 2);   // visible + whole per object
+  Generator gen(3);
+  const Tensor images = normalize_imagenet(rand({2, 3, c.model.crop, c.model.crop}, gen));
+  model.eval();
+  NoGradGuard no_grad;
+  const NetworkOutput before = model.forward(images, {7, 3});
+  CHECK(before.queries.shape() == Shape{2, E, c.model.crop, c.model.crop});
+  CHECK(before.whole_mask_logits.shape() == Shape{2, 1, c.model.crop, c.model.crop});
+  // Object 3 (index 0) owns the head's first E query channels and first two mask channels.
+  model.query_decoder->head->weight.narrow(0, 0, E).fill_(0.0f);
+  model.mask_decoder->head->weight.narrow(0, 0, 2).fill_(0.0f);
+  const NetworkOutput after = model.forward(images, {7, 3});
+  const std::vector<Tensor> q0 = split(before.queries, {1, 1}, 0), q1 = split(after.queries, {1, 1}, 0);
+  const std::vector<Tensor> m0 = split(before.mask_logits, {1, 1}, 0), m1 = split(after.mask_logits, {1, 1}, 0);
+  CHECK(test::max_diff(q1[0], q0[0]) == 0);  // object 7's image is untouched
+  CHECK(test::max_diff(m1[0], m0[0]) == 0);
+  CHECK(test::max_diff(q1[1], q0[1]) > 1e-4);
+  CHECK(test::max_diff(m1[1], m0[1]) > 1e-4);
+  test::ModelSections shared = tiny_sections("rag6d");
+  CHECK_FALSE(Rag6dModel(shared.model, shared.kb, tiny_knowledge(shared), "").has_object_slices());
+}
+
 TEST_CASE("with kb.features \"network\" the KB features are checkpointed buffers of the F_i width that steer the queries") {
   test::ModelSections c = tiny_sections("rag6d");
   c.kb.features = "network";

@@ -1,6 +1,6 @@
 """The RAG-6DPose network of rag6d (models/rag6d_model.h) in PyTorch, for any model config, and
 its "surfemb" ablation (no knowledge base: decoders on the trunk's layer2, one output slice and
-one key Siren per object). Parameter names and order are rag6d's state dict (models/*.h).
+one key Siren per object; rag6d has the slices too with model.object_slices). Parameter names and order are rag6d's state dict (models/*.h).
 """
 import math
 
@@ -226,7 +226,9 @@ class Rag6dTwin(nn.Module):
                 self.register_buffer(f"_kb_rows_{obj_id}", rows, persistent=False)
             # Not a submodule: frozen and outside the state dict.
             self.__dict__["vit"] = make_vit(v)
-        slices = 1 if self.use_kb else len(knowledge)
+        # One output slice per object: the "surfemb" variant, and rag6d's with model.object_slices.
+        self.object_slices = not self.use_kb or m.get("object_slices", False)
+        slices = len(knowledge) if self.object_slices else 1
         self.query_decoder = QueryDecoder(decoder_in, layer1_ch, 64, m["query_decoder"], m["emb_dim"] * slices)
         skips = m.get("mask_skips", False)
         # Per slice: the visible mask, and with model.whole_mask the whole silhouette after it.
@@ -272,7 +274,7 @@ class Rag6dTwin(nn.Module):
             decoder_input = torch.cat([self.respc.attend(f_i, f_pn), f_i], 1)
         queries = self.query_decoder(decoder_input, layer1, stem)
         mask_logits = self.mask_decoder(decoder_input, layer1, stem)
-        if not self.use_kb:
+        if self.object_slices:
             E, idx = self.emb_dim, [self.keys.object_index(i) for i in obj_ids]
             queries = torch.cat([queries[b:b + 1, k * E:(k + 1) * E] for b, k in enumerate(idx)], 0)
             C = self.mask_channels
