@@ -98,4 +98,34 @@ void gemm_rows_b<double>(bool trans_a, bool trans_b, int64_t M, int64_t N, int64
   gemm<double>(trans_a, trans_b, M, N, K, alpha, A, lda, dense.data(), cols, beta, C, ldc, bias);
 }
 
+template <>
+int64_t gemm_packed_a_size<float>(int64_t M, int64_t K) {
+  return sgemm_packed_a_size(M, K);
+}
+template <>
+void pack_gemm_a<float>(bool trans_a, int64_t M, int64_t K, const float* A, int64_t lda, float* packed) {
+  sgemm_pack_a(trans_a, M, K, A, lda, packed);
+}
+template <>
+void gemm_packed_a<float>(int64_t M, int64_t N, int64_t K, float alpha, const float* packed_a, bool trans_b,
+                          const float* B, int64_t ldb, float beta, float* C, int64_t ldc) {
+  count_flops(2 * M * N * K);
+  sgemm_packed_a(M, N, K, alpha, packed_a, trans_b, B, ldb, beta, C, ldc);
+}
+
+template <>
+int64_t gemm_packed_a_size<double>(int64_t M, int64_t K) {
+  return M * K;
+}
+template <>
+void pack_gemm_a<double>(bool trans_a, int64_t M, int64_t K, const double* A, int64_t lda, double* packed) {
+  with_operand(trans_a, M, K, A, lda,
+               [&](const auto& a) { Map<double>(packed, M, K, Eigen::OuterStride<>(K)) = a; });
+}
+template <>
+void gemm_packed_a<double>(int64_t M, int64_t N, int64_t K, double alpha, const double* packed_a, bool trans_b,
+                           const double* B, int64_t ldb, double beta, double* C, int64_t ldc) {
+  gemm<double>(false, trans_b, M, N, K, alpha, packed_a, K, B, ldb, beta, C, ldc);
+}
+
 }  // namespace rag6d

@@ -27,4 +27,15 @@ template <class T>
 void gemm_rows_b(bool trans_a, bool trans_b, int64_t M, int64_t N, int64_t K, T alpha, const T* A, int64_t lda,
                  const T* const* b_rows, T beta, T* C, int64_t ldc, GemmBias<T> bias = {});
 
+// op(A) packed once for many products with it (core/sgemm.h): gemm_packed_a_size<T>(M, K) values,
+// written by pack_gemm_a and multiplied by gemm_packed_a as gemm(trans_a, trans_b, ...) would.
+// float64 keeps op(A) as a row-major copy.
+template <class T>
+int64_t gemm_packed_a_size(int64_t M, int64_t K);
+template <class T>
+void pack_gemm_a(bool trans_a, int64_t M, int64_t K, const T* A, int64_t lda, T* packed);
+template <class T>
+void gemm_packed_a(int64_t M, int64_t N, int64_t K, T alpha, const T* packed_a, bool trans_b, const T* B, int64_t ldb,
+                   T beta, T* C, int64_t ldc);
+
 }  // namespace rag6d

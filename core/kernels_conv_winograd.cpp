@@ -308,13 +308,20 @@ void winograd_forward(const ConvGeometry& g, const T* image, const T* weight, co
   const int64_t C = g.channels, O = g.out_channels, P = t.per_band();
   T* U = scratch<T, 6>(kPoints * O * C);  // reused: no fresh pages per call
   transform_weight(g, weight, U);
+  // Each point's weights are packed for the GEMM once here, not once per band (a band can be a
+  // single tile row: packing then cost 14% of the products).
+  const int64_t packed_size = gemm_packed_a_size<T>(O, C);
+  T* packed = scratch<T, 7>(kPoints * packed_size);
+  parallel_for(kPoints, O * C, [&](int64_t begin, int64_t end) {
+    for (int64_t xi = begin; xi < end; ++xi) pack_gemm_a<T>(false, O, C, U + xi * O * C, C, packed + xi * packed_size);
+  });
   const int64_t items = g.batch * t.bands;
   for_items(items, spread_over_threads(items, g), 4 * num_threads(), [&](int64_t, int64_t i) {
     const int64_t n = i / t.bands, band = i % t.bands;
     const T* V = transformed_band(g, t, image, n, band);
     T* M = scratch<T, 5>(kPoints * O * P);
     for (int xi = 0; xi < kPoints; ++xi)
-      gemm<T>(false, false, O, P, C, T(1), U + xi * O * C, C, V + xi * C * P, P, T(0), M + xi * O * P, P);
+      gemm_packed_a<T>(O, P, C, T(1), packed + xi * packed_size, false, V + xi * C * P, P, T(0), M + xi * O * P, P);
     transform_output(g, t, band, M, bias, out + n * O * g.out_size());
   });
 }

@@ -270,7 +270,21 @@ struct Problem {
   int64_t ldc;
   const float* row_bias = nullptr;  // (M), added to C's rows
   const float* col_bias = nullptr;  // (N), added to C's columns
+  const float* packed_a = nullptr;  // op(A) packed by sgemm_pack_a, instead of a
 };
+
+// Floats per K row of op(A) packed whole: the MC blocks' slivers, MR slots each.
+int64_t packed_rows(int64_t M) { return M / MC * MC + slivers(M % MC, MR) * MR; }
+
+// The packed A block of rows [block, block + MC) for the K block at pc (kc deep): K blocks one after
+// another, each holding its M blocks in order (sgemm_pack_a's layout).
+const float* packed_block(const Problem& p, int64_t pc, int64_t kc, int64_t block) {
+  return p.packed_a + pc * packed_rows(p.M) + block / MC * MC * kc;
+}
+
+// Near-equal slivers: a 64-row block runs six of 10-11 rows rather than five of 12 and one of 4,
+// whose kernel costs most of a full one. The first row of sliver s of the block of `rows` rows.
+int64_t sliver_row(int64_t block, int64_t rows, int64_t s) { return block + rows * s / slivers(rows, MR); }
 
 // C[row0, row_end) x [col0, col0 + cols), cols <= NC, on the calling thread: for every K block,
 // packs its B panel once into the thread's buffer, then for each MC block of rows packs that A
@@ -280,7 +294,8 @@ struct Problem {
 void run_column_group(const Problem& p, int64_t row0, int64_t row_end, int64_t col0, int64_t cols) {
   thread_local std::vector<float> a_buffer, b_buffer;  // grown once, reused by later products
   const int64_t kc_max = std::min(KC, p.K), block_rows = std::min(MC, row_end - row0);
-  const size_t a_size = kc_max * slivers(block_rows, MR) * MR, b_size = kc_max * slivers(cols, NR) * NR;
+  const size_t a_size = p.packed_a ? 0 : kc_max * slivers(block_rows, MR) * MR;
+  const size_t b_size = kc_max * slivers(cols, NR) * NR;
   if (a_buffer.size() < a_size) a_buffer.resize(a_size);
   if (b_buffer.size() < b_size) b_buffer.resize(b_size);
   float *Ap = a_buffer.data(), *Bp = b_buffer.data();
@@ -292,19 +307,20 @@ void run_column_group(const Problem& p, int64_t row0, int64_t row_end, int64_t c
     pack_b_panel(p.b, pc, kc, col0, cols, Bp);
     for (int64_t block = row0; block < row_end; block += MC) {
       const int64_t rows = std::min(MC, row_end - block), a_count = slivers(rows, MR);
-      // Near-equal slivers: a 64-row block runs six of 10-11 rows rather than five of 12 and one
-      // of 4, whose kernel costs most of a full one.
-      const auto sliver_row = [&](int64_t s) { return block + rows * s / a_count; };
-      for (int64_t s = 0; s < a_count; ++s)
-        pack_a(p.a, sliver_row(s), sliver_row(s + 1) - sliver_row(s), pc, kc, Ap + s * kc * MR);
+      const auto row_of = [&](int64_t s) { return sliver_row(block, rows, s); };
+      const float* A = Ap;
+      if (p.packed_a)
+        A = packed_block(p, pc, kc, block);
+      else
+        for (int64_t s = 0; s < a_count; ++s) pack_a(p.a, row_of(s), row_of(s + 1) - row_of(s), pc, kc, Ap + s * kc * MR);
       // B-sliver-major, so that one B sliver stays in L1 while the A block streams from L2.
       for (int64_t jr = 0; jr < b_count; ++jr)
         for (int64_t ir = 0; ir < a_count; ++ir) {
-          const int64_t i0 = sliver_row(ir), r = sliver_row(ir + 1) - i0;
+          const int64_t i0 = row_of(ir), r = row_of(ir + 1) - i0;
           const int64_t j0 = col0 + jr * NR, c = std::min<int64_t>(NR, cols - jr * NR);
           const Store st{p.alpha, first ? p.beta : 1.0f, first && p.row_bias ? p.row_bias + i0 : nullptr,
                          first && p.col_bias ? p.col_bias + j0 : nullptr};
-          kKernels[r - 1][c > W](kc, Ap + ir * kc * MR, Bp + jr * kc * NR, p.C + i0 * p.ldc + j0, p.ldc, st, c);
+          kKernels[r - 1][c > W](kc, A + ir * kc * MR, Bp + jr * kc * NR, p.C + i0 * p.ldc + j0, p.ldc, st, c);
         }
     }
   }
@@ -349,7 +365,9 @@ Grid choose_grid(const Problem& p, int threads) {
 void run_blocks(const Problem& p) {
   const int threads = num_threads();
   if (threads == 1 || p.M * p.N * p.K < kParallelMacs || in_parallel_chunk()) return run_range(p, 0, p.M, 0, p.N);
-  const Grid grid = choose_grid(p, threads);
+  Grid grid = choose_grid(p, threads);
+  // A packed A is cut into MC blocks from row 0: its tasks share every row and split the columns.
+  if (p.packed_a) grid = {1, std::min<int64_t>(slivers(p.N, NR), threads)};
   const int64_t row_slivers = slivers(p.M, MR), col_slivers = slivers(p.N, NR), tasks = grid.rows * grid.cols;
   parallel_chunks(tasks, tasks, [&](int64_t task, int64_t, int64_t) {
     const int64_t r = task / grid.cols, c = task % grid.cols;
@@ -382,6 +400,31 @@ void sgemm(bool trans_a, bool trans_b, int64_t M, int64_t N, int64_t K, float al
            const float* B, int64_t ldb, float beta, float* C, int64_t ldc, const float* row_bias,
            const float* col_bias) {
   run(Problem{M, N, K, alpha, {A, lda, trans_a}, {B, ldb, trans_b}, beta, C, ldc, row_bias, col_bias});
+}
+
+int64_t sgemm_packed_a_size(int64_t M, int64_t K) { return packed_rows(M) * K; }
+
+void sgemm_pack_a(bool trans_a, int64_t M, int64_t K, const float* A, int64_t lda, float* packed) {
+  Problem p{M, 0, K, 1.0f, {A, lda, trans_a}, {}, 0.0f, nullptr, 0};
+  p.packed_a = packed;
+  for (int64_t pc = 0; pc < K; pc += KC) {
+    const int64_t kc = std::min(KC, K - pc);
+    for (int64_t block = 0; block < M; block += MC) {
+      const int64_t rows = std::min(MC, M - block);
+      float* dst = const_cast<float*>(packed_block(p, pc, kc, block));
+      for (int64_t s = 0; s < slivers(rows, MR); ++s) {
+        const int64_t r0 = sliver_row(block, rows, s);
+        pack_a(p.a, r0, sliver_row(block, rows, s + 1) - r0, pc, kc, dst + s * kc * MR);
+      }
+    }
+  }
+}
+
+void sgemm_packed_a(int64_t M, int64_t N, int64_t K, float alpha, const float* packed_a, bool trans_b, const float* B,
+                    int64_t ldb, float beta, float* C, int64_t ldc) {
+  Problem p{M, N, K, alpha, {}, {B, ldb, trans_b}, beta, C, ldc};
+  p.packed_a = packed_a;
+  run(p);
 }
 
 void sgemm_rows_b(bool trans_a, bool trans_b, int64_t M, int64_t N, int64_t K, float alpha, const float* A, int64_t lda,

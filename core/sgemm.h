@@ -21,4 +21,12 @@ void sgemm_rows_b(bool trans_a, bool trans_b, int64_t M, int64_t N, int64_t K, f
                   const float* const* b_rows, float beta, float* C, int64_t ldc, const float* row_bias = nullptr,
                   const float* col_bias = nullptr);
 
+// op(A) packed once for many products with it (a convolution's transformed weights against every
+// band of tiles), in the layout sgemm otherwise packs A into on every call: sgemm_packed_a_size
+// floats, written by sgemm_pack_a, multiplied by sgemm_packed_a as sgemm(trans_a, ...) would.
+int64_t sgemm_packed_a_size(int64_t M, int64_t K);
+void sgemm_pack_a(bool trans_a, int64_t M, int64_t K, const float* A, int64_t lda, float* packed);
+void sgemm_packed_a(int64_t M, int64_t N, int64_t K, float alpha, const float* packed_a, bool trans_b, const float* B,
+                    int64_t ldb, float beta, float* C, int64_t ldc);
+
 }  // namespace rag6d

@@ -156,3 +156,37 @@ TEST_CASE("gemm_rows_b with B's rows scattered in memory equals gemm on the same
         }
       }
 }
+
+TEST_CASE("gemm_packed_a with op(A) packed once gives gemm's C, bit for bit in float32, over M, K and N blocks") {
+  test::with_one_and_two_threads([] {
+    for (bool ta : {false, true})
+      for (bool tb : {false, true})
+        for (const Case& c : std::vector<Case>{{1, 1, 1, ta, tb, 1, 0},
+                                               {13, 17, 7, ta, tb, 0.5f, 1},
+                                               {500, 40, 300, ta, tb, 1, 0},      // two M blocks (one partial), two K
+                                               {64, 1000, 600, ta, tb, -1, 0.5f},  // threaded: column tasks
+                                               {7, 9000, 50, ta, tb, 1, 0}}) {     // two NC column groups
+          INFO("M " << c.M << " N " << c.N << " K " << c.K << " trans " << ta << tb);
+          const int64_t lda = (ta ? c.M : c.K) + 3, ldb = (tb ? c.K : c.N) + 2;
+          const std::vector<float> A = random_values((ta ? c.K : c.M) * lda, 1);
+          const std::vector<float> B = random_values((tb ? c.N : c.K) * ldb, 2);
+          const std::vector<float> C0 = random_values(c.M * c.N, 3);
+          std::vector<float> expected = C0, packed_c = C0;
+          gemm<float>(ta, tb, c.M, c.N, c.K, c.alpha, A.data(), lda, B.data(), ldb, c.beta, expected.data(), c.N);
+          std::vector<float> packed(gemm_packed_a_size<float>(c.M, c.K));
+          pack_gemm_a<float>(ta, c.M, c.K, A.data(), lda, packed.data());
+          gemm_packed_a<float>(c.M, c.N, c.K, c.alpha, packed.data(), tb, B.data(), ldb, c.beta, packed_c.data(), c.N);
+          CHECK(packed_c == expected);
+
+          std::vector<double> Ad(A.begin(), A.end()), Bd(B.begin(), B.end()), Cd(C0.begin(), C0.end()), Pd(c.M * c.K);
+          std::vector<double> expected_d = Cd;
+          gemm<double>(ta, tb, c.M, c.N, c.K, c.alpha, Ad.data(), lda, Bd.data(), ldb, c.beta, expected_d.data(), c.N);
+          REQUIRE(gemm_packed_a_size<double>(c.M, c.K) == c.M * c.K);
+          pack_gemm_a<double>(ta, c.M, c.K, Ad.data(), lda, Pd.data());
+          gemm_packed_a<double>(c.M, c.N, c.K, c.alpha, Pd.data(), tb, Bd.data(), ldb, c.beta, Cd.data(), c.N);
+          double worst = 0;
+          for (size_t i = 0; i < Cd.size(); ++i) worst = std::max(worst, std::abs(Cd[i] - expected_d[i]));
+          CHECK(worst < 1e-12);
+        }
+  });
+}

@@ -108,14 +108,16 @@ TEST_CASE("gradcheck: conv2d with padding, stride, dilation, groups, bias") {
   CHECK_GRADS(conv(Conv2dOptions::square(2, 0)), {leaf({1, 3, 4, 4}, 16), leaf({2, 3, 1, 1}, 17)});  // strided 1x1
 }
 
-TEST_CASE("Winograd F(2x2, 3x3) kernels in float64 equal the direct convolution: odd sizes, padding 0-2, bias") {
+TEST_CASE("Winograd F(2x2, 3x3) equals the direct convolution in float64 and float32: odd sizes, padding 0-2, bias") {
   // Called directly, on shapes too small for conv2d to choose Winograd, so that float64 shows
   // any error beyond rounding.
   for (const auto& [xs, ws, pad] :
        std::vector<std::tuple<Shape, Shape, int>>{{{1, 3, 10, 16}, {4, 3, 3, 3}, 1},
                                                   {{2, 5, 11, 17}, {3, 5, 3, 3}, 0},  // odd output sizes
                                                   {{1, 2, 7, 15}, {2, 2, 3, 3}, 2},
-                                                  {{1, 4, 200, 33}, {5, 4, 3, 3}, 1}}) {  // several bands of tile rows
+                                                  {{1, 4, 200, 33}, {5, 4, 3, 3}, 1},  // several bands of tile rows
+                                                  // two GEMM M blocks and K blocks of the packed weights
+                                                  {{1, 300, 6, 16}, {500, 300, 3, 3}, 1}}) {
     INFO("x " << shape_str(xs) << " w " << shape_str(ws) << " pad " << pad);
     const ConvGeometry g = geometry_of(xs, ws, pad);
     REQUIRE(winograd_fits(g));
@@ -131,6 +133,13 @@ TEST_CASE("Winograd F(2x2, 3x3) kernels in float64 equal the direct convolution:
     for (size_t i = 0; i < expected.size(); ++i) expected[i] += b[i / g.out_size() % ws[0]];
     check_close(y.to_doubles(), expected, 1e-12);
     check_close(dw.to_doubles(), ref.dw, 1e-10);
+    // float32: the products on sgemm with each point's weights packed once per call.
+    const Tensor xf = x.to(DType::F32), wf = w.to(DType::F32), bf = bias.to(DType::F32);
+    Tensor yf = Tensor::empty(gy.shape(), DType::F32);
+    winograd_forward<float>(g, xf.data<float>(), wf.data<float>(), bf.data<float>(), yf.data<float>());
+    double scale = 1;
+    for (double v : expected) scale = std::max(scale, std::abs(v));
+    check_close(yf.to_doubles(), expected, 1e-5 * scale);
   }
   CHECK_FALSE(winograd_fits(geometry_of({1, 4, 12, 12}, {4, 4, 3, 3}, 1)));  // rows shorter than a vector
   // conv2d runs it for many channels and tiles only (core/kernels_conv_winograd.cpp has the measurements).
