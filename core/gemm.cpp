@@ -119,8 +119,7 @@ int64_t gemm_packed_a_size<double>(int64_t M, int64_t K) {
 }
 template <>
 void pack_gemm_a<double>(bool trans_a, int64_t M, int64_t K, const double* A, int64_t lda, double* packed) {
-  with_operand(trans_a, M, K, A, lda,
-               [&](const auto& a) { Map<double>(packed, M, K, Eigen::OuterStride<>(K)) = a; });
+  with_operand(trans_a, M, K, A, lda, [&](const auto& a) { Map<double>(packed, M, K, Eigen::OuterStride<>(K)) = a; });
 }
 template <>
 void gemm_packed_a<double>(int64_t M, int64_t N, int64_t K, double alpha, const double* packed_a, bool trans_b,

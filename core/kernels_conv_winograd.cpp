@@ -308,8 +308,8 @@ void winograd_forward(const ConvGeometry& g, const T* image, const T* weight, co
   const int64_t C = g.channels, O = g.out_channels, P = t.per_band();
   T* U = scratch<T, 6>(kPoints * O * C);  // reused: no fresh pages per call
   transform_weight(g, weight, U);
-  // Each point's weights are packed for the GEMM once here, not once per band (a band can be a
-  // single tile row: packing then cost 14% of the products).
+  // Each point's weights are packed for the GEMM once here, not once per band: a band can be a
+  // single tile row, and packing per band was 7% of the paper.json forward (perf).
   const int64_t packed_size = gemm_packed_a_size<T>(O, C);
   T* packed = scratch<T, 7>(kPoints * packed_size);
   parallel_for(kPoints, O * C, [&](int64_t begin, int64_t end) {

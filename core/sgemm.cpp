@@ -312,7 +312,8 @@ void run_column_group(const Problem& p, int64_t row0, int64_t row_end, int64_t c
       if (p.packed_a)
         A = packed_block(p, pc, kc, block);
       else
-        for (int64_t s = 0; s < a_count; ++s) pack_a(p.a, row_of(s), row_of(s + 1) - row_of(s), pc, kc, Ap + s * kc * MR);
+        for (int64_t s = 0; s < a_count; ++s)
+          pack_a(p.a, row_of(s), row_of(s + 1) - row_of(s), pc, kc, Ap + s * kc * MR);
       // B-sliver-major, so that one B sliver stays in L1 while the A block streams from L2.
       for (int64_t jr = 0; jr < b_count; ++jr)
         for (int64_t ir = 0; ir < a_count; ++ir) {

@@ -163,7 +163,7 @@ TEST_CASE("gemm_packed_a with op(A) packed once gives gemm's C, bit for bit in f
       for (bool tb : {false, true})
         for (const Case& c : std::vector<Case>{{1, 1, 1, ta, tb, 1, 0},
                                                {13, 17, 7, ta, tb, 0.5f, 1},
-                                               {500, 40, 300, ta, tb, 1, 0},      // two M blocks (one partial), two K
+                                               {500, 40, 300, ta, tb, 1, 0},       // two M blocks (one partial), two K
                                                {64, 1000, 600, ta, tb, -1, 0.5f},  // threaded: column tasks
                                                {7, 9000, 50, ta, tb, 1, 0}}) {     // two NC column groups
           INFO("M " << c.M << " N " << c.N << " K " << c.K << " trans " << ta << tb);
