@@ -276,10 +276,10 @@ struct Problem {
 // Floats per K row of op(A) packed whole: the MC blocks' slivers, MR slots each.
 int64_t packed_rows(int64_t M) { return M / MC * MC + slivers(M % MC, MR) * MR; }
 
-// The packed A block of rows [block, block + MC) for the K block at pc (kc deep): K blocks one after
-// another, each holding its M blocks in order (sgemm_pack_a's layout).
-const float* packed_block(const Problem& p, int64_t pc, int64_t kc, int64_t block) {
-  return p.packed_a + pc * packed_rows(p.M) + block / MC * MC * kc;
+// Where the packed A block of rows [block, block + MC) for the K block at pc (kc deep) starts: K
+// blocks one after another, each holding its M blocks in order (sgemm_pack_a's layout).
+int64_t packed_block_offset(int64_t M, int64_t pc, int64_t kc, int64_t block) {
+  return pc * packed_rows(M) + block / MC * MC * kc;
 }
 
 // Near-equal slivers: a 64-row block runs six of 10-11 rows rather than five of 12 and one of 4,
@@ -310,7 +310,7 @@ void run_column_group(const Problem& p, int64_t row0, int64_t row_end, int64_t c
       const auto row_of = [&](int64_t s) { return sliver_row(block, rows, s); };
       const float* A = Ap;
       if (p.packed_a)
-        A = packed_block(p, pc, kc, block);
+        A = p.packed_a + packed_block_offset(p.M, pc, kc, block);
       else
         for (int64_t s = 0; s < a_count; ++s)
           pack_a(p.a, row_of(s), row_of(s + 1) - row_of(s), pc, kc, Ap + s * kc * MR);
@@ -406,16 +406,15 @@ void sgemm(bool trans_a, bool trans_b, int64_t M, int64_t N, int64_t K, float al
 int64_t sgemm_packed_a_size(int64_t M, int64_t K) { return packed_rows(M) * K; }
 
 void sgemm_pack_a(bool trans_a, int64_t M, int64_t K, const float* A, int64_t lda, float* packed) {
-  Problem p{M, 0, K, 1.0f, {A, lda, trans_a}, {}, 0.0f, nullptr, 0};
-  p.packed_a = packed;
+  const Operand a{A, lda, trans_a};
   for (int64_t pc = 0; pc < K; pc += KC) {
     const int64_t kc = std::min(KC, K - pc);
     for (int64_t block = 0; block < M; block += MC) {
       const int64_t rows = std::min(MC, M - block);
-      float* dst = const_cast<float*>(packed_block(p, pc, kc, block));
+      float* dst = packed + packed_block_offset(M, pc, kc, block);
       for (int64_t s = 0; s < slivers(rows, MR); ++s) {
         const int64_t r0 = sliver_row(block, rows, s);
-        pack_a(p.a, r0, sliver_row(block, rows, s + 1) - r0, pc, kc, dst + s * kc * MR);
+        pack_a(a, r0, sliver_row(block, rows, s + 1) - r0, pc, kc, dst + s * kc * MR);
       }
     }
   }
